@@ -1,0 +1,65 @@
+# TeleFMG: thin wrappers. `make help` lists the targets.
+SHELL := /bin/bash
+PY ?= python3
+VENV := .venv
+VPY := $(VENV)/bin/python
+BUILD := build
+CXX ?= g++
+CORE_SRC := $(wildcard firmware/core/*.cpp)
+CXXFLAGS_COMMON := -std=c++17 -Wall -Wextra -Werror -Wshadow -Wconversion -fno-exceptions -fno-rtti
+SAN := -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all
+
+.PHONY: help setup test test-firmware test-python native firmware-check bench fuzz demo model qemu-test flash clean vectors
+
+help:  ## list targets
+	@grep -E '^[a-z-]+:.*## ' $(MAKEFILE_LIST) | sed 's/:.*## /\t/'
+
+$(VENV)/.done: host/pyproject.toml hil_sim/pyproject.toml model_export/pyproject.toml
+	$(PY) -m venv $(VENV)
+	$(VPY) -m pip install -q --upgrade pip
+	$(VPY) -m pip install -q torch==2.13.0
+	$(VPY) -m pip install -q -e 'host[dev,sim,train]' -e hil_sim -e model_export
+	touch $@
+
+setup: $(VENV)/.done  ## create .venv with the driver, emulator, models and test tools
+
+vectors:  ## regenerate protocol/vectors from protocol/make_vectors.py
+	$(PY) protocol/make_vectors.py
+
+$(BUILD)/gen/vectors_generated.inc: protocol/vectors/golden.json protocol/vectors/negative.json tools/vectors_to_cpp.py
+	$(PY) tools/vectors_to_cpp.py protocol/vectors $@
+
+$(BUILD)/firmware_tests: $(CORE_SRC) $(wildcard firmware/core/*.hpp) $(wildcard firmware/tests/*.cpp firmware/tests/*.hpp) $(BUILD)/gen/vectors_generated.inc
+	$(CXX) $(CXXFLAGS_COMMON) -Wno-conversion -fexceptions $(SAN) -g -I$(BUILD)/gen $(CORE_SRC) firmware/tests/*.cpp -o $@
+
+test-firmware: $(BUILD)/firmware_tests  ## C++ core tests under ASan/UBSan
+	$(BUILD)/firmware_tests
+
+test-python: setup native  ## pytest: codec, emulator, driver, models, end to end
+	$(VPY) -m pytest -q tests
+
+test: test-firmware firmware-check test-python  ## everything CI runs
+
+clean:
+	rm -rf $(BUILD)
+
+ARM_CXX := arm-none-eabi-g++
+ARM_FLAGS := -mcpu=cortex-m7 -mthumb -mfpu=fpv5-d16 -mfloat-abi=hard -Os -fno-exceptions -fno-rtti \
+  -ffunction-sections -fdata-sections -std=c++17 -Wall -Wextra -Werror -Wshadow -Wconversion
+ARM_OBJ := $(patsubst firmware/core/%.cpp,$(BUILD)/arm/core/%.o,$(CORE_SRC))
+
+$(BUILD)/arm/core/%.o: firmware/core/%.cpp $(wildcard firmware/core/*.hpp)
+	@mkdir -p $(dir $@)
+	$(ARM_CXX) $(ARM_FLAGS) -c $< -o $@
+
+$(BUILD)/arm/check.elf: $(ARM_OBJ) firmware/ports/arm_check/main.cpp
+	$(ARM_CXX) $(ARM_FLAGS) --specs=nano.specs --specs=nosys.specs -Wl,--gc-sections firmware/ports/arm_check/main.cpp $(ARM_OBJ) -o $@
+
+firmware-check: $(BUILD)/arm/check.elf  ## cross-build core/ for the Teensy's Cortex-M7, print sizes
+	@echo "core/ objects (Cortex-M7, -Os):"
+	@arm-none-eabi-size -t $(ARM_OBJ)
+	@echo "test image (core + null HAL, newlib-nano):"
+	@arm-none-eabi-size $(BUILD)/arm/check.elf
+	@text=$$(arm-none-eabi-size -t $(ARM_OBJ) | tail -1 | awk '{print $$1}'); \
+	  if [ $$text -ge 16384 ]; then echo "core text $$text B exceeds 16 KB"; exit 1; fi; \
+	  echo "core text: $$text B (limit 16384)"

@@ -1,0 +1,295 @@
+#include "device.hpp"
+
+#include "framer.hpp"
+#include "scanner.hpp"
+
+namespace tf {
+
+using wire::MsgType;
+using wire::NakCode;
+
+Device::Device(const BoardConfig& board, Hal& hal, FirmwareVersion version)
+    : board_(board),
+      hal_(hal),
+      version_(version),
+      rate_hz_(board.rate_default),
+      settle_us_(board.settle_us_default),
+      oversampling_(board.oversampling_default) {
+  baseline_.n = board.n_channels;
+}
+
+void Device::begin() {
+  hal_.set_oversampling(oversampling_);
+  hal_.select_bank(wire::kNoBank);
+  uint8_t image[kBaselineImageSize];
+  msg::Baseline restored;
+  if (hal_.storage_read(image, sizeof(image)) && unpack_baseline(image, board_.n_channels, restored)) {
+    baseline_ = restored;
+    log(wire::LogLevel::kInfo, "baseline restored from storage");
+  } else {
+    log(wire::LogLevel::kInfo, "no stored baseline");
+  }
+}
+
+uint16_t Device::max_rate_on_link() const {
+  const uint64_t budget = static_cast<uint64_t>(hal_.link_info().bytes_per_s) * wire::kLinkBudgetPercent / 100;
+  const uint64_t fits = budget / msg::data_wire_size(board_.n_channels);
+  return static_cast<uint16_t>(fits < board_.rate_max ? fits : board_.rate_max);
+}
+
+void Device::on_rx(const uint8_t* data, size_t len) {
+  for (size_t i = 0; i < len; ++i) {
+    const FrameStatus status = splitter_.push(data[i]);
+    if (status == FrameStatus::kNone) continue;
+    if (status == FrameStatus::kFrame) {
+      ++stats_.rx_frames;
+      msg::Command cmd;
+      const auto err = msg::decode_command(splitter_.payload(), splitter_.payload_len(), cmd);
+      const uint8_t type = splitter_.payload()[0];
+      if (err == msg::DecodeError::kOk) {
+        handle(cmd);
+      } else {
+        ++stats_.rx_rejected;
+        nak(type, err == msg::DecodeError::kUnknownType ? NakCode::kUnknownType : NakCode::kBadLength);
+      }
+    } else if (status == FrameStatus::kBadCrc) {
+      ++stats_.rx_crc_errors;
+      nak(0, NakCode::kBadCrc);
+    } else {
+      ++stats_.rx_framing_errors;
+      nak(0, status == FrameStatus::kTooLong ? NakCode::kFrameTooLong : NakCode::kBadFraming);
+    }
+  }
+}
+
+void Device::handle(const msg::Command& c) {
+  switch (c.type) {
+    case MsgType::kPing: ack(c.type, c.ping.token); break;
+    case MsgType::kGetInfo: send_info(); break;
+    case MsgType::kStart: handle_start(c.start); break;
+    case MsgType::kStop:
+      streaming_ = false;
+      update_timer();
+      ack(c.type);
+      break;
+    case MsgType::kCaptureBaseline: handle_capture(c.capture_baseline); break;
+    case MsgType::kGetBaseline: send(baseline_); break;
+    case MsgType::kClearBaseline: {
+      capture_.cancel();
+      const uint16_t id = baseline_.id;
+      baseline_ = msg::Baseline{};
+      baseline_.id = id;  // ids only grow, so a host never confuses two baselines
+      baseline_.n = board_.n_channels;
+      uint8_t image[kBaselineImageSize];
+      pack_baseline(baseline_, image);
+      if (!hal_.storage_write(image, sizeof(image))) { nak(static_cast<uint8_t>(c.type), NakCode::kStorageFailed); break; }
+      update_timer();
+      ack(c.type);
+      break;
+    }
+    case MsgType::kSetSettleUs:
+      if (c.set_settle_us.settle_us > kSettleUsMax) {
+        ++stats_.rx_rejected;
+        nak(static_cast<uint8_t>(c.type), NakCode::kOutOfRange, kSettleUsMax);
+      } else {
+        settle_us_ = c.set_settle_us.settle_us;
+        ack(c.type, settle_us_);
+      }
+      break;
+    case MsgType::kGetStats: send(stats_); break;
+    case MsgType::kResetStats:
+      stats_ = msg::Stats{};
+      ack(c.type);
+      break;
+    default:
+      ++stats_.rx_rejected;
+      nak(static_cast<uint8_t>(c.type), NakCode::kUnknownType);
+  }
+}
+
+void Device::handle_start(const msg::Start& s) {
+  const uint8_t type = static_cast<uint8_t>(MsgType::kStart);
+  if (s.rate_hz < board_.rate_min || s.rate_hz > board_.rate_max) {
+    ++stats_.rx_rejected;
+    nak(type, NakCode::kOutOfRange, board_.rate_max);
+    return;
+  }
+  if (s.oversampling != 0 && !oversampling_supported(s.oversampling)) {
+    ++stats_.rx_rejected;
+    nak(type, NakCode::kOutOfRange, 0);
+    return;
+  }
+  const uint16_t fits = max_rate_on_link();
+  if (s.rate_hz > fits) {
+    ++stats_.rx_rejected;
+    nak(type, NakCode::kRateExceedsLink, fits);
+    return;
+  }
+  if (s.oversampling != 0) {
+    oversampling_ = s.oversampling;
+    hal_.set_oversampling(oversampling_);
+  }
+  rate_hz_ = s.rate_hz;
+  streaming_ = true;
+  pending_dropped_ = 0;
+  pending_overrun_ = false;
+  update_timer();
+  ack(MsgType::kStart, rate_hz_);
+}
+
+void Device::handle_capture(const msg::CaptureBaseline& c) {
+  const uint8_t type = static_cast<uint8_t>(MsgType::kCaptureBaseline);
+  if (capture_.active()) {
+    nak(type, NakCode::kBusy);
+    return;
+  }
+  if (c.frames == 0 || c.frames > 4096 || c.max_spread == 0) {
+    ++stats_.rx_rejected;
+    nak(type, NakCode::kOutOfRange, 4096);
+    return;
+  }
+  capture_.begin(c.frames, c.max_spread, board_.n_channels);
+  update_timer();  // scans run even when not streaming
+  ack(MsgType::kCaptureBaseline, c.frames);
+}
+
+void Device::finish_capture() {
+  uint8_t worst_channel;
+  uint16_t worst_spread;
+  const uint8_t type = static_cast<uint8_t>(MsgType::kCaptureBaseline);
+  if (!capture_.accepted(worst_channel, worst_spread)) {
+    nak(type, NakCode::kBaselineMoved, (static_cast<uint32_t>(worst_channel) << 16) | worst_spread);
+  } else {
+    msg::Baseline b;
+    capture_.result(b);
+    b.id = static_cast<uint16_t>(baseline_.id + 1);
+    b.valid = 1;
+    uint8_t image[kBaselineImageSize];
+    pack_baseline(b, image);
+    if (!hal_.storage_write(image, sizeof(image))) {
+      nak(type, NakCode::kStorageFailed);
+    } else {
+      baseline_ = b;
+      send(baseline_);
+    }
+  }
+  update_timer();
+}
+
+void Device::on_scan_ticks(uint32_t ticks) {
+  if (ticks == 0 || (!streaming_ && !capture_.active())) return;
+  scan_and_send(ticks - 1);
+}
+
+void Device::scan_and_send(uint32_t missed) {
+  if (missed > 0) {
+    stats_.scan_overruns += missed;
+    seq_ += missed;  // missed slots keep their numbers: the time base never shifts
+    if (streaming_) {
+      const uint32_t sum = pending_dropped_ + missed;
+      pending_dropped_ = static_cast<uint16_t>(sum > 0xFFFF ? 0xFFFF : sum);
+      stats_.frames_dropped += missed;
+    }
+    pending_overrun_ = true;
+  }
+  const uint32_t t0 = hal_.micros();
+  scan_board(hal_, board_, settle_us_, raw_);
+  ++stats_.frames_scanned;
+  const uint32_t elapsed = hal_.micros() - t0;
+  if (rate_hz_ > 0 && elapsed > 1000000u / rate_hz_) {
+    ++stats_.scan_overruns;
+    pending_overrun_ = true;
+  }
+  const bool was_capturing = capture_.active();
+  const bool capture_done = capture_.add(raw_);
+  if (streaming_) {
+    msg::Data d;
+    d.seq = seq_;
+    d.t_us = t0;
+    d.baseline_id = baseline_.id;
+    d.n = board_.n_channels;
+    d.flags = baseline_.valid ? wire::flags::kBaselineApplied : 0;
+    if (was_capturing) d.flags |= wire::flags::kCapturing;
+    for (uint8_t i = 0; i < d.n; ++i) {
+      d.raw[i] = raw_[i];
+      if (raw_[i] >= kSaturationThreshold) d.flags |= wire::flags::kSaturated;
+    }
+    if (pending_dropped_ > 0) d.flags |= wire::flags::kOverflow;
+    if (pending_overrun_) d.flags |= wire::flags::kScanOverrun;
+    d.dropped = pending_dropped_;
+    if (send(d)) {
+      ++stats_.frames_sent;
+      pending_dropped_ = 0;
+      pending_overrun_ = false;
+    } else {
+      ++stats_.frames_dropped;  // host stopped reading: drop whole frames, never block the scan
+      if (pending_dropped_ < 0xFFFF) ++pending_dropped_;
+    }
+  }
+  ++seq_;
+  if (capture_done) finish_capture();
+}
+
+void Device::update_timer() {
+  const bool run = streaming_ || capture_.active();
+  hal_.set_scan_period_us(run ? 1000000u / rate_hz_ : 0);
+}
+
+template <class Message>
+bool Device::send(const Message& m) {
+  uint8_t frame[kMaxFrame];
+  const size_t n = build_frame(m, frame, sizeof(frame));
+  if (n == 0 || hal_.link_space() < n) return false;
+  hal_.link_write(frame, n);
+  return true;
+}
+
+void Device::ack(MsgType type, uint32_t value) {
+  msg::Ack a;
+  a.cmd_type = static_cast<uint8_t>(type);
+  a.value = value;
+  send(a);
+}
+
+void Device::nak(uint8_t type, NakCode code, uint32_t detail) {
+  msg::Nak n;
+  n.cmd_type = type;
+  n.code = static_cast<uint8_t>(code);
+  n.detail = detail;
+  send(n);
+}
+
+void Device::log(wire::LogLevel level, const char* text) {
+  msg::Log l;
+  l.level = static_cast<uint8_t>(level);
+  while (text[l.len] != 0 && l.len < wire::kMaxLogText) {
+    l.text[l.len] = text[l.len];
+    ++l.len;
+  }
+  send(l);
+}
+
+void Device::send_info() {
+  msg::Info info;
+  info.fw_major = version_.major;
+  info.fw_minor = version_.minor;
+  info.fw_patch = version_.patch;
+  info.device_kind = static_cast<uint8_t>(board_.kind);
+  const LinkInfo link = hal_.link_info();
+  info.link = static_cast<uint8_t>(link.kind);
+  info.link_bytes_per_s = link.bytes_per_s;
+  info.rate_min = board_.rate_min;
+  info.rate_max = board_.rate_max;
+  info.rate_default = board_.rate_default;
+  info.rate_link_max = max_rate_on_link();
+  info.rate_current = streaming_ ? rate_hz_ : 0;
+  info.settle_us = settle_us_;
+  info.oversampling = oversampling_;
+  info.grid_rows = board_.grid_rows;
+  info.grid_cols = board_.grid_cols;
+  info.n = board_.n_channels;
+  for (uint8_t i = 0; i < info.n; ++i) info.sensors[i] = board_.sensors[i];
+  send(info);
+}
+
+}  // namespace tf

@@ -1,0 +1,107 @@
+#include "messages.hpp"
+
+namespace tf::msg {
+
+using wire::MsgType;
+
+DecodeError decode_command(const uint8_t* payload, size_t len, Command& out) {
+  if (len == 0) return DecodeError::kBadLength;
+  ByteReader r(payload + 1, len - 1);
+  out.type = static_cast<MsgType>(payload[0]);
+  switch (out.type) {
+    case MsgType::kPing: out.ping.token = r.u32(); break;
+    case MsgType::kStart:
+      out.start.rate_hz = r.u16();
+      out.start.oversampling = r.u8();
+      break;
+    case MsgType::kCaptureBaseline:
+      out.capture_baseline.frames = r.u16();
+      out.capture_baseline.max_spread = r.u16();
+      break;
+    case MsgType::kSetSettleUs: out.set_settle_us.settle_us = r.u16(); break;
+    case MsgType::kGetInfo:
+    case MsgType::kStop:
+    case MsgType::kGetBaseline:
+    case MsgType::kClearBaseline:
+    case MsgType::kGetStats:
+    case MsgType::kResetStats: break;
+    default: return DecodeError::kUnknownType;
+  }
+  return (r.ok() && r.at_end()) ? DecodeError::kOk : DecodeError::kBadLength;
+}
+
+void encode(const Data& m, ByteWriter& w) {
+  w.u8(static_cast<uint8_t>(MsgType::kData));
+  w.u32(m.seq);
+  w.u32(m.t_us);
+  w.u8(m.flags);
+  w.u16(m.baseline_id);
+  w.u16(m.dropped);
+  w.u8(m.n);
+  for (uint8_t i = 0; i < m.n && i < kMaxChannels; ++i) w.u16(m.raw[i]);
+}
+
+void encode(const Info& m, ByteWriter& w) {
+  w.u8(static_cast<uint8_t>(MsgType::kInfo));
+  w.u8(m.protocol_version);
+  w.u8(m.fw_major);
+  w.u8(m.fw_minor);
+  w.u8(m.fw_patch);
+  w.u8(m.device_kind);
+  w.u8(m.link);
+  w.u32(m.link_bytes_per_s);
+  w.u16(m.rate_min);
+  w.u16(m.rate_max);
+  w.u16(m.rate_default);
+  w.u16(m.rate_link_max);
+  w.u16(m.rate_current);
+  w.u16(m.settle_us);
+  w.u8(m.oversampling);
+  w.u8(m.grid_rows);
+  w.u8(m.grid_cols);
+  w.u8(m.n);
+  for (uint8_t i = 0; i < m.n && i < kMaxChannels; ++i) {
+    w.u8(m.sensors[i].bank);
+    w.u8(m.sensors[i].input);
+    w.u8(m.sensors[i].row);
+    w.u8(m.sensors[i].col);
+  }
+}
+
+void encode(const Baseline& m, ByteWriter& w) {
+  w.u8(static_cast<uint8_t>(MsgType::kBaseline));
+  w.u16(m.id);
+  w.u16(m.frames);
+  w.u8(m.valid);
+  w.u8(m.n);
+  for (uint8_t i = 0; i < m.n && i < kMaxChannels; ++i) w.u16(m.mean[i]);
+  for (uint8_t i = 0; i < m.n && i < kMaxChannels; ++i) w.u16(m.spread[i]);
+}
+
+void encode(const Ack& m, ByteWriter& w) {
+  w.u8(static_cast<uint8_t>(MsgType::kAck));
+  w.u8(m.cmd_type);
+  w.u32(m.value);
+}
+
+void encode(const Nak& m, ByteWriter& w) {
+  w.u8(static_cast<uint8_t>(MsgType::kNak));
+  w.u8(m.cmd_type);
+  w.u8(m.code);
+  w.u32(m.detail);
+}
+
+void encode(const Log& m, ByteWriter& w) {
+  w.u8(static_cast<uint8_t>(MsgType::kLog));
+  w.u8(m.level);
+  for (uint8_t i = 0; i < m.len && i < wire::kMaxLogText; ++i) w.u8(static_cast<uint8_t>(m.text[i]));
+}
+
+void encode(const Stats& m, ByteWriter& w) {
+  w.u8(static_cast<uint8_t>(MsgType::kStats));
+  const uint32_t fields[] = {m.frames_scanned, m.frames_sent, m.frames_dropped, m.scan_overruns,
+                             m.rx_frames,      m.rx_crc_errors, m.rx_framing_errors, m.rx_rejected};
+  for (uint32_t f : fields) w.u32(f);
+}
+
+}  // namespace tf::msg

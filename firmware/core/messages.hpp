@@ -1,0 +1,96 @@
+// Message bodies of protocol/PROTOCOL.md and their (de)serialisers. No heap: fixed arrays.
+#pragma once
+#include <cstddef>
+#include <cstdint>
+
+#include "bytes.hpp"
+#include "wire.hpp"
+
+namespace tf::msg {
+
+using wire::kMaxChannels;
+
+// ---- host to device ----
+struct Ping { uint32_t token = 0; };
+struct Start { uint16_t rate_hz = 0; uint8_t oversampling = 0; };
+struct CaptureBaseline { uint16_t frames = 0; uint16_t max_spread = 0; };
+struct SetSettleUs { uint16_t settle_us = 0; };
+
+struct Command {
+  wire::MsgType type{};
+  Ping ping;
+  Start start;
+  CaptureBaseline capture_baseline;
+  SetSettleUs set_settle_us;
+};
+
+enum class DecodeError : uint8_t { kOk, kUnknownType, kBadLength };
+// Decodes `type | body` (CRC already checked and stripped).
+DecodeError decode_command(const uint8_t* payload, size_t len, Command& out);
+
+// ---- device to host ----
+struct Data {
+  uint32_t seq = 0;
+  uint32_t t_us = 0;
+  uint8_t flags = 0;
+  uint16_t baseline_id = 0;
+  uint16_t dropped = 0;
+  uint8_t n = 0;
+  uint16_t raw[kMaxChannels] = {};
+};
+
+struct SensorPlace { uint8_t bank = 0, input = 0, row = 0, col = 0; };
+
+struct Info {
+  uint8_t protocol_version = wire::kProtocolVersion;
+  uint8_t fw_major = 0, fw_minor = 0, fw_patch = 0;
+  uint8_t device_kind = 0;
+  uint8_t link = 0;
+  uint32_t link_bytes_per_s = 0;
+  uint16_t rate_min = 0, rate_max = 0, rate_default = 0, rate_link_max = 0, rate_current = 0;
+  uint16_t settle_us = 0;
+  uint8_t oversampling = 0;
+  uint8_t grid_rows = 0, grid_cols = 0;
+  uint8_t n = 0;
+  SensorPlace sensors[kMaxChannels] = {};
+};
+
+struct Baseline {
+  uint16_t id = 0;
+  uint16_t frames = 0;
+  uint8_t valid = 0;
+  uint8_t n = 0;
+  uint16_t mean[kMaxChannels] = {};
+  uint16_t spread[kMaxChannels] = {};
+};
+
+struct Ack { uint8_t cmd_type = 0; uint32_t value = 0; };
+struct Nak { uint8_t cmd_type = 0; uint8_t code = 0; uint32_t detail = 0; };
+
+struct Log {
+  uint8_t level = 0;
+  uint8_t len = 0;
+  char text[wire::kMaxLogText] = {};
+};
+
+struct Stats {
+  uint32_t frames_scanned = 0, frames_sent = 0, frames_dropped = 0, scan_overruns = 0;
+  uint32_t rx_frames = 0, rx_crc_errors = 0, rx_framing_errors = 0, rx_rejected = 0;
+};
+
+// Each writes `type | body` into w; the framer adds CRC and COBS.
+void encode(const Data& m, ByteWriter& w);
+void encode(const Info& m, ByteWriter& w);
+void encode(const Baseline& m, ByteWriter& w);
+void encode(const Ack& m, ByteWriter& w);
+void encode(const Nak& m, ByteWriter& w);
+void encode(const Log& m, ByteWriter& w);
+void encode(const Stats& m, ByteWriter& w);
+
+// Size of one encoded DATA frame on the wire (COBS and delimiter included) for n channels.
+constexpr size_t data_wire_size(size_t n) {
+  const size_t payload = 1 + 4 + 4 + 1 + 2 + 2 + 1 + 2 * n + 2;
+  return payload + payload / 254 + 1 + 1;
+}
+
+}  // namespace tf::msg

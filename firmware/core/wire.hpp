@@ -1,0 +1,64 @@
+// Wire contract of protocol/PROTOCOL.md. Python mirrors it in host/telefmg/protocol/wire.py;
+// tests/host/test_wire_sync.py checks that the two agree.
+#pragma once
+#include <cstddef>
+#include <cstdint>
+
+namespace tf::wire {
+
+constexpr uint8_t kProtocolVersion = 1;
+constexpr size_t kMaxChannels = 28;
+constexpr size_t kMaxPayload = 250;  // type + body + crc, before COBS
+constexpr size_t kMaxEncoded = kMaxPayload + kMaxPayload / 254 + 1;  // COBS, without delimiter
+constexpr size_t kMaxLogText = 200;
+
+enum class MsgType : uint8_t {
+  kPing = 0x01,
+  kGetInfo = 0x02,
+  kStart = 0x03,
+  kStop = 0x04,
+  kCaptureBaseline = 0x05,
+  kGetBaseline = 0x06,
+  kClearBaseline = 0x07,
+  kSetSettleUs = 0x08,
+  kGetStats = 0x09,
+  kResetStats = 0x0A,
+  kData = 0x81,
+  kInfo = 0x82,
+  kBaseline = 0x83,
+  kAck = 0x84,
+  kNak = 0x85,
+  kLog = 0x86,
+  kStats = 0x87,
+};
+
+enum class NakCode : uint8_t {
+  kUnknownType = 1,
+  kBadLength = 2,
+  kOutOfRange = 3,
+  kRateExceedsLink = 4,  // detail = highest rate that fits
+  kBaselineMoved = 5,    // detail = channel << 16 | spread
+  kBusy = 6,
+  kBadCrc = 7,
+  kFrameTooLong = 8,
+  kStorageFailed = 9,
+  kBadFraming = 10,
+};
+
+namespace flags {
+constexpr uint8_t kOverflow = 1u << 0;
+constexpr uint8_t kSaturated = 1u << 1;
+constexpr uint8_t kBaselineApplied = 1u << 2;
+constexpr uint8_t kScanOverrun = 1u << 3;
+constexpr uint8_t kCapturing = 1u << 4;
+}  // namespace flags
+
+enum class DeviceKind : uint8_t { kBand = 1, kGlove = 2 };
+enum class LinkKind : uint8_t { kUsb = 1, kBluetooth = 2, kUart = 3 };
+enum class LogLevel : uint8_t { kDebug = 0, kInfo = 1, kWarn = 2, kError = 3 };
+
+constexpr uint8_t kNoBank = 0xFF;
+constexpr uint16_t kAdcMax = 4095;
+constexpr uint8_t kLinkBudgetPercent = 90;  // share of a link's bytes/s DATA may use
+
+}  // namespace tf::wire

@@ -1,0 +1,230 @@
+#include <doctest/doctest.h>
+
+#include "../core/device.hpp"
+#include "fake_hal.hpp"
+
+using tf::wire::MsgType;
+using Payload = std::vector<uint8_t>;
+
+namespace {
+uint32_t u32_at(const Payload& p, size_t i) { return p[i] | p[i + 1] << 8 | p[i + 2] << 16 | static_cast<uint32_t>(p[i + 3]) << 24; }
+uint16_t u16_at(const Payload& p, size_t i) { return static_cast<uint16_t>(p[i] | p[i + 1] << 8); }
+
+struct Rig {
+  FakeHal hal;
+  tf::Device dev{tf::band_board(), hal, {1, 0, 0}};
+  Rig() { dev.begin(); hal.take_frames(); }
+  std::vector<Payload> send(Payload cmd) {
+    const auto f = command_frame(std::move(cmd));
+    dev.on_rx(f.data(), f.size());
+    return hal.take_frames();
+  }
+  uint32_t slots = 0;
+  std::vector<Payload> tick(uint32_t n = 1) {
+    slots += n;
+    hal.now = hal.period_us * slots;  // timer fires on the period grid, whatever the scan took
+    dev.on_scan_ticks(n);
+    return hal.take_frames();
+  }
+};
+}  // namespace
+
+TEST_CASE("PING is acked with its token; GET_INFO describes the band") {
+  Rig r;
+  auto out = r.send({0x01, 0x78, 0x56, 0x34, 0x12});
+  REQUIRE(out.size() == 1);
+  CHECK(out[0][0] == 0x84);
+  CHECK(u32_at(out[0], 2) == 0x12345678);
+  out = r.send({0x02});
+  REQUIRE(out.size() == 1);
+  CHECK(out[0][0] == 0x82);
+  CHECK(out[0][1] == tf::wire::kProtocolVersion);
+  CHECK(out[0][5] == 1);  // band
+}
+
+TEST_CASE("START over Bluetooth is refused with the highest rate that fits") {
+  Rig r;
+  r.hal.link = {tf::wire::LinkKind::kBluetooth, 11520};
+  auto out = r.send({0x03, 0xE8, 0x03, 4});  // 1000 Hz
+  REQUIRE(out.size() == 1);
+  CHECK(out[0][0] == 0x85);
+  CHECK(out[0][2] == static_cast<uint8_t>(tf::wire::NakCode::kRateExceedsLink));
+  const uint32_t fits = u32_at(out[0], 3);
+  CHECK(fits == 11520 * 90 / 100 / tf::msg::data_wire_size(28));
+  CHECK(r.dev.streaming() == false);
+  out = r.send({0x03, static_cast<uint8_t>(fits), 0, 4});
+  CHECK(out[0][0] == 0x84);
+  CHECK(r.hal.period_us == 1000000 / fits);
+}
+
+TEST_CASE("out of range commands get NAKs with codes and change nothing") {
+  Rig r;
+  CHECK(r.send({0x03, 0, 0, 4})[0][2] == static_cast<uint8_t>(tf::wire::NakCode::kOutOfRange));
+  CHECK(r.send({0x03, 40, 0, 3})[0][2] == static_cast<uint8_t>(tf::wire::NakCode::kOutOfRange));
+  CHECK(r.send({0x08, 0x11, 0x27})[0][2] == static_cast<uint8_t>(tf::wire::NakCode::kOutOfRange));
+  CHECK(r.send({0x03, 40})[0][2] == static_cast<uint8_t>(tf::wire::NakCode::kBadLength));
+  CHECK(r.send({0x55})[0][2] == static_cast<uint8_t>(tf::wire::NakCode::kUnknownType));
+  CHECK(r.dev.stats().rx_rejected == 5);
+  CHECK(r.dev.settle_us() == tf::kBandSettleUsDefault);
+}
+
+TEST_CASE("streaming: sequence numbers, timestamps and raw values in board order") {
+  Rig r;
+  r.hal.adc[1][13] = 3000;
+  r.send({0x03, 40, 0, 4});
+  auto f = r.tick();
+  REQUIRE(f.size() == 1);
+  CHECK(f[0][0] == 0x81);
+  CHECK(u32_at(f[0], 1) == 0);
+  CHECK(f[0][14] == 28);
+  CHECK(u16_at(f[0], 15 + 2 * 27) == 3000);
+  f = r.tick();
+  CHECK(u32_at(f[0], 1) == 1);
+  CHECK(u32_at(f[0], 5) == 2 * 25000);
+}
+
+TEST_CASE("a host that stops reading costs whole frames, counted and flagged in the next one") {
+  Rig r;
+  r.send({0x03, 100, 0, 4});
+  r.tick();
+  r.hal.space = 10;  // link full
+  for (int i = 0; i < 5; ++i) CHECK(r.tick().empty());
+  r.hal.space = 1 << 20;
+  auto f = r.tick();
+  REQUIRE(f.size() == 1);
+  CHECK(u32_at(f[0], 1) == 6);
+  CHECK((f[0][9] & tf::wire::flags::kOverflow) != 0);
+  CHECK(u16_at(f[0], 12) == 5);
+  CHECK(r.dev.stats().frames_dropped == 5);
+  CHECK((r.tick()[0][9] & tf::wire::flags::kOverflow) == 0);
+}
+
+TEST_CASE("missed timer slots are overruns that keep the time base") {
+  Rig r;
+  r.send({0x03, 40, 0, 4});
+  r.tick();
+  auto f = r.tick(3);  // loop fell two periods behind
+  REQUIRE(f.size() == 1);
+  CHECK(u32_at(f[0], 1) == 3);
+  CHECK((f[0][9] & tf::wire::flags::kScanOverrun) != 0);
+  CHECK(r.dev.stats().scan_overruns == 2);
+}
+
+TEST_CASE("a scan slower than its period is flagged as an overrun") {
+  Rig r;
+  r.send({0x08, 0x10, 0x27});  // 10 ms settle, two banks: 20 ms per scan
+  r.send({0x03, 100, 0, 4});   // 10 ms period
+  r.tick();
+  auto f = r.tick();
+  CHECK((f[0][9] & tf::wire::flags::kScanOverrun) != 0);
+}
+
+TEST_CASE("baseline: capture while stopped, id increments, stored, restored at boot") {
+  Rig r;
+  for (int b = 0; b < 2; ++b)
+    for (int i = 0; i < 14; ++i) r.hal.adc[b][i] = 700;
+  auto out = r.send({0x05, 10, 0, 20, 0});
+  REQUIRE(out[0][0] == 0x84);
+  CHECK(r.hal.period_us == 25000);  // scans run to capture
+  std::vector<Payload> f;
+  for (int i = 0; i < 10; ++i) f = r.tick();
+  REQUIRE(f.size() == 1);
+  CHECK(f[0][0] == 0x83);
+  CHECK(u16_at(f[0], 1) == 1);  // id
+  CHECK(f[0][5] == 1);          // valid
+  CHECK(u16_at(f[0], 7) == 700);
+  CHECK(r.hal.period_us == 0);  // not streaming: timer stops again
+
+  FakeHal hal2;
+  hal2.storage = r.hal.storage;
+  tf::Device rebooted(tf::band_board(), hal2, {1, 0, 0});
+  rebooted.begin();
+  CHECK(rebooted.baseline().id == 1);
+  CHECK(rebooted.baseline().valid == 1);
+  CHECK(rebooted.baseline().mean[5] == 700);
+}
+
+TEST_CASE("baseline capture on a moving arm is refused with the channel and spread") {
+  Rig r;
+  r.send({0x03, 40, 0, 4});
+  r.send({0x05, 4, 0, 20, 0});
+  std::vector<Payload> f;
+  for (int i = 0; i < 4; ++i) {
+    r.hal.adc[0][3] = static_cast<uint16_t>(500 + 30 * i);
+    f = r.tick();
+  }
+  REQUIRE(f.size() == 2);
+  CHECK(f[0][0] == 0x81);
+  CHECK((f[0][9] & tf::wire::flags::kCapturing) != 0);
+  CHECK(f[1][0] == 0x85);
+  CHECK(f[1][2] == static_cast<uint8_t>(tf::wire::NakCode::kBaselineMoved));
+  CHECK(u32_at(f[1], 3) == (3u << 16 | 90u));
+  CHECK(r.dev.baseline().valid == 0);
+}
+
+TEST_CASE("a second capture while one runs is busy; clear keeps the id growing") {
+  Rig r;
+  r.send({0x05, 2, 0, 20, 0});
+  CHECK(r.send({0x05, 2, 0, 20, 0})[0][2] == static_cast<uint8_t>(tf::wire::NakCode::kBusy));
+  r.tick();
+  r.tick();
+  CHECK(r.dev.baseline().id == 1);
+  CHECK(r.send({0x07})[0][0] == 0x84);
+  CHECK(r.dev.baseline().valid == 0);
+  CHECK(r.dev.baseline().id == 1);
+}
+
+TEST_CASE("storage failure is reported, not hidden") {
+  Rig r;
+  r.hal.storage_fails = true;
+  r.send({0x05, 1, 0, 20, 0});
+  auto f = r.tick();
+  CHECK(f[0][2] == static_cast<uint8_t>(tf::wire::NakCode::kStorageFailed));
+  CHECK(r.dev.baseline().valid == 0);
+}
+
+TEST_CASE("line garbage costs at most the frame it lands in") {
+  Rig r;
+  const uint8_t junk[] = {0x13, 0x37, 0x00, 0x99, 0x00};
+  r.dev.on_rx(junk, sizeof(junk));
+  auto out = r.hal.take_frames();
+  CHECK(out.size() == 2);  // two NAKs
+  CHECK(r.send({0x01, 1, 0, 0, 0})[0][0] == 0x84);
+  CHECK(r.dev.stats().rx_framing_errors + r.dev.stats().rx_crc_errors == 2);
+}
+
+TEST_CASE("GET_STATS reports counters and RESET_STATS clears them") {
+  Rig r;
+  r.send({0x03, 40, 0, 4});
+  r.tick();
+  r.tick();
+  auto s = r.send({0x09});
+  REQUIRE(s[0][0] == 0x87);
+  CHECK(u32_at(s[0], 1) == 2);  // scanned
+  CHECK(u32_at(s[0], 5) == 2);  // sent
+  r.send({0x0A});
+  CHECK(r.dev.stats().frames_scanned == 0);
+}
+
+TEST_CASE("saturation is flagged") {
+  Rig r;
+  r.hal.adc[0][0] = 4095;
+  r.send({0x03, 40, 0, 4});
+  CHECK((r.tick()[0][9] & tf::wire::flags::kSaturated) != 0);
+}
+
+TEST_CASE("the glove is the same core with another board") {
+  FakeHal hal;
+  tf::Device glove(tf::glove_board(), hal, {1, 0, 0});
+  glove.begin();
+  hal.take_frames();
+  const auto f = command_frame({0x03, 40, 0, 4});
+  glove.on_rx(f.data(), f.size());
+  hal.take_frames();
+  hal.now += 25000;
+  glove.on_scan_ticks(1);
+  auto d = hal.take_frames();
+  REQUIRE(d.size() == 1);
+  CHECK(d[0][14] == 10);
+  CHECK(d[0].size() == 15 + 20);
+}

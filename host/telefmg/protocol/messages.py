@@ -1,0 +1,128 @@
+"""Message layouts of protocol/PROTOCOL.md, declared once, with encode/decode to field dicts."""
+from __future__ import annotations
+
+import struct
+from dataclasses import dataclass, field
+from typing import Any
+
+from .framing import frame, unframe
+from .wire import MAX_CHANNELS, MAX_LOG_TEXT, MsgType
+
+__all__ = ["LAYOUTS", "Message", "encode", "decode", "encode_frame", "decode_frame", "ProtocolError"]
+
+
+class ProtocolError(ValueError):
+    """A payload whose type is unknown or whose length does not match its layout."""
+
+
+# Each field: (name, struct code) for scalars, (name, "H[n]") for an n-long array counted by field n,
+# (name, "sensors[n]") for the sensor map, (name, "text") for the rest of the body as UTF-8.
+LAYOUTS: dict[MsgType, list[tuple[str, str]]] = {
+    MsgType.PING: [("token", "I")],
+    MsgType.GET_INFO: [],
+    MsgType.START: [("rate_hz", "H"), ("oversampling", "B")],
+    MsgType.STOP: [],
+    MsgType.CAPTURE_BASELINE: [("frames", "H"), ("max_spread", "H")],
+    MsgType.GET_BASELINE: [],
+    MsgType.CLEAR_BASELINE: [],
+    MsgType.SET_SETTLE_US: [("settle_us", "H")],
+    MsgType.GET_STATS: [],
+    MsgType.RESET_STATS: [],
+    MsgType.DATA: [("seq", "I"), ("t_us", "I"), ("flags", "B"), ("baseline_id", "H"), ("dropped", "H"),
+                   ("n", "B"), ("raw", "H[n]")],
+    MsgType.INFO: [("protocol_version", "B"), ("fw_major", "B"), ("fw_minor", "B"), ("fw_patch", "B"),
+                   ("device_kind", "B"), ("link", "B"), ("link_bytes_per_s", "I"), ("rate_min", "H"),
+                   ("rate_max", "H"), ("rate_default", "H"), ("rate_link_max", "H"),
+                   ("rate_current", "H"), ("settle_us", "H"), ("oversampling", "B"),
+                   ("grid_rows", "B"), ("grid_cols", "B"), ("n", "B"), ("sensors", "sensors[n]")],
+    MsgType.BASELINE: [("id", "H"), ("frames", "H"), ("valid", "B"), ("n", "B"), ("mean", "H[n]"),
+                       ("spread", "H[n]")],
+    MsgType.ACK: [("cmd_type", "B"), ("value", "I")],
+    MsgType.NAK: [("cmd_type", "B"), ("code", "B"), ("detail", "I")],
+    MsgType.LOG: [("level", "B"), ("text", "text")],
+    MsgType.STATS: [(name, "I") for name in ("frames_scanned", "frames_sent", "frames_dropped",
+                                             "scan_overruns", "rx_frames", "rx_crc_errors",
+                                             "rx_framing_errors", "rx_rejected")],
+}
+SENSOR_KEYS = ("bank", "input", "row", "col")
+
+
+@dataclass
+class Message:
+    type: MsgType
+    fields: dict[str, Any] = field(default_factory=dict)
+
+    def __getitem__(self, key: str) -> Any:
+        return self.fields[key]
+
+
+def encode(msg_type: MsgType | int, fields: dict[str, Any] | None = None) -> bytes:
+    """Fields -> `type | body` (no CRC, no COBS)."""
+    msg_type = MsgType(msg_type)
+    fields = fields or {}
+    out = bytearray([msg_type])
+    for name, code in LAYOUTS[msg_type]:
+        value = fields[name]
+        if code == "H[n]":
+            if len(value) != fields["n"]:
+                raise ProtocolError(f"{name} has {len(value)} values but n = {fields['n']}")
+            out += struct.pack(f"<{len(value)}H", *value)
+        elif code == "sensors[n]":
+            for s in value:
+                out += bytes(s[k] for k in SENSOR_KEYS)
+        elif code == "text":
+            out += value.encode("utf-8")[:MAX_LOG_TEXT]
+        else:
+            out += struct.pack("<" + code, value)
+    return bytes(out)
+
+
+def decode(payload: bytes) -> Message:
+    """`type | body` -> Message. Raises ProtocolError on an unknown type or a wrong length."""
+    if not payload:
+        raise ProtocolError("empty payload")
+    try:
+        msg_type = MsgType(payload[0])
+    except ValueError:
+        raise ProtocolError(f"unknown message type 0x{payload[0]:02x}") from None
+    body, pos, fields = payload[1:], 0, {}
+    try:
+        for name, code in LAYOUTS[msg_type]:
+            if code == "H[n]":
+                n = fields["n"]
+                if n > MAX_CHANNELS:
+                    raise ProtocolError(f"n = {n} exceeds {MAX_CHANNELS} channels")
+                fields[name] = list(struct.unpack_from(f"<{n}H", body, pos))
+                pos += 2 * n
+            elif code == "sensors[n]":
+                n = fields["n"]
+                if n > MAX_CHANNELS:
+                    raise ProtocolError(f"n = {n} exceeds {MAX_CHANNELS} channels")
+                fields[name] = [dict(zip(SENSOR_KEYS, body[pos + 4 * i:pos + 4 * i + 4])) for i in range(n)]
+                if pos + 4 * n > len(body):
+                    raise struct.error("short")
+                pos += 4 * n
+            elif code == "text":
+                fields[name] = body[pos:].decode("utf-8", errors="replace")
+                pos = len(body)
+            else:
+                (fields[name],) = struct.unpack_from("<" + code, body, pos)
+                pos += struct.calcsize(code)
+    except struct.error:
+        raise ProtocolError(f"{msg_type.name} body too short ({len(body)} bytes)") from None
+    if pos != len(body):
+        raise ProtocolError(f"{msg_type.name} body has {len(body) - pos} extra bytes")
+    return Message(msg_type, fields)
+
+
+def encode_frame(msg_type: MsgType | int, fields: dict[str, Any] | None = None) -> bytes:
+    return frame(encode(msg_type, fields))
+
+
+def decode_frame(encoded: bytes) -> Message:
+    """One COBS block with or without its trailing 0x00. Raises FramingError or ProtocolError."""
+    if encoded.endswith(b"\x00"):
+        encoded = encoded[:-1]
+    return decode(unframe(encoded))
+
+

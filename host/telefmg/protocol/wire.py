@@ -1,0 +1,69 @@
+"""Wire constants of protocol/PROTOCOL.md (C++: firmware/core/wire.hpp; a test checks they agree)."""
+from __future__ import annotations
+
+from enum import IntEnum, IntFlag
+
+__all__ = ["PROTOCOL_VERSION", "MAX_CHANNELS", "MAX_PAYLOAD", "MAX_LOG_TEXT", "MsgType", "NakCode",
+           "Flag", "DeviceKind", "LinkKind", "NO_BANK", "ADC_MAX", "LINK_BUDGET_PERCENT",
+           "SUPPORTED_PROTOCOL_VERSIONS"]
+
+PROTOCOL_VERSION = 1
+SUPPORTED_PROTOCOL_VERSIONS = (1,)
+MAX_CHANNELS = 28
+MAX_PAYLOAD = 250
+MAX_LOG_TEXT = 200
+NO_BANK = 0xFF
+ADC_MAX = 4095
+LINK_BUDGET_PERCENT = 90
+
+
+class MsgType(IntEnum):
+    PING = 0x01
+    GET_INFO = 0x02
+    START = 0x03
+    STOP = 0x04
+    CAPTURE_BASELINE = 0x05
+    GET_BASELINE = 0x06
+    CLEAR_BASELINE = 0x07
+    SET_SETTLE_US = 0x08
+    GET_STATS = 0x09
+    RESET_STATS = 0x0A
+    DATA = 0x81
+    INFO = 0x82
+    BASELINE = 0x83
+    ACK = 0x84
+    NAK = 0x85
+    LOG = 0x86
+    STATS = 0x87
+
+
+class NakCode(IntEnum):
+    UNKNOWN_TYPE = 1
+    BAD_LENGTH = 2
+    OUT_OF_RANGE = 3
+    RATE_EXCEEDS_LINK = 4
+    BASELINE_MOVED = 5
+    BUSY = 6
+    BAD_CRC = 7
+    FRAME_TOO_LONG = 8
+    STORAGE_FAILED = 9
+    BAD_FRAMING = 10
+
+
+class Flag(IntFlag):
+    OVERFLOW = 1 << 0
+    SATURATED = 1 << 1
+    BASELINE_APPLIED = 1 << 2
+    SCAN_OVERRUN = 1 << 3
+    CAPTURING = 1 << 4
+
+
+class DeviceKind(IntEnum):
+    BAND = 1
+    GLOVE = 2
+
+
+class LinkKind(IntEnum):
+    USB = 1
+    BLUETOOTH = 2
+    UART = 3
