@@ -63,3 +63,11 @@ firmware-check: $(BUILD)/arm/check.elf  ## cross-build core/ for the Teensy's Co
 	@text=$$(arm-none-eabi-size -t $(ARM_OBJ) | tail -1 | awk '{print $$1}'); \
 	  if [ $$text -ge 16384 ]; then echo "core text $$text B exceeds 16 KB"; exit 1; fi; \
 	  echo "core text: $$text B (limit 16384)"
+
+NATIVE_LIB := $(BUILD)/native/libtelefmg_sim.so
+NATIVE_SRC := $(wildcard firmware/ports/native/*.cpp)
+$(NATIVE_LIB): $(CORE_SRC) $(NATIVE_SRC) $(wildcard firmware/core/*.hpp firmware/ports/native/*.hpp)
+	@mkdir -p $(dir $@)
+	$(CXX) $(CXXFLAGS_COMMON) -O2 -fPIC -shared $(CORE_SRC) $(NATIVE_SRC) -o $@
+
+native: $(NATIVE_LIB)  ## build the firmware core for the emulator (shared library for hil_sim)

@@ -1,0 +1,97 @@
+// C ABI over one simulated device (core + NativeHal), loaded by hil_sim with ctypes.
+#include <cstring>
+#include <new>
+
+#include "../../core/device.hpp"
+#include "native_hal.hpp"
+
+namespace {
+struct SimDevice {
+  explicit SimDevice(const tf::BoardConfig& b) : hal(b), dev(b, hal, {1, 0, 0}) {}
+  tf::native::NativeHal hal;
+  tf::Device dev;
+};
+}  // namespace
+
+extern "C" {
+
+void* tf_sim_create(int kind) {
+  const tf::BoardConfig& board = kind == 2 ? tf::glove_board() : tf::band_board();
+  return new (std::nothrow) SimDevice(board);
+}
+
+void tf_sim_destroy(void* h) { delete static_cast<SimDevice*>(h); }
+
+void tf_sim_begin(void* h) { static_cast<SimDevice*>(h)->dev.begin(); }
+
+int tf_sim_load_storage(void* h, const uint8_t* data, size_t len) {
+  return static_cast<SimDevice*>(h)->hal.load_storage(data, len) ? 0 : -1;
+}
+
+size_t tf_sim_storage(void* h, uint8_t* out, size_t cap) {
+  auto& hal = static_cast<SimDevice*>(h)->hal;
+  const size_t n = hal.storage_size() < cap ? hal.storage_size() : cap;
+  std::memcpy(out, hal.storage(), n);
+  return n;
+}
+
+void tf_sim_set_link(void* h, int kind, uint32_t bytes_per_s) {
+  static_cast<SimDevice*>(h)->hal.set_link({static_cast<tf::wire::LinkKind>(kind), bytes_per_s});
+}
+
+void tf_sim_set_tx_capacity(void* h, size_t n) { static_cast<SimDevice*>(h)->hal.set_tx_capacity(n); }
+void tf_sim_set_conversion_ns(void* h, uint32_t ns) { static_cast<SimDevice*>(h)->hal.set_conversion_ns(ns); }
+
+// volts and tau_us are n-long arrays indexed by channel.
+void tf_sim_set_sensors(void* h, const double* volts, const double* tau_us, size_t n) {
+  auto& hal = static_cast<SimDevice*>(h)->hal;
+  for (size_t i = 0; i < n && i < tf::wire::kMaxChannels; ++i) {
+    hal.set_sensor(static_cast<uint8_t>(i), volts[i], tau_us[i]);
+  }
+}
+
+void tf_sim_rx(void* h, const uint8_t* data, size_t len) { static_cast<SimDevice*>(h)->dev.on_rx(data, len); }
+
+// Advances the virtual clock by us, firing the scan timer on its period grid like an ISR would:
+// a scan that ran past the next slot makes the loop see several elapsed ticks at once.
+// Returns the number of timer wake-ups served.
+uint32_t tf_sim_advance_ns(void* h, uint64_t ns) {
+  auto& s = *static_cast<SimDevice*>(h);
+  const uint64_t end = s.hal.now_ns() + ns;
+  uint32_t scans = 0;
+  while (s.hal.period_us() != 0 && s.hal.next_tick_ns() <= end) {
+    const uint64_t period_ns = static_cast<uint64_t>(s.hal.period_us()) * 1000;
+    if (s.hal.now_ns() < s.hal.next_tick_ns()) s.hal.set_now_ns(s.hal.next_tick_ns());
+    uint32_t ticks = 0;
+    uint64_t next = s.hal.next_tick_ns();
+    while (next <= s.hal.now_ns()) { next += period_ns; ++ticks; }
+    s.hal.set_next_tick_ns(next);
+    s.dev.on_scan_ticks(ticks);
+    ++scans;
+  }
+  if (s.hal.now_ns() < end) s.hal.set_now_ns(end);
+  return scans;
+}
+
+size_t tf_sim_take_tx(void* h, uint8_t* out, size_t cap) { return static_cast<SimDevice*>(h)->hal.take_tx(out, cap); }
+size_t tf_sim_tx_pending(void* h) { return static_cast<SimDevice*>(h)->hal.tx_pending(); }
+uint64_t tf_sim_next_tick_ns(void* h) { return static_cast<SimDevice*>(h)->hal.next_tick_ns(); }
+uint64_t tf_sim_now_ns(void* h) { return static_cast<SimDevice*>(h)->hal.now_ns(); }
+uint32_t tf_sim_period_us(void* h) { return static_cast<SimDevice*>(h)->hal.period_us(); }
+int tf_sim_streaming(void* h) { return static_cast<SimDevice*>(h)->dev.streaming() ? 1 : 0; }
+
+// stats: frames_scanned, frames_sent, frames_dropped, scan_overruns, rx_frames, rx_crc_errors,
+// rx_framing_errors, rx_rejected.
+void tf_sim_stats(void* h, uint32_t* out8) {
+  const auto& st = static_cast<SimDevice*>(h)->dev.stats();
+  const uint32_t v[8] = {st.frames_scanned, st.frames_sent, st.frames_dropped, st.scan_overruns,
+                         st.rx_frames, st.rx_crc_errors, st.rx_framing_errors, st.rx_rejected};
+  std::memcpy(out8, v, sizeof(v));
+}
+
+void tf_sim_last_raw(void* h, uint16_t* out) {
+  auto& s = *static_cast<SimDevice*>(h);
+  std::memcpy(out, s.dev.last_raw(), sizeof(uint16_t) * tf::wire::kMaxChannels);
+}
+
+}  // extern "C"

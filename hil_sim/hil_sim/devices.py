@@ -1,0 +1,139 @@
+"""A virtual band or glove: firmware core (native port) + physics + fault-injected link."""
+from __future__ import annotations
+
+import numpy as np
+
+from .faults import BT_BYTES_PER_S, FaultConfig, FaultInjector
+from .native import NativeDevice
+from .scenarios import Scenario
+
+__all__ = ["VirtualDevice"]
+
+USB_BYTES_PER_S = 1_000_000
+CHUNK_TICKS = 64
+
+
+class VirtualDevice:
+    def __init__(self, kind: int, physics, scenario: Scenario, endpoint, faults: FaultConfig, seed: int = 0,
+                 tx_capacity: int = 4096) -> None:
+        self.kind, self.physics, self.scenario, self.endpoint = kind, physics, scenario, endpoint
+        self.faults_cfg = faults
+        self.injector = FaultInjector(faults, seed + kind)
+        self.tx_capacity = tx_capacity
+        self.dev = self._boot(b"")
+        self._cache_t = np.zeros(0)
+        self._cache_v = self._cache_tau = np.zeros((0, self.dev.n_channels))
+        self._ci = 0
+        self._held = bytearray()  # device bytes taken from the core but not yet accepted by the link
+        self._budget = 0.0
+        self._last_t = 0.0
+        self.offline_until: float | None = None
+        self.reboots = 0
+        self.true_state_log: list | None = None
+
+    def _boot(self, storage: bytes) -> NativeDevice:
+        dev = NativeDevice(self.kind, storage)
+        dev.set_tx_capacity(self.tx_capacity)
+        if self.faults_cfg.throttle_bt:
+            dev.set_link(2, BT_BYTES_PER_S)
+        else:
+            dev.set_link(1, USB_BYTES_PER_S)
+        return dev
+
+    @property
+    def t_s(self) -> float:
+        return self.dev.now_ns / 1e9
+
+    # ---- physics ----
+    def _refill(self, t0: float, period_s: float) -> None:
+        t = t0 + period_s * np.arange(CHUNK_TICKS)
+        h = self.scenario.sample(t)
+        v, tau = self.physics.sensor_volts(h)
+        self._cache_t, self._cache_v, self._cache_tau, self._ci = t, v, tau, 0
+
+    def _sensors_at(self, t: float, period_s: float) -> None:
+        if self._ci >= len(self._cache_t) or abs(self._cache_t[self._ci] - t) > period_s / 2:
+            self._refill(t, period_s)
+        self.dev.set_sensors(self._cache_v[self._ci], self._cache_tau[self._ci])
+        self._ci += 1
+
+    def run_until(self, t_end: float) -> None:
+        """Advance virtual time to t_end, setting the sensors before every scan."""
+        end_ns = int(t_end * 1e9)
+        while True:
+            now = self.dev.now_ns
+            if now >= end_ns:
+                return
+            period_us = self.dev.period_us
+            nxt = self.dev.next_tick_ns
+            if period_us == 0 or nxt > end_ns:
+                self.dev.advance_ns(end_ns - now)
+                return
+            self._sensors_at(nxt / 1e9, period_us / 1e6)
+            self.dev.advance_ns(max(nxt - now, 0))
+
+    # ---- link ----
+    def pump(self, t_s: float, allow_drain: bool = True) -> int:
+        """Moves host bytes in and device bytes out; returns bytes the link still holds back."""
+        cfg = self.faults_cfg
+        if self.offline_until is not None:
+            if t_s < self.offline_until:
+                self.dev.take_tx()  # unplugged: nothing arrives anywhere
+                return 0
+            self.offline_until = None
+            self.endpoint.open()
+            self.injector.log.events.append((t_s, "reconnect"))
+        if cfg.disconnect_at_s is not None and self.reboots == 0 and t_s >= cfg.disconnect_at_s:
+            self._unplug(t_s)
+            return 0
+        rx = self.endpoint.read()
+        while rx:
+            self.dev.rx(rx)
+            rx = self.endpoint.read()
+        dt = max(t_s - self._last_t, 0.0)
+        self._last_t = t_s
+        if cfg.noread_at_s is not None and cfg.noread_at_s <= t_s < cfg.noread_at_s + cfg.noread_for_s:
+            if not self.injector.log.noread_periods:
+                self.injector.log.noread_periods = 1
+                self.injector.log.events.append((t_s, "noread"))
+            return len(self._held)
+        if cfg.stall_ms and cfg.stall_every_s and (t_s % cfg.stall_every_s) < cfg.stall_ms / 1000.0:
+            if not self._stalling:
+                self._stalling = True
+                self.injector.log.stalls += 1
+                self.injector.log.events.append((t_s, "stall"))
+            return len(self._held)
+        self._stalling = False
+        if not allow_drain:
+            return len(self._held)
+        if len(self._held) < 65536:
+            self._held += self.injector.process(self.dev.take_tx(), t_s)
+        limit = len(self._held)
+        if cfg.throttle_bt:
+            self._budget = min(self._budget + dt * BT_BYTES_PER_S, 2048.0)
+            limit = min(limit, int(self._budget))
+        n = self.endpoint.write(bytes(self._held[:limit])) if limit else 0
+        if cfg.throttle_bt:
+            self._budget -= n
+        del self._held[:n]
+        return len(self._held)
+
+    _stalling = False
+
+    def _unplug(self, t_s: float) -> None:
+        storage = self.dev.storage()
+        self.endpoint.close()
+        self.dev.close()
+        self.dev = self._boot(storage)  # USB-powered band: unplug is a power cycle, EEPROM survives
+        self.dev.advance_ns(int(t_s * 1e9))
+        self._held.clear()
+        self.reboots += 1
+        self.offline_until = t_s + self.faults_cfg.disconnect_for_s
+        self.injector.log.disconnects += 1
+        self.injector.log.events.append((t_s, "disconnect"))
+
+    def close(self) -> None:
+        self.endpoint.close()
+        self.dev.close()
+
+

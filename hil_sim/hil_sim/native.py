@@ -1,0 +1,146 @@
+"""ctypes binding to the firmware core built for the host (firmware/ports/native, `make native`)."""
+from __future__ import annotations
+
+import ctypes
+import os
+import subprocess
+from pathlib import Path
+
+import numpy as np
+
+from telefmg.errors import TeleFMGError, ErrorCode
+
+__all__ = ["NativeDevice", "library_path", "BAND", "GLOVE"]
+
+BAND, GLOVE = 1, 2
+REPO = Path(__file__).resolve().parents[2]
+_lib = None
+
+
+def library_path() -> Path:
+    return Path(os.environ.get("TELEFMG_SIM_LIB", REPO / "build" / "native" / "libtelefmg_sim.so"))
+
+
+def _load():
+    global _lib
+    if _lib is not None:
+        return _lib
+    path = library_path()
+    if not path.exists() and (REPO / "Makefile").exists():
+        subprocess.run(["make", "-s", "-C", str(REPO), "native"], check=False, capture_output=True)
+    if not path.exists():
+        raise TeleFMGError(ErrorCode.SIM_UNAVAILABLE,
+                           f"emulator core not built: {path} is missing; run `make native` in the repository")
+    lib = ctypes.CDLL(str(path))
+    vp, u8p = ctypes.c_void_p, ctypes.POINTER(ctypes.c_uint8)
+    dp = ctypes.POINTER(ctypes.c_double)
+    sigs = {
+        "tf_sim_create": ([ctypes.c_int], vp), "tf_sim_destroy": ([vp], None), "tf_sim_begin": ([vp], None),
+        "tf_sim_load_storage": ([vp, u8p, ctypes.c_size_t], ctypes.c_int),
+        "tf_sim_storage": ([vp, u8p, ctypes.c_size_t], ctypes.c_size_t),
+        "tf_sim_set_link": ([vp, ctypes.c_int, ctypes.c_uint32], None),
+        "tf_sim_set_tx_capacity": ([vp, ctypes.c_size_t], None),
+        "tf_sim_set_conversion_ns": ([vp, ctypes.c_uint32], None),
+        "tf_sim_set_sensors": ([vp, dp, dp, ctypes.c_size_t], None),
+        "tf_sim_rx": ([vp, u8p, ctypes.c_size_t], None),
+        "tf_sim_advance_ns": ([vp, ctypes.c_uint64], ctypes.c_uint32),
+        "tf_sim_next_tick_ns": ([vp], ctypes.c_uint64),
+        "tf_sim_take_tx": ([vp, u8p, ctypes.c_size_t], ctypes.c_size_t),
+        "tf_sim_tx_pending": ([vp], ctypes.c_size_t), "tf_sim_now_ns": ([vp], ctypes.c_uint64),
+        "tf_sim_period_us": ([vp], ctypes.c_uint32), "tf_sim_streaming": ([vp], ctypes.c_int),
+        "tf_sim_stats": ([vp, ctypes.POINTER(ctypes.c_uint32)], None),
+        "tf_sim_last_raw": ([vp, ctypes.POINTER(ctypes.c_uint16)], None),
+    }
+    for name, (args, res) in sigs.items():
+        fn = getattr(lib, name)
+        fn.argtypes, fn.restype = args, res
+    _lib = lib
+    return lib
+
+
+STAT_NAMES = ("frames_scanned", "frames_sent", "frames_dropped", "scan_overruns", "rx_frames",
+              "rx_crc_errors", "rx_framing_errors", "rx_rejected")
+
+
+class NativeDevice:
+    """One band or glove: the firmware core with simulated ADC, clock, link queue and EEPROM."""
+
+    def __init__(self, kind: int, storage: bytes | None = None) -> None:
+        self._lib = _load()
+        self.kind = kind
+        self.n_channels = 28 if kind == BAND else 10
+        self._h = self._lib.tf_sim_create(kind)
+        if not self._h:
+            raise TeleFMGError(ErrorCode.SIM_UNAVAILABLE, "could not create the simulated device")
+        if storage:
+            buf = (ctypes.c_uint8 * len(storage)).from_buffer_copy(storage)
+            self._lib.tf_sim_load_storage(self._h, buf, len(storage))
+        self._lib.tf_sim_begin(self._h)
+        self._tx = (ctypes.c_uint8 * 65536)()
+        self._stats = (ctypes.c_uint32 * 8)()
+
+    def close(self) -> None:
+        if self._h:
+            self._lib.tf_sim_destroy(self._h)
+            self._h = None
+
+    def __del__(self) -> None:
+        self.close()
+
+    def set_link(self, kind: int, bytes_per_s: int) -> None:
+        self._lib.tf_sim_set_link(self._h, kind, bytes_per_s)
+
+    def set_tx_capacity(self, n: int) -> None:
+        self._lib.tf_sim_set_tx_capacity(self._h, n)
+
+    def set_sensors(self, volts: np.ndarray, tau_us: np.ndarray) -> None:
+        v = np.ascontiguousarray(volts, dtype=np.float64)
+        t = np.ascontiguousarray(tau_us, dtype=np.float64)
+        dp = ctypes.POINTER(ctypes.c_double)
+        self._lib.tf_sim_set_sensors(self._h, v.ctypes.data_as(dp), t.ctypes.data_as(dp), len(v))
+
+    def rx(self, data: bytes) -> None:
+        if data:
+            buf = (ctypes.c_uint8 * len(data)).from_buffer_copy(data)
+            self._lib.tf_sim_rx(self._h, buf, len(data))
+
+    def advance_ns(self, ns: int) -> int:
+        """Runs the device for ns of virtual time; returns the timer wake-ups served."""
+        return self._lib.tf_sim_advance_ns(self._h, max(int(ns), 0))
+
+    @property
+    def now_ns(self) -> int:
+        return self._lib.tf_sim_now_ns(self._h)
+
+    @property
+    def next_tick_ns(self) -> int:
+        return self._lib.tf_sim_next_tick_ns(self._h)
+
+    def take_tx(self, cap: int = 65536) -> bytes:
+        n = self._lib.tf_sim_take_tx(self._h, self._tx, min(cap, 65536))
+        return ctypes.string_at(self._tx, n)
+
+    def tx_pending(self) -> int:
+        return self._lib.tf_sim_tx_pending(self._h)
+
+    @property
+    def period_us(self) -> int:
+        return self._lib.tf_sim_period_us(self._h)
+
+    @property
+    def streaming(self) -> bool:
+        return bool(self._lib.tf_sim_streaming(self._h))
+
+    def stats(self) -> dict[str, int]:
+        self._lib.tf_sim_stats(self._h, self._stats)
+        return dict(zip(STAT_NAMES, self._stats))
+
+    def storage(self) -> bytes:
+        buf = (ctypes.c_uint8 * 256)()
+        n = self._lib.tf_sim_storage(self._h, buf, 256)
+        return bytes(buf[:n])
+
+    def last_raw(self) -> np.ndarray:
+        out = (ctypes.c_uint16 * 28)()
+        self._lib.tf_sim_last_raw(self._h, out)
+        return np.array(out[:self.n_channels], dtype=np.uint16)

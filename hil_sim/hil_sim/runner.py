@@ -1,0 +1,129 @@
+"""The emulator: a band and a glove running the firmware core, in real time or as fast as possible."""
+from __future__ import annotations
+
+import threading
+import time
+from dataclasses import dataclass
+
+from .devices import VirtualDevice
+from .endpoints import MemoryEndpoint, PtyEndpoint, TcpEndpoint
+from .faults import FaultConfig
+from .forearm import Forearm, SessionFit
+from .glove import Glove
+from .native import BAND, GLOVE
+from .scenarios import make_scenario
+from .users import get_user
+
+import numpy as np
+
+__all__ = ["SimConfig", "Simulator"]
+
+
+@dataclass
+class SimConfig:
+    user: str = "train"
+    seed: int = 0
+    scenario: str = "protocol"
+    minutes: float = 600.0
+    realtime: bool = True
+    faults: str = ""
+    glove_faults: str = ""
+    link: str = "pty"        # pty, tcp, memory
+    tcp_port: int = 0
+    band: bool = True
+    glove: bool = True
+
+
+class Simulator:
+    def __init__(self, cfg: SimConfig) -> None:
+        self.cfg = cfg
+        user = get_user(cfg.user)
+        rng = np.random.default_rng(cfg.seed)
+        self.fit = SessionFit.random(rng)
+        self.scenario = make_scenario(cfg.scenario, cfg.minutes, cfg.seed)
+        self.devices: dict[str, VirtualDevice] = {}
+        if cfg.band:
+            self.devices["band"] = VirtualDevice(BAND, Forearm(user, self.fit, cfg.seed), self.scenario,
+                                                 self._endpoint("band", 0), FaultConfig.parse(cfg.faults), cfg.seed)
+        if cfg.glove:
+            self.devices["glove"] = VirtualDevice(GLOVE, Glove(cfg.seed), self.scenario,
+                                                  self._endpoint("glove", 1), FaultConfig.parse(cfg.glove_faults),
+                                                  cfg.seed)
+        self._thread: threading.Thread | None = None
+        self._stop = threading.Event()
+        self.t_s = 0.0
+        self.error: BaseException | None = None
+
+    def _endpoint(self, name: str, index: int):
+        if self.cfg.link == "memory":
+            return MemoryEndpoint()
+        if self.cfg.link == "tcp":
+            return TcpEndpoint(self.cfg.tcp_port + index if self.cfg.tcp_port else 0)
+        directory = getattr(self, "_dir", None)
+        ep = PtyEndpoint(name, directory)
+        self._dir = ep.dir
+        return ep
+
+    def port(self, name: str) -> str:
+        return self.devices[name].endpoint.path
+
+    # ---- driving time ----
+    def step(self, t_s: float) -> int:
+        """Run every device to virtual time t_s; returns bytes the links still hold back."""
+        held = 0
+        for d in self.devices.values():
+            d.pump(t_s)
+            d.run_until(t_s)
+            held += d.pump(t_s)
+        self.t_s = t_s
+        return held
+
+    def run_realtime(self, duration_s: float | None = None) -> None:
+        t0 = time.monotonic() - self.t_s
+        while not self._stop.is_set():
+            now = time.monotonic() - t0
+            if duration_s is not None and now >= duration_s:
+                break
+            self.step(now)
+            self._stop.wait(0.0005)
+
+    def run_fast(self, duration_s: float, step_s: float = 0.05) -> None:
+        """As fast as possible, never dropping: virtual time waits while a link is backed up."""
+        t = self.t_s
+        while not self._stop.is_set() and t < duration_s:
+            if self.step(t) > 0:
+                for d in self.devices.values():
+                    d.endpoint.wait(0.01)
+                continue
+            t = min(t + step_s, duration_s)
+
+    def start(self) -> "Simulator":
+        def target():
+            try:
+                if self.cfg.realtime:
+                    self.run_realtime()
+                else:
+                    self.run_fast(self.scenario.duration_s)
+            except BaseException as e:  # surfaced to the caller through .error
+                self.error = e
+        self._thread = threading.Thread(target=target, name="telefmg-sim", daemon=True)
+        self._thread.start()
+        return self
+
+    def stop(self) -> None:
+        self._stop.set()
+        if self._thread is not None:
+            self._thread.join(timeout=5)
+        for d in self.devices.values():
+            d.close()
+            if isinstance(d.endpoint, TcpEndpoint):
+                d.endpoint.shutdown()
+
+    def fault_logs(self) -> dict[str, dict]:
+        return {name: d.injector.log.as_dict() for name, d in self.devices.items()}
+
+    def __enter__(self) -> "Simulator":
+        return self.start()
+
+    def __exit__(self, *exc) -> None:
+        self.stop()

@@ -1,0 +1,161 @@
+"""Motion scenarios: hand-state keyframes joined by minimum-jerk transitions, sampled at any times.
+
+Hand state: 10 joint angles (deg; MCP x5 then PIP x5, thumb first), wrist flexion and deviation (deg),
+forearm rotation (deg, + = pronation) and grip force (0..1).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+__all__ = ["HandState", "Scenario", "SCENARIOS", "GESTURES", "GRASPS", "make_scenario", "REST_POSE"]
+
+N_STATE = 14  # 10 angles, wrist flex, wrist dev, rotation, grip
+MAX_DEG = np.array([60, 90, 90, 90, 90, 80, 100, 100, 100, 100], dtype=float)
+REST_POSE = np.array([10, 12, 14, 16, 18, 8, 15, 18, 20, 22], dtype=float)
+
+
+def pose(mcp, pip) -> np.ndarray:
+    return np.array(list(mcp) + list(pip), dtype=float)
+
+
+FIST = pose([50, 85, 88, 88, 88], [60, 95, 98, 98, 98])
+GESTURES = {
+    "open_hand": (pose([0, 0, 0, 0, 0], [0, 0, 0, 0, 0]), 0.0),
+    "close_hand": (FIST, 0.3),
+    "index_point": (pose([50, 0, 88, 88, 88], [60, 0, 98, 98, 98]), 0.2),
+    "thumbs_up": (pose([0, 85, 88, 88, 88], [0, 95, 98, 98, 98]), 0.2),
+    "v_sign": (pose([50, 0, 0, 88, 88], [60, 0, 0, 98, 98]), 0.2),
+}
+GRASPS = {
+    "ball": (pose([40, 45, 45, 45, 45], [35, 50, 50, 50, 50]), 0.5),
+    "bottle": (pose([35, 55, 55, 55, 55], [30, 45, 45, 45, 45]), 0.6),
+    "pole": (pose([45, 75, 78, 80, 82], [55, 85, 85, 85, 85]), 0.8),
+    "pinch": (pose([35, 38, 20, 20, 20], [30, 40, 20, 20, 20]), 0.35),
+    "four_finger_lift": (pose([10, 30, 30, 30, 30], [10, 85, 88, 88, 88]), 0.7),
+}
+
+
+@dataclass
+class HandState:
+    t: np.ndarray        # (T,) s
+    angles: np.ndarray   # (T, 10) deg
+    wrist: np.ndarray    # (T, 2) flexion, deviation, deg
+    rotation: np.ndarray  # (T,) deg
+    grip: np.ndarray     # (T,) 0..1
+
+    def __len__(self) -> int:
+        return len(self.t)
+
+
+class Scenario:
+    """Keyframes (time, state) with named segments; sample() interpolates with minimum jerk."""
+
+    def __init__(self, times: np.ndarray, states: np.ndarray, segments: list[tuple[float, float, str]]):
+        self.times, self.states, self.segments = times, states, segments
+
+    @property
+    def duration_s(self) -> float:
+        return float(self.times[-1])
+
+    def sample(self, t: np.ndarray) -> HandState:
+        t = np.clip(np.asarray(t, dtype=float), 0.0, self.times[-1])
+        i = np.clip(np.searchsorted(self.times, t, side="right") - 1, 0, len(self.times) - 2)
+        t0, t1 = self.times[i], self.times[i + 1]
+        s = np.clip((t - t0) / np.maximum(t1 - t0, 1e-9), 0.0, 1.0)
+        w = (10 * s**3 - 15 * s**4 + 6 * s**5)[:, None]
+        x = self.states[i] * (1 - w) + self.states[i + 1] * w
+        return HandState(t, x[:, :10], x[:, 10:12], x[:, 12], np.clip(x[:, 13], 0, 1))
+
+    def segment_at(self, t: float) -> str:
+        for a, b, name in self.segments:
+            if a <= t < b:
+                return name
+        return self.segments[-1][2] if self.segments else ""
+
+
+class _Builder:
+    def __init__(self, rng: np.random.Generator, arm_motion: bool) -> None:
+        self.rng, self.arm_motion = rng, arm_motion
+        self.times: list[float] = [0.0]
+        self.states: list[np.ndarray] = [self._state(REST_POSE, 0.0, calm=True)]
+        self.segments: list[tuple[float, float, str]] = []
+
+    def _state(self, angles, grip, calm=False) -> np.ndarray:
+        arm = np.zeros(3) if calm or not self.arm_motion else self.rng.normal(0, [15, 8, 25])
+        return np.concatenate([np.clip(angles, 0, MAX_DEG), arm, [grip]])
+
+    def hold(self, angles, grip, move_s, hold_s, calm=False) -> None:
+        st = self._state(angles, grip, calm)
+        self.times += [self.times[-1] + move_s, self.times[-1] + move_s + hold_s]
+        self.states += [st, st]
+
+    def segment(self, name: str, fn) -> None:
+        start = self.times[-1]
+        fn()
+        self.segments.append((start, self.times[-1], name))
+
+    def relax(self, seconds: float) -> None:
+        self.segment("relax", lambda: self.hold(REST_POSE, 0.0, 1.0, seconds - 1.0, calm=True))
+
+    def fingers(self, k: int, seconds: float) -> None:
+        def run():
+            end = self.times[-1] + seconds
+            while self.times[-1] < end:
+                chosen = self.rng.choice(5, size=k, replace=False)
+                amp = self.rng.uniform(0.2, 1.0)
+                target = REST_POSE.copy()
+                for f in chosen:
+                    mcp = amp * MAX_DEG[f] * self.rng.uniform(0.7, 1.0)
+                    target[f] = mcp
+                    target[5 + f] = min(MAX_DEG[5 + f], mcp * self.rng.uniform(0.6, 1.3))
+                move = self.rng.uniform(0.4, 1.2)
+                self.hold(target, 0.1 * amp, move, self.rng.uniform(0.1, 0.6))
+                self.hold(REST_POSE * self.rng.uniform(0.3, 1.2), 0.0, move, self.rng.uniform(0.1, 0.5))
+        self.segment(f"fingers_{k}", run)
+
+    def poses(self, table: dict, names, repeats: int) -> None:
+        for _ in range(repeats):
+            for name in names:
+                angles, grip = table[name]
+                jitter = self.rng.normal(0, 4, 10)
+                self.segment(name, lambda a=angles + jitter, g=grip: (
+                    self.hold(a, g, self.rng.uniform(0.6, 1.0), self.rng.uniform(2.0, 3.0)),
+                    self.hold(REST_POSE, 0.0, 0.8, 0.7)))
+
+    def build(self) -> Scenario:
+        return Scenario(np.array(self.times), np.array(self.states), self.segments)
+
+
+def _protocol(b: _Builder, minutes: float) -> None:
+    """The paper's collection order: relax, single fingers, then pairs, up to all five, arm moving."""
+    total = minutes * 60.0
+    b.relax(min(10.0, total * 0.1))
+    per = max((total - b.times[-1]) / 5.0, 2.0)
+    for k in range(1, 6):
+        b.fingers(k, per)
+
+
+SCENARIOS = ("protocol", "relax", "single", "pairs", "all", "gestures", "grasps", "tasks")
+
+
+def make_scenario(name: str = "protocol", minutes: float = 10.0, seed: int = 0, arm_motion: bool = True) -> Scenario:
+    if name not in SCENARIOS:
+        from telefmg.errors import ErrorCode, TeleFMGError
+        raise TeleFMGError(ErrorCode.BAD_ARGUMENT, f"unknown scenario {name!r}; choose one of {', '.join(SCENARIOS)}")
+    b = _Builder(np.random.default_rng(seed), arm_motion)
+    total = minutes * 60.0
+    if name == "protocol":
+        _protocol(b, minutes)
+    elif name == "relax":
+        b.relax(total)
+    elif name in ("single", "pairs", "all"):
+        b.relax(min(10.0, total * 0.2))
+        b.fingers({"single": 1, "pairs": 2, "all": 5}[name], total - b.times[-1])
+    else:
+        b.relax(min(8.0, total * 0.2))
+        table = {"gestures": GESTURES, "grasps": GRASPS, "tasks": {**GESTURES, **GRASPS}}[name]
+        per_round = len(table) * 5.0
+        b.poses(table, list(table), max(1, int((total - b.times[-1]) // per_round)))
+    return b.build()

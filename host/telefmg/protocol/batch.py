@@ -1,0 +1,161 @@
+"""Vectorised decoding of many DATA frames at once: COBS, CRC and fields in numpy.
+
+Frames of the common encoded length for a channel count are stacked into a 2-D array and decoded
+column-wise; anything else falls back to the scalar codec, so the result is the same either way.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .framing import CRC_TABLE, classify, FrameStatus
+from .messages import ProtocolError, decode
+from .wire import MsgType
+
+__all__ = ["DataBatch", "split_frames", "decode_data_frames", "data_encoded_len"]
+
+_CRC = np.array(CRC_TABLE, dtype=np.uint16)
+
+
+def _crc16_word_table() -> np.ndarray:
+    # The register is 16 bits wide, so two bytes at once: crc' = T16[crc ^ (b0 << 8 | b1)],
+    # where T16[x] is x shifted through 16 zero bits.
+    x = np.arange(65536, dtype=np.uint32)
+    for _ in range(2):
+        x = ((x << 8) & 0xFFFF) ^ _CRC[(x >> 8) & 0xFF]
+    return x.astype(np.uint16)
+
+
+_CRC16 = _crc16_word_table()
+
+
+def data_encoded_len(n_channels: int) -> int:
+    payload = 1 + 4 + 4 + 1 + 2 + 2 + 1 + 2 * n_channels + 2
+    return payload + payload // 254 + 1
+
+
+@dataclass
+class DataBatch:
+    seq: np.ndarray          # (N,) uint32
+    t_us: np.ndarray         # (N,) uint32
+    flags: np.ndarray        # (N,) uint8
+    baseline_id: np.ndarray  # (N,) uint16
+    dropped: np.ndarray      # (N,) uint16
+    raw: np.ndarray          # (N, n) uint16
+
+    def __len__(self) -> int:
+        return len(self.seq)
+
+    @classmethod
+    def empty(cls, n: int) -> "DataBatch":
+        z = np.zeros(0)
+        return cls(z.astype(np.uint32), z.astype(np.uint32), z.astype(np.uint8), z.astype(np.uint16),
+                   z.astype(np.uint16), np.zeros((0, n), np.uint16))
+
+
+def split_frames(buf: bytes | bytearray | memoryview) -> tuple[np.ndarray, np.ndarray, int]:
+    """Start and end offsets of complete COBS blocks in buf, and the offset where the tail begins."""
+    arr = np.frombuffer(buf, dtype=np.uint8)
+    ends = np.flatnonzero(arr == 0)
+    if len(ends) == 0:
+        return np.zeros(0, np.int64), np.zeros(0, np.int64), 0
+    starts = np.concatenate([[0], ends[:-1] + 1])
+    keep = ends > starts
+    return starts[keep], ends[keep], int(ends[-1] + 1)
+
+
+def _cobs_decode_rows(enc: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """enc (N, L) COBS blocks of length L < 255 -> (decoded (N, L-1), ok mask)."""
+    n, length = enc.shape
+    out = enc[:, 1:].copy()
+    pos = np.zeros(n, np.int64)
+    ok = np.ones(n, bool)
+    rows = np.arange(n)
+    active = np.ones(n, bool)
+    while active.any():
+        code = enc[rows[active], pos[active]].astype(np.int64)
+        bad = code == 0
+        if bad.any():
+            ok[rows[active][bad]] = False
+        nxt = pos[active] + code
+        idx = rows[active]
+        over = nxt > length
+        ok[idx[over]] = False
+        inside = (nxt < length) & ~over & ~bad
+        out[idx[inside], nxt[inside] - 1] = 0
+        pos[idx] = nxt
+        active[idx[~inside]] = False
+    return out, ok
+
+
+def _crc_rows(data: np.ndarray) -> np.ndarray:
+    crc = np.full(data.shape[0], 0xFFFF, np.uint16)
+    pairs = data.shape[1] // 2
+    words = (data[:, 0:2 * pairs:2].astype(np.uint16) << np.uint16(8)) | data[:, 1:2 * pairs:2]
+    for col in range(pairs):
+        crc = _CRC16[crc ^ words[:, col]]
+    if data.shape[1] % 2:
+        crc = (crc << np.uint16(8)) ^ _CRC[(crc >> np.uint16(8)) ^ data[:, -1]]
+    return crc
+
+
+def decode_data_frames(buf: bytes | bytearray, n_channels: int):
+    """Decode every complete frame in buf.
+
+    Returns (batch of DATA frames in stream order, list of other decoded Messages, count of corrupt
+    frames, offset of the unconsumed tail).
+    """
+    starts, ends, tail = split_frames(buf)
+    arr = np.frombuffer(buf, dtype=np.uint8)
+    length = data_encoded_len(n_channels)
+    lens = ends - starts
+    fast = lens == length
+    good_rows: list[np.ndarray] = []
+    order_fast = np.flatnonzero(fast)
+    corrupt = 0
+    if len(order_fast):
+        windows = np.lib.stride_tricks.sliding_window_view(arr, length)
+        dec, ok = _cobs_decode_rows(windows[starts[order_fast]])
+        body = dec[:, :-2]
+        crc_ok = _crc_rows(body) == (dec[:, -2].astype(np.uint16) | (dec[:, -1].astype(np.uint16) << 8))
+        is_data = (body[:, 0] == MsgType.DATA) & (body[:, 14] == n_channels)
+        good = ok & crc_ok & is_data
+        corrupt += int((~(ok & crc_ok)).sum())
+        good_rows.append(body[good])
+        # Valid frames of this length that are not DATA go the scalar way.
+        fast[order_fast[ok & crc_ok & ~is_data]] = False
+        fast[order_fast[~(ok & crc_ok)]] = True
+    others = []
+    slow_data = []
+    for i in np.flatnonzero(~fast):
+        status, payload = classify(bytes(arr[starts[i]:ends[i]]))
+        if status is not FrameStatus.FRAME:
+            corrupt += 1
+            continue
+        try:
+            msg = decode(payload)
+        except ProtocolError:
+            corrupt += 1
+            continue
+        if msg.type == MsgType.DATA and msg["n"] == n_channels:
+            slow_data.append((int(starts[i]), np.frombuffer(payload, np.uint8)))
+        else:
+            others.append(msg)
+    rows = good_rows[0] if good_rows else np.zeros((0, 15 + 2 * n_channels), np.uint8)
+    if slow_data:  # only for payloads past 254 bytes, which COBS lengthens: merge back by sequence
+        rows = np.concatenate([rows, np.stack([p for _, p in slow_data])])
+    batch = _fields(np.ascontiguousarray(rows), n_channels)
+    if slow_data:
+        order = np.argsort(batch.seq, kind="stable")
+        batch = DataBatch(*(getattr(batch, k)[order] for k in ("seq", "t_us", "flags", "baseline_id", "dropped", "raw")))
+    return batch, others, corrupt, tail
+
+
+def _fields(rows: np.ndarray, n: int) -> DataBatch:
+    if len(rows) == 0:
+        return DataBatch.empty(n)
+    le = lambda a, b: rows[:, a:b].copy().view("<u" + str(b - a)).ravel()  # noqa: E731
+    raw = rows[:, 15:15 + 2 * n].copy().view("<u2").reshape(len(rows), n)
+    return DataBatch(le(1, 5).astype(np.uint32), le(5, 9).astype(np.uint32), rows[:, 9].copy(),
+                     le(10, 12).astype(np.uint16), le(12, 14).astype(np.uint16), raw.astype(np.uint16))

@@ -1,0 +1,1 @@
+"""TeleFMG models: the paper TCN and baselines, training, evaluation, export."""
