@@ -71,3 +71,7 @@ $(NATIVE_LIB): $(CORE_SRC) $(NATIVE_SRC) $(wildcard firmware/core/*.hpp firmware
 	$(CXX) $(CXXFLAGS_COMMON) -O2 -fPIC -shared $(CORE_SRC) $(NATIVE_SRC) -o $@
 
 native: $(NATIVE_LIB)  ## build the firmware core for the emulator (shared library for hil_sim)
+
+demo: setup native  ## emulator: start the band, capture a baseline, stream calibrated frames
+	$(VENV)/bin/telefmg baseline --port 'sim://?seed=1' --frames 60 --max-spread 200
+	$(VENV)/bin/telefmg stream --port 'sim://?seed=1' --count 40 --stats

@@ -129,15 +129,22 @@ class _Builder:
 
 
 def _protocol(b: _Builder, minutes: float) -> None:
-    """The paper's collection order: relax, single fingers, then pairs, up to all five, arm moving."""
+    """The paper's collection order: relax, single fingers, then pairs, up to all five, arm moving;
+    long runs repeat it in rounds of about ten minutes."""
     total = minutes * 60.0
-    b.relax(min(10.0, total * 0.1))
-    per = max((total - b.times[-1]) / 5.0, 2.0)
-    for k in range(1, 6):
-        b.fingers(k, per)
+    while b.times[-1] < total - 1.0:
+        left = total - b.times[-1]
+        round_s = left if left < 900 else 600.0
+        b.relax(min(10.0, round_s * 0.1))
+        per = max((round_s - min(10.0, round_s * 0.1)) / 5.0, 2.0)
+        for k in range(1, 6):
+            b.fingers(k, per)
 
 
-SCENARIOS = ("protocol", "relax", "single", "pairs", "all", "gestures", "grasps", "tasks")
+SCENARIOS = ("protocol", "relax", "single", "pairs", "all", "gestures", "grasps", "tasks", "calibration")
+# The glove-calibrate timeline (telefmg/cli_record.py): 2 s lead, then per pose 1 s move + 4 s hold.
+CALIBRATION_POSES = (np.zeros(10), np.array([30, 45, 45, 45, 45, 40, 50, 50, 50, 50], float),
+                     np.array([60, 90, 90, 90, 90, 80, 100, 100, 100, 100], float))
 
 
 def make_scenario(name: str = "protocol", minutes: float = 10.0, seed: int = 0, arm_motion: bool = True) -> Scenario:
@@ -148,6 +155,11 @@ def make_scenario(name: str = "protocol", minutes: float = 10.0, seed: int = 0, 
     total = minutes * 60.0
     if name == "protocol":
         _protocol(b, minutes)
+    elif name == "calibration":
+        b.segment("relax", lambda: b.hold(REST_POSE, 0.0, 0.5, 1.5, calm=True))
+        while b.times[-1] < total:
+            for k, angles in enumerate(CALIBRATION_POSES):
+                b.segment(f"calibration_{k}", lambda a=angles: b.hold(a, 0.0, 1.0, 4.0, calm=True))
     elif name == "relax":
         b.relax(total)
     elif name in ("single", "pairs", "all"):

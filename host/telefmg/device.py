@@ -23,6 +23,9 @@ from .transport import open_serial, parse_sim_url
 
 __all__ = ["Device", "Band", "Glove", "open", "DeviceInfo", "HostStats"]
 
+_SIMS: dict = {}  # sim:// options -> [Simulator, users]
+_SIMS_LOCK = threading.Lock()
+
 
 @dataclass
 class DeviceInfo:
@@ -132,15 +135,25 @@ class Device:
             raise TeleFMGError(ErrorCode.MISSING_EXTRA,
                                "sim:// needs the emulator: pip install -e hil_sim (see README)") from None
         o = parse_sim_url(url)
-        which = o.get("device", "band")
+        which = o.pop("device", "band")
         if which not in ("band", "glove"):
             raise TeleFMGError(ErrorCode.BAD_ARGUMENT, "sim:// device must be band or glove")
-        cfg = SimConfig(user=o.get("user", "train"), seed=int(o.get("seed", 0)), scenario=o.get("scenario", "protocol"),
-                        minutes=float(o.get("minutes", 600)), realtime=o.get("realtime", "1") not in ("0", "false"),
-                        faults=o.get("faults", "") if which == "band" else "",
-                        glove_faults=o.get("faults", "") if which == "glove" else "",
-                        band=which == "band", glove=which == "glove")
-        self._sim = Simulator(cfg).start()
+        # Band and glove URLs with the same options share one emulator, so they see the same hand.
+        key = tuple(sorted(o.items()))
+        with _SIMS_LOCK:
+            entry = _SIMS.get(key)
+            if entry is None or entry[0].error is not None or entry[0]._stop.is_set():
+                try:
+                    cfg = SimConfig(user=o.get("user", "train"), seed=int(o.get("seed", 0)),
+                                    scenario=o.get("scenario", "protocol"), minutes=float(o.get("minutes", 600)),
+                                    realtime=o.get("realtime", "1") not in ("0", "false"),
+                                    faults=o.get("faults", ""), glove_faults=o.get("glove_faults", ""))
+                except ValueError as e:
+                    raise TeleFMGError(ErrorCode.BAD_ARGUMENT, f"bad sim:// option: {e}") from None
+                entry = [Simulator(cfg).start(), 0]
+                _SIMS[key] = entry
+            entry[1] += 1
+        self._sim, self._sim_key = entry[0], key
         self.sim_port = self._sim.port(which)
         return open_serial(self.sim_port)
 
@@ -150,7 +163,13 @@ class Device:
         except Exception:
             pass
         if self._sim is not None:
-            self._sim.stop()
+            with _SIMS_LOCK:
+                entry = _SIMS.get(self._sim_key)
+                if entry is not None:
+                    entry[1] -= 1
+                    if entry[1] <= 0:
+                        del _SIMS[self._sim_key]
+                        self._sim.stop()
             self._sim = None
 
     @property

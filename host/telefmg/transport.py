@@ -27,7 +27,7 @@ def parse_sim_url(url: str) -> dict:
     """`sim://?user=user2&seed=3&faults=loss=1&scenario=gestures&realtime=0&device=glove`."""
     q = parse_qs(urlparse(url).query, keep_blank_values=True)
     opts = {k: v[-1] for k, v in q.items()}
-    known = {"user", "seed", "faults", "scenario", "realtime", "device", "minutes", "firmware"}
+    known = {"user", "seed", "faults", "glove_faults", "scenario", "realtime", "device", "minutes", "firmware"}
     unknown = set(opts) - known
     if unknown:
         raise TeleFMGError(ErrorCode.BAD_ARGUMENT,

@@ -1,0 +1,113 @@
+"""Labelled emulator sessions through the full path: firmware core -> native port -> wire bytes ->
+host batch decoder -> glove calibration -> HDF5 recording (the format of `telefmg record`)."""
+from __future__ import annotations
+
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from telefmg.errors import ErrorCode, TeleFMGError
+from telefmg.frames import Frames
+from telefmg.glove import nominal_calibration
+from telefmg.protocol import MsgType, encode_frame
+from telefmg.protocol.batch import decode_data_frames
+from telefmg.recording import RecordingWriter
+
+from .runner import SimConfig, Simulator
+from .users import get_user
+
+__all__ = ["generate_dataset", "run_session"]
+
+BASELINE_AT_S, BASELINE_FRAMES = 2.0, 100
+
+
+class _Decoded:
+    """Host-side view of one device's byte stream."""
+
+    def __init__(self, n: int) -> None:
+        self.n, self.buf, self.parts, self.baselines, self.corrupt = n, bytearray(), [], {}, 0
+
+    def feed(self, data: bytes) -> None:
+        self.buf += data
+        batch, others, corrupt, tail = decode_data_frames(self.buf, self.n)
+        del self.buf[:tail]
+        self.corrupt += corrupt
+        for m in others:
+            if m.type == MsgType.BASELINE and m["valid"]:
+                self.baselines[m["id"]] = (np.array(m["mean"], np.float32), np.array(m["spread"], np.float32))
+            elif m.type == MsgType.NAK:
+                raise TeleFMGError(ErrorCode.NAK, f"emulated device refused a command: {m.fields}")
+        if len(batch):
+            self.parts.append(batch)
+
+    def frames(self, t0_epoch: float) -> Frames:
+        seq = np.concatenate([b.seq for b in self.parts]).astype(np.int64)
+        t_us = np.concatenate([b.t_us for b in self.parts]).astype(np.int64)
+        raw = np.concatenate([b.raw for b in self.parts])
+        flags = np.concatenate([b.flags for b in self.parts])
+        ids = np.concatenate([b.baseline_id for b in self.parts])
+        cal = raw.astype(np.float32)
+        for bid, (mean, _) in self.baselines.items():
+            cal[ids == bid] -= mean
+        t_host = t0_epoch + t_us / 1e6
+        return Frames(seq, t_us, t_host, t_host, flags, ids, raw, cal, (4, 7) if self.n == 28 else (2, 5))
+
+
+def run_session(user: str, seed: int, minutes: float, rate_hz: int = 40, scenario: str = "protocol"):
+    """One session in fast mode; returns (band Frames, glove Frames, true angles at band frames, sim)."""
+    sim = Simulator(SimConfig(user=user, seed=seed, scenario=scenario, minutes=minutes, realtime=False, link="memory"))
+    band, glove = sim.devices["band"], sim.devices["glove"]
+    for d in (band, glove):
+        d.endpoint.inbox.append(encode_frame(MsgType.START, {"rate_hz": rate_hz, "oversampling": 4}))
+    hosts = {"band": _Decoded(28), "glove": _Decoded(10)}
+    end = sim.scenario.duration_s
+    t, step, captured = 0.0, 0.5, False
+    while t < end:
+        t = min(t + step, end)
+        if not captured and t >= BASELINE_AT_S:
+            band.endpoint.inbox.append(encode_frame(MsgType.CAPTURE_BASELINE, {"frames": BASELINE_FRAMES, "max_spread": 400}))
+            captured = True
+        sim.step(t)
+        for name, d in sim.devices.items():
+            hosts[name].feed(bytes(d.endpoint.outbox))
+            d.endpoint.outbox.clear()
+    t0 = time.time()
+    bf, gf = hosts["band"].frames(t0), hosts["glove"].frames(t0)
+    truth = sim.scenario.sample(bf.t_device_us / 1e6).angles.astype(np.float32)
+    sim.stop()
+    return bf, gf, truth, hosts["band"].baselines
+
+
+def generate_dataset(out_dir: str | Path, user: str, sessions: int, minutes: float, rate_hz: int = 40,
+                     scenario: str = "protocol", seed: int = 0, force: bool = False, progress: bool = False) -> Path:
+    if sessions < 1 or minutes <= 0:
+        raise TeleFMGError(ErrorCode.BAD_ARGUMENT, "--sessions must be >= 1 and --minutes > 0")
+    u = get_user(user)
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    path = out / f"{user}.h5"
+    if path.exists() and not force:
+        raise TeleFMGError(ErrorCode.FILE_EXISTS, f"{path} exists; pass --force to overwrite")
+    cal = nominal_calibration()
+    user_meta = {"name": u.name, "forearm_length_cm": u.forearm_length_cm,
+                 "lower_circumference_cm": u.lower_circumference_cm, "upper_circumference_cm": u.upper_circumference_cm}
+    for s in range(sessions):
+        t_start = time.perf_counter()
+        bf, gf, truth, baselines = run_session(user, seed * 1000 + s, minutes, rate_hz, scenario)
+        glove_angles = cal.apply(gf.raw)
+        labels = np.stack([np.interp(bf.t_device_us, gf.t_device_us, glove_angles[:, j]) for j in range(10)], 1)
+        with RecordingWriter(path, append=s > 0, force=force and s == 0, user=user_meta,
+                             band_info={"n": 28, "grid_rows": 4, "grid_cols": 7, "emulated": True},
+                             glove_info={"n": 10}, rate_hz=rate_hz, glove_calibration=cal.to_json(),
+                             notes=f"hil_sim scenario={scenario} seed={seed * 1000 + s}", with_true_angles=True) as w:
+            for bid, (mean, spread) in baselines.items():
+                w.write_baseline(bid, mean, spread)
+            w.write_frames("band", bf)
+            w.write_frames("glove", gf, glove_angles)
+            w.write_labels(labels.astype(np.float32), truth)
+        if progress:
+            print(f"  {user} session {s + 1}/{sessions}: {len(bf)} frames in {time.perf_counter() - t_start:.1f} s",
+                  file=sys.stderr)
+    return path

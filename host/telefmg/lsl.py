@@ -1,0 +1,24 @@
+"""LSL outlet with channel metadata (optional: pip install pylsl)."""
+from __future__ import annotations
+
+from .errors import ErrorCode, TeleFMGError
+
+__all__ = ["make_outlet"]
+
+
+def make_outlet(info, rate_hz: float, name: str = "TeleFMG", kind: str = "FMG"):
+    try:
+        import pylsl
+    except ImportError:
+        raise TeleFMGError(ErrorCode.MISSING_EXTRA, "--lsl needs pylsl: pip install 'telefmg[lsl]'") from None
+    n = info.n
+    si = pylsl.StreamInfo(name, kind, n, rate_hz, "float32", f"telefmg-{info.kind}")
+    chans = si.desc().append_child("channels")
+    for i, s in enumerate(info.sensors):
+        ch = chans.append_child("channel")
+        ch.append_child_value("label", f"ch{i}_r{s['row']}c{s['col']}")
+        ch.append_child_value("unit", "adc_counts_minus_baseline")
+        ch.append_child_value("bank", str(s["bank"]))
+        ch.append_child_value("input", str(s["input"]))
+    si.desc().append_child_value("grid", f"{info.grid_rows}x{info.grid_cols}")
+    return pylsl.StreamOutlet(si)
