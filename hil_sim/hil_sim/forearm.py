@@ -143,7 +143,7 @@ class Forearm:
 
     def activate(self, u: np.ndarray, t: np.ndarray) -> np.ndarray:
         a = np.empty_like(u)
-        state = self.activation
+        state = u[0].copy() if self._last_t is None else self.activation  # at rest long before t = 0
         dts = np.diff(np.concatenate([[t[0] - 0.025 if self._last_t is None else self._last_t], t]))
         k_rise, k_fall = 1 - np.exp(-dts / TAU_RISE_S), 1 - np.exp(-dts / TAU_FALL_S)
         for i in range(len(t)):
