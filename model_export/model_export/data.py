@@ -1,0 +1,104 @@
+"""Sessions for training: recordings (docs/RECORDING.md) -> normalised arrays, chunks and windows."""
+from __future__ import annotations
+
+import hashlib
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from telefmg.errors import ErrorCode, TeleFMGError
+
+__all__ = ["Session", "load_recordings", "Normalizer", "data_hash", "split_sessions"]
+
+
+@dataclass
+class Session:
+    name: str
+    user: str
+    x: np.ndarray   # (T, rows, cols) calibrated pressure
+    y: np.ndarray   # (T, outputs) joint angles, deg
+    rate_hz: float = 40.0
+
+    def __len__(self) -> int:
+        return len(self.x)
+
+
+def load_recordings(paths, label: str = "angles", grid=(4, 7)) -> list[Session]:
+    """Every session of every file; `label` = 'angles' (glove) or 'true_angles' (emulator truth)."""
+    from telefmg.recording import list_sessions, open_recording
+    out = []
+    for p in paths:
+        f = open_recording(p)
+        try:
+            for name in list_sessions(f):
+                g = f[name]
+                if "labels" not in g or label not in g["labels"]:
+                    continue
+                y = g["labels"][label][()]
+                x = g["band/calibrated"][()]
+                n = min(len(x), len(y))
+                x, y = x[:n], y[:n]
+                ok = np.isfinite(y).all(1) & np.isfinite(x).all(1)
+                # frames before the session's baseline are raw counts, not calibrated: skip them
+                applied = (g["band/flags"][:n] & 0x04) != 0
+                keep = ok & applied
+                if keep.sum() < 100:
+                    continue
+                first = int(np.argmax(keep))
+                x, y = x[first:], y[first:]
+                import json
+                user = json.loads(g.attrs.get("user", "{}")).get("name", "")
+                out.append(Session(f"{Path(p).stem}/{name}", user, x.reshape(len(x), *grid).astype(np.float32),
+                                   y.astype(np.float32), float(g.attrs.get("rate_hz", 40))))
+        finally:
+            f.close()
+    if not out:
+        raise TeleFMGError(ErrorCode.BAD_FILE, f"no labelled sessions in {', '.join(map(str, paths))}; "
+                           "record with a glove (`telefmg record --glove`) or run `telefmg sim-dataset`")
+    return out
+
+
+def split_sessions(sessions: list[Session], n_test: int) -> tuple[list[Session], list[Session]]:
+    if n_test >= len(sessions):
+        raise TeleFMGError(ErrorCode.BAD_ARGUMENT, f"{len(sessions)} sessions cannot hold out {n_test} for testing")
+    return sessions[:-n_test] if n_test else sessions, sessions[-n_test:] if n_test else []
+
+
+@dataclass
+class Normalizer:
+    x_mean: np.ndarray
+    x_std: np.ndarray
+    y_mean: np.ndarray
+    y_std: np.ndarray
+
+    @classmethod
+    def fit(cls, sessions: list[Session]) -> "Normalizer":
+        x = np.concatenate([s.x.reshape(len(s), -1) for s in sessions])
+        y = np.concatenate([s.y for s in sessions])
+        return cls(x.mean(0), x.std(0) + 1e-3, y.mean(0), y.std(0) + 1e-3)
+
+    def as_dict(self) -> dict:
+        return {"x_mean": self.x_mean, "x_std": self.x_std, "y_mean": self.y_mean, "y_std": self.y_std}
+
+    @classmethod
+    def from_dict(cls, d: dict) -> "Normalizer":
+        return cls(*(np.asarray(d[k], np.float32) for k in ("x_mean", "x_std", "y_mean", "y_std")))
+
+    def x(self, x: np.ndarray) -> np.ndarray:
+        shape = x.shape
+        return ((x.reshape(*shape[:-2], -1) - self.x_mean) / self.x_std).reshape(shape).astype(np.float32)
+
+    def y(self, y: np.ndarray) -> np.ndarray:
+        return ((y - self.y_mean) / self.y_std).astype(np.float32)
+
+    def y_inverse(self, y: np.ndarray) -> np.ndarray:
+        return y * self.y_std + self.y_mean
+
+
+def data_hash(sessions: list[Session]) -> str:
+    h = hashlib.sha256()
+    for s in sessions:
+        h.update(np.ascontiguousarray(s.x).tobytes())
+        h.update(np.ascontiguousarray(s.y).tobytes())
+    return h.hexdigest()[:16]

@@ -1,0 +1,154 @@
+"""Training: sequence-to-sequence on long chunks for causal models (overlapping windows share compute,
+loss counted after the receptive-field warm-up), windows for the others; seeded, early stopping on
+validation sessions, a progress bar; CPU here, CUDA where present."""
+from __future__ import annotations
+
+import copy
+import math
+import time
+
+import numpy as np
+import torch
+from torch import nn
+
+from .config import ModelConfig, TrainConfig
+from .data import Normalizer, Session
+from .registry import MODE
+
+__all__ = ["train_model", "predict", "pick_device", "seed_everything", "Prepared"]
+
+
+def pick_device(name: str = "auto") -> torch.device:
+    if name == "auto":
+        return torch.device("cuda" if torch.cuda.is_available() else "cpu")
+    return torch.device(name)
+
+
+def seed_everything(seed: int) -> None:
+    torch.manual_seed(seed)
+    np.random.seed(seed)
+    torch.use_deterministic_algorithms(True, warn_only=True)
+
+
+class Prepared:
+    """Normalised sessions as tensors plus a sampler of chunks or windows."""
+
+    def __init__(self, sessions: list[Session], norm: Normalizer, device: torch.device) -> None:
+        self.x = [torch.from_numpy(norm.x(s.x)).to(device) for s in sessions]
+        self.y = [torch.from_numpy(norm.y(s.y)).to(device) for s in sessions]
+        self.lengths = np.array([len(s) for s in sessions])
+        self.device = device
+
+    @property
+    def frames(self) -> int:
+        return int(self.lengths.sum())
+
+    def chunks(self, rng, batch: int, length: int):
+        length = int(min(length, self.lengths.min()))
+        idx = rng.choice(len(self.x), size=batch, p=self.lengths / self.lengths.sum())
+        starts = [int(rng.integers(0, self.lengths[i] - length + 1)) for i in idx]
+        xb = torch.stack([self.x[i][s:s + length] for i, s in zip(idx, starts)])
+        yb = torch.stack([self.y[i][s:s + length] for i, s in zip(idx, starts)])
+        return xb, yb
+
+    def windows(self, rng, batch: int, window: int):
+        idx = rng.choice(len(self.x), size=batch, p=self.lengths / self.lengths.sum())
+        ends = [int(rng.integers(window - 1, self.lengths[i])) for i in idx]
+        xb = torch.stack([self.x[i][e - window + 1:e + 1] for i, e in zip(idx, ends)])
+        yb = torch.stack([self.y[i][e] for i, e in zip(idx, ends)])
+        return xb, yb
+
+
+def _step_loss(model, cfg: ModelConfig, tcfg: TrainConfig, data: Prepared, rng, loss_fn) -> torch.Tensor:
+    if MODE[cfg.kind] == "sequence":
+        xb, yb = data.chunks(rng, tcfg.batch_chunks, tcfg.chunk)
+        warm = cfg.receptive_field - 1
+        if tcfg.noise_std:
+            xb = xb + tcfg.noise_std * torch.randn_like(xb)
+        return loss_fn(model(xb)[:, warm:], yb[:, warm:])
+    xb, yb = data.windows(rng, tcfg.batch_windows, cfg.window)
+    if tcfg.noise_std:
+        xb = xb + tcfg.noise_std * torch.randn_like(xb)
+    return loss_fn(model(xb)[:, -1], yb)
+
+
+def steps_per_epoch(cfg: ModelConfig, tcfg: TrainConfig, frames: int) -> int:
+    if MODE[cfg.kind] == "sequence":
+        per = tcfg.batch_chunks * max(tcfg.chunk - cfg.receptive_field + 1, 1)
+    else:
+        per = tcfg.batch_windows
+    steps = math.ceil(frames / per)
+    return min(steps, tcfg.max_steps_per_epoch) if tcfg.max_steps_per_epoch else steps
+
+
+@torch.no_grad()
+def predict(model: nn.Module, cfg: ModelConfig, x_norm: np.ndarray, device=None, batch: int = 1024) -> np.ndarray:
+    """Normalised (T, rows, cols) -> normalised (T, outputs); frame t uses frames <= t only."""
+    device = device or next(model.parameters()).device
+    model.eval()
+    x = torch.from_numpy(np.ascontiguousarray(x_norm)).to(device)
+    if MODE[cfg.kind] == "sequence":
+        return model(x[None])[0].cpu().numpy()
+    h = cfg.window
+    if h == 1:
+        outs = [model(x[i:i + batch, None])[:, 0] for i in range(0, len(x), batch)]
+        return torch.cat(outs).cpu().numpy()
+    padded = torch.cat([x[:1].expand(h - 1, *x.shape[1:]), x])
+    win = padded.unfold(0, h, 1).permute(0, 3, 1, 2)  # (T, H, rows, cols)
+    outs = [model(win[i:i + batch])[:, -1] for i in range(0, len(win), batch)]
+    return torch.cat(outs).cpu().numpy()
+
+
+def _val_loss(model, cfg, sessions: list[Session], norm: Normalizer, device) -> float:
+    errs = []
+    skip = 64
+    for s in sessions:
+        p = predict(model, cfg, norm.x(s.x), device)
+        errs.append(np.mean((p[skip:] - norm.y(s.y)[skip:]) ** 2))
+    return float(np.mean(errs))
+
+
+def train_model(model: nn.Module, cfg: ModelConfig, tcfg: TrainConfig, train: list[Session], val_sessions: list[Session],
+                norm: Normalizer, progress: bool = True, lr: float | None = None) -> dict:
+    seed_everything(tcfg.seed)
+    if tcfg.threads:
+        torch.set_num_threads(tcfg.threads)
+    device = pick_device(tcfg.device)
+    model.to(device)
+    data = Prepared(train, norm, device)
+    opt = torch.optim.AdamW(model.parameters(), lr=lr or tcfg.lr, weight_decay=tcfg.weight_decay)
+    loss_fn = nn.MSELoss()
+    rng = np.random.default_rng(tcfg.seed)
+    steps = steps_per_epoch(cfg, tcfg, data.frames)
+    best, best_state, bad, history = math.inf, copy.deepcopy(model.state_dict()), 0, []
+    bar = None
+    if progress:
+        from tqdm import tqdm
+        bar = tqdm(total=tcfg.epochs * steps, desc=f"train {cfg.kind}", unit="step", leave=False)
+    for epoch in range(tcfg.epochs):
+        model.train()
+        t0, total = time.perf_counter(), 0.0
+        for _ in range(steps):
+            loss = _step_loss(model, cfg, tcfg, data, rng, loss_fn)
+            opt.zero_grad(set_to_none=True)
+            loss.backward()
+            opt.step()
+            total += loss.item()
+            if bar is not None:
+                bar.update(1)
+        val = _val_loss(model, cfg, val_sessions, norm, device) if val_sessions else total / steps
+        history.append({"epoch": epoch, "train_loss": total / steps, "val_loss": val,
+                        "seconds": time.perf_counter() - t0})
+        if bar is not None:
+            bar.set_postfix(val=f"{val:.3f}")
+        if val < best - 1e-5:
+            best, best_state, bad = val, copy.deepcopy(model.state_dict()), 0
+        else:
+            bad += 1
+            if bad >= tcfg.patience:
+                break
+    if bar is not None:
+        bar.close()
+    model.load_state_dict(best_state)
+    model.eval()
+    return {"history": history, "best_val_loss": best, "steps_per_epoch": steps, "device": str(device)}
