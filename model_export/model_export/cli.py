@@ -1,1 +1,175 @@
-def register(sub): pass
+"""`telefmg train | evaluate | benchmark | finetune | importance | export | external-check`."""
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+__all__ = ["register"]
+
+
+def _data_args(p, test_default: int = 1) -> None:
+    p.add_argument("--data", nargs="+", required=True, help="recordings (HDF5) from `telefmg record` or `sim-dataset`")
+    p.add_argument("--test-sessions", type=int, default=test_default, help="last N sessions held out")
+    p.add_argument("--label", default="angles", choices=["angles", "true_angles"],
+                   help="glove angles (default) or, for emulator data, the virtual hand's exact angles")
+
+
+def _train_args(p) -> None:
+    p.add_argument("--epochs", type=int, default=30)
+    p.add_argument("--lr", type=float, default=1e-3)
+    p.add_argument("--max-steps", type=int, default=0, help="cap steps per epoch (0: full passes)")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--device", default="auto", help="auto, cpu or cuda")
+    p.add_argument("--no-progress", action="store_true")
+
+
+def register(sub) -> None:
+    p = sub.add_parser("train", help="train a model on recordings")
+    _data_args(p)
+    _train_args(p)
+    p.add_argument("--model", default="tcn", choices=["tcn", "fcnn", "fcnn5", "cnn", "lstm", "transformer"])
+    p.add_argument("--out", required=True, help="checkpoint file (.pt)")
+    p.set_defaults(func=cmd_train)
+
+    p = sub.add_parser("evaluate", help="error of a checkpoint on held-out sessions (Table II)")
+    _data_args(p)
+    p.add_argument("--checkpoint", required=True)
+    p.add_argument("--all-sessions", action="store_true", help="evaluate on every session (e.g. another user)")
+    p.add_argument("--json", action="store_true")
+    p.set_defaults(func=cmd_evaluate)
+
+    p = sub.add_parser("benchmark", help="train all six models; Table I, Table II, ANOVA and Tukey")
+    _data_args(p, test_default=5)
+    _train_args(p)
+    p.add_argument("--models", default="tcn,fcnn,fcnn5,cnn,lstm,transformer")
+    p.add_argument("--out", required=True, help="directory for tables, JSON and checkpoints")
+    p.set_defaults(func=cmd_benchmark)
+
+    p = sub.add_parser("finetune", help="fine-tune on a new user: error against 1, 2, 5, 10 %% of the base data")
+    p.add_argument("--checkpoint", required=True)
+    p.add_argument("--base-frames", type=int, required=True, help="frames in the base training set")
+    p.add_argument("--user-data", nargs="+", required=True, help="new user's recordings; last session is the test")
+    p.add_argument("--fractions", default="0.01,0.02,0.05,0.1")
+    p.add_argument("--epochs", type=int, default=8)
+    p.add_argument("--lr", type=float, default=1e-5)
+    p.add_argument("--label", default="angles", choices=["angles", "true_angles"])
+    p.add_argument("--out", required=True, help="directory for the JSON and the PNG")
+    p.set_defaults(func=cmd_finetune)
+
+    p = sub.add_parser("importance", help="permutation feature importance per sensor (table + heatmap PNG)")
+    _data_args(p)
+    p.add_argument("--checkpoint", required=True)
+    p.add_argument("--out", required=True, help="directory")
+    p.set_defaults(func=cmd_importance)
+
+    p = sub.add_parser("export", help="export a checkpoint to ONNX (window model; TCN also a streaming step model)")
+    p.add_argument("--checkpoint", required=True)
+    p.add_argument("--out", required=True, help="directory")
+    p.add_argument("--name", default="model")
+    p.set_defaults(func=cmd_export)
+
+    p = sub.add_parser("external-check", help="the models on external FlexGrid CSVs vs ridge and the mean")
+    p.add_argument("--dir", required=True)
+    p.add_argument("--out", required=True)
+    _train_args(p)
+    p.set_defaults(func=cmd_external)
+
+
+def _load(args):
+    from .data import Normalizer, load_recordings, split_sessions
+    sessions = load_recordings(args.data, label=args.label)
+    train, test = split_sessions(sessions, args.test_sessions)
+    return train, test, Normalizer.fit(train)
+
+
+def _tcfg(args):
+    from .config import TrainConfig
+    return TrainConfig(epochs=args.epochs, lr=args.lr, max_steps_per_epoch=args.max_steps, seed=args.seed,
+                       device=args.device)
+
+
+def cmd_train(args) -> int:
+    from .data import data_hash
+    from .registry import build_model, default_config, save_checkpoint
+    from .train import train_model
+    train, test, norm = _load(args)
+    rows, cols = train[0].x.shape[1:]
+    cfg = default_config(args.model, rows, cols, train[0].y.shape[1])
+    model = build_model(cfg)
+    result = train_model(model, cfg, _tcfg(args), train, test, norm, progress=not args.no_progress)
+    meta = {"rate_hz": train[0].rate_hz, "data_hash": data_hash(train), "train_frames": sum(len(s) for s in train),
+            "sessions": [s.name for s in train], "history": result["history"]}
+    save_checkpoint(args.out, model, cfg, norm.as_dict(), meta)
+    print(json.dumps({"checkpoint": args.out, "best_val_loss": result["best_val_loss"],
+                      "epochs": len(result["history"]), "device": result["device"]}))
+    return 0
+
+
+def cmd_evaluate(args) -> int:
+    from .data import Normalizer, load_recordings, split_sessions
+    from .evaluate import angle_errors, markdown_table2, table2
+    from .registry import load_checkpoint
+    model, cfg, norm_d, _ = load_checkpoint(args.checkpoint)
+    sessions = load_recordings(args.data, label=args.label)
+    test = sessions if args.all_sessions else split_sessions(sessions, args.test_sessions)[1]
+    err = angle_errors(model, cfg, test, Normalizer.from_dict(norm_d))
+    out = {"mean_deg": float(err.mean()), "std_deg": float(err.mean(1).std()), "table2": table2(err)}
+    print(json.dumps(out) if args.json else f"mean error {out['mean_deg']:.2f} deg\n\n{markdown_table2(out['table2'])}")
+    return 0
+
+
+def cmd_benchmark(args) -> int:
+    from .benchmark import run_benchmark
+    md = run_benchmark(args, *_load(args), tcfg=_tcfg(args))
+    print(md)
+    return 0
+
+
+def cmd_finetune(args) -> int:
+    from .data import Normalizer, load_recordings, split_sessions
+    from .finetune import finetune_curve, plot_curve
+    from .registry import load_checkpoint
+    model, cfg, norm_d, _ = load_checkpoint(args.checkpoint)
+    sessions = load_recordings(args.user_data, label=args.label)
+    new_train, new_test = split_sessions(sessions, 1)
+    curve = finetune_curve(model, cfg, Normalizer.from_dict(norm_d), args.base_frames, new_train, new_test,
+                           tuple(float(f) for f in args.fractions.split(",")), args.epochs, args.lr)
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "finetune.json").write_text(json.dumps(curve, indent=1))
+    plot_curve({sessions[0].user or "new user": curve}, str(out / "finetune.png"))
+    print(json.dumps(curve))
+    return 0
+
+
+def cmd_importance(args) -> int:
+    from .data import Normalizer, load_recordings, split_sessions
+    from .importance import importance_heatmap, permutation_importance
+    from .registry import load_checkpoint
+    model, cfg, norm_d, _ = load_checkpoint(args.checkpoint)
+    test = split_sessions(load_recordings(args.data, label=args.label), args.test_sessions)[1]
+    imp = permutation_importance(model, cfg, test, Normalizer.from_dict(norm_d))
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "importance.json").write_text(json.dumps({"E_percent": imp.tolist()}))
+    importance_heatmap(imp, str(out / "importance.png"))
+    lines = ["| row | " + " | ".join(f"s{c}" for c in range(imp.shape[1])) + " |", "|---" * (imp.shape[1] + 1) + "|"]
+    lines += [f"| {r} | " + " | ".join(f"{v:.1f}" for v in imp[r]) + " |" for r in range(imp.shape[0])]
+    (out / "importance.md").write_text("\n".join(lines) + "\n")
+    print("\n".join(lines))
+    return 0
+
+
+def cmd_export(args) -> int:
+    from .export import export_onnx
+    from .registry import load_checkpoint
+    model, cfg, norm, meta = load_checkpoint(args.checkpoint)
+    paths = export_onnx(model, cfg, norm, args.out, meta.get("rate_hz", 40.0), meta.get("data_hash", ""), args.name)
+    print(json.dumps({k: str(v) for k, v in paths.items()}))
+    return 0
+
+
+def cmd_external(args) -> int:
+    from .external_check import run_external_check
+    print(run_external_check(args.dir, args.out, _tcfg(args), progress=not args.no_progress))
+    return 0

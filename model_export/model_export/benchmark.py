@@ -1,0 +1,45 @@
+"""Trains the six models on the same sessions and writes Table I, Table II and the tests."""
+from __future__ import annotations
+
+import json
+import time
+from pathlib import Path
+
+from .data import data_hash
+from .evaluate import angle_errors, markdown_table1, markdown_table2, stats_tests, table1, table2
+from .registry import build_model, default_config, save_checkpoint
+from .train import train_model
+
+__all__ = ["run_benchmark"]
+
+NAMES = {"tcn": "TCN", "fcnn": "FC-NN", "fcnn5": "5xFC-NN", "cnn": "CNN", "lstm": "LSTM", "transformer": "Transformer"}
+
+
+def run_benchmark(args, train, test, norm, tcfg) -> str:
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    rows, cols = train[0].x.shape[1:]
+    errors, timings = {}, {}
+    for kind in args.models.split(","):
+        cfg = default_config(kind, rows, cols, train[0].y.shape[1])
+        model = build_model(cfg)
+        t0 = time.perf_counter()
+        res = train_model(model, cfg, tcfg, train, test, norm, progress=not args.no_progress)
+        timings[NAMES[kind]] = {"train_s": time.perf_counter() - t0, "epochs": len(res["history"])}
+        save_checkpoint(out / f"{kind}.pt", model, cfg, norm.as_dict(),
+                        {"rate_hz": train[0].rate_hz, "data_hash": data_hash(train), "history": res["history"],
+                         "train_frames": sum(len(s) for s in train)})
+        errors[NAMES[kind]] = angle_errors(model, cfg, test, norm)
+    t1 = table1(errors)
+    tests = stats_tests(errors)
+    t2 = table2(errors["TCN"]) if "TCN" in errors else {}
+    result = {"table1": t1, "table2": t2, "tests": tests, "timings": timings,
+              "train_sessions": len(train), "test_sessions": len(test),
+              "train_frames": sum(len(s) for s in train), "test_frames": sum(len(s) for s in test)}
+    (out / "benchmark.json").write_text(json.dumps(result, indent=1))
+    md = (f"Train sessions: {len(train)} ({result['train_frames']} frames); held-out: {len(test)} "
+          f"({result['test_frames']} frames)\n\n## Table I\n\n{markdown_table1(t1, tests)}\n")
+    if t2:
+        md += f"\n## Table II (TCN)\n\n{markdown_table2(t2)}\n"
+    (out / "benchmark.md").write_text(md)
+    return md

@@ -1,0 +1,88 @@
+"""Held-out evaluation: Table I (error per model), Table II (TCN per finger and joint), one-way ANOVA
+and Tukey's HSD across models, as Markdown and JSON."""
+from __future__ import annotations
+
+import numpy as np
+
+from telefmg.joints import FINGERS
+
+from .data import Normalizer, Session
+from .train import predict
+
+__all__ = ["angle_errors", "table1", "table2", "stats_tests", "markdown_table1", "markdown_table2"]
+
+WARMUP = 64  # frames skipped at each session start, the same for every model
+
+
+def angle_errors(model, cfg, sessions: list[Session], norm: Normalizer) -> np.ndarray:
+    """Absolute errors (frames, outputs) in degrees over all held-out sessions."""
+    errs = []
+    for s in sessions:
+        p = norm.y_inverse(predict(model, cfg, norm.x(s.x)))
+        errs.append(np.abs(p - s.y)[WARMUP:])
+    return np.concatenate(errs)
+
+
+def table1(errors: dict[str, np.ndarray]) -> dict:
+    return {name: {"mean_deg": float(e.mean()), "std_deg": float(e.mean(1).std()), "frames": int(len(e))}
+            for name, e in errors.items()}
+
+
+def table2(err: np.ndarray, joint_names=None) -> dict:
+    n = err.shape[1]
+    if n == 10:
+        return {f: {"mcp": {"mean_deg": float(err[:, i].mean()), "std_deg": float(err[:, i].std())},
+                    "pip": {"mean_deg": float(err[:, 5 + i].mean()), "std_deg": float(err[:, 5 + i].std())}}
+                for i, f in enumerate(FINGERS)}
+    names = joint_names or [f"out{i}" for i in range(n)]
+    return {names[i]: {"value": {"mean": float(err[:, i].mean()), "std": float(err[:, i].std())}} for i in range(n)}
+
+
+def stats_tests(errors: dict[str, np.ndarray], max_samples: int = 5000, seed: int = 0) -> dict:
+    """One-way ANOVA and Tukey HSD on per-frame mean errors (subsampled: frames are autocorrelated)."""
+    from scipy import stats
+    rng = np.random.default_rng(seed)
+    names = list(errors)
+    groups = []
+    for n in names:
+        e = errors[n].mean(1)
+        groups.append(e[rng.choice(len(e), size=min(max_samples, len(e)), replace=False)])
+    anova = stats.f_oneway(*groups)
+    out = {"anova": {"F": float(anova.statistic), "p": float(anova.pvalue)}, "tukey": []}
+    if len(groups) > 1:
+        tk = stats.tukey_hsd(*groups)
+        for i in range(len(names)):
+            for j in range(i + 1, len(names)):
+                out["tukey"].append({"a": names[i], "b": names[j], "diff_deg": float(groups[i].mean() - groups[j].mean()),
+                                     "p": float(tk.pvalue[i, j])})
+    return out
+
+
+def markdown_table1(t1: dict, tests: dict | None = None) -> str:
+    lines = ["| model | mean error (deg) | std (deg) |", "|---|---|---|"]
+    for name, r in sorted(t1.items(), key=lambda kv: kv[1]["mean_deg"]):
+        lines.append(f"| {name} | {r['mean_deg']:.2f} | {r['std_deg']:.2f} |")
+    if tests:
+        a = tests["anova"]
+        lines.append("")
+        lines.append(f"One-way ANOVA: F = {a['F']:.1f}, p = {a['p']:.2g}. Tukey HSD (p < 0.05 marked *):")
+        lines.append("")
+        lines.append("| a | b | a - b (deg) | p |")
+        lines.append("|---|---|---|---|")
+        for r in tests["tukey"]:
+            lines.append(f"| {r['a']} | {r['b']} | {r['diff_deg']:+.2f} | {r['p']:.2g}{' *' if r['p'] < 0.05 else ''} |")
+    return "\n".join(lines)
+
+
+def markdown_table2(t2: dict) -> str:
+    first = next(iter(t2.values()))
+    if "mcp" not in first:
+        lines = ["| output | mean | std |", "|---|---|---|"]
+        for name, r in t2.items():
+            lines.append(f"| {name} | {r['value']['mean']:.3f} | {r['value']['std']:.3f} |")
+        return "\n".join(lines)
+    lines = ["| finger | MCP mean (deg) | MCP std | PIP mean (deg) | PIP std |", "|---|---|---|---|---|"]
+    for f, r in t2.items():
+        lines.append(f"| {f} | {r['mcp']['mean_deg']:.2f} | {r['mcp']['std_deg']:.2f} | "
+                     f"{r['pip']['mean_deg']:.2f} | {r['pip']['std_deg']:.2f} |")
+    return "\n".join(lines)
