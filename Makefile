@@ -72,6 +72,11 @@ $(NATIVE_LIB): $(CORE_SRC) $(NATIVE_SRC) $(wildcard firmware/core/*.hpp firmware
 
 native: $(NATIVE_LIB)  ## build the firmware core for the emulator (shared library for hil_sim)
 
-demo: setup native  ## emulator: start the band, capture a baseline, stream calibrated frames
-	$(VENV)/bin/telefmg baseline --port 'sim://?seed=1' --frames 60 --max-spread 200
-	$(VENV)/bin/telefmg stream --port 'sim://?seed=1' --count 40 --stats
+demo: setup native  ## emulator band -> baseline -> shipped streaming TCN -> Allegro hand in MuJoCo; GIF, strip, summary
+	MUJOCO_GL=$${MUJOCO_GL:-osmesa} $(VENV)/bin/telefmg demo --out telefmg-demo
+
+model: setup native  ## regenerate the shipped demo model (host/telefmg/assets/tcn_demo.*.onnx) from emulator data
+	$(VPY) -m model_export.demo_model
+
+flash:  ## build and upload to a Teensy 4.1 with PlatformIO on your own PC (ENV=teensy41 or teensy41_glove)
+	cd firmware && pio run -e $${ENV:-teensy41} -t upload

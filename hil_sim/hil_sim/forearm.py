@@ -4,7 +4,8 @@ Equations (docs in hil_sim/README.md):
   drive    u_m = clip(sum of the muscle's terms in flexion, velocity, grip, wrist, rotation, 0, 1)
   dynamics a_m += (1 - exp(-dt / tau)) (u_m - a_m), tau = 30 ms rising, 60 ms falling
   pressure P_s = sum_m g_m a_m exp(-dphi^2 / 2 sphi_m^2 - dz^2 / 2 sz_m^2)   (dphi around, dz along)
-  force    F_s = T (F0 + k_p P_s) (1 + drift(t)) * gain_s,  T = strap tension of the session
+  tissue   P'_s = lag(P_s, 150 ms) + 0.15 lag(P_s, 2 s): soft tissue is viscoelastic and FSR-400s creep
+  force    F_s = T (F0 + k_p P'_s) (1 + drift(t)) * gain_s,  T = strap tension of the session
   FSR-400  R_s = 10 kOhm / F_s^0.9 (F in N), capped at 10 MOhm below the turn-on force
   divider  V_s = 3.3 V * 4.7 kOhm / (R_s + 4.7 kOhm);  node tau_s = (R_s || 4.7 kOhm) * 2.2 nF
 """
@@ -23,6 +24,7 @@ __all__ = ["Forearm", "SessionFit", "MUSCLES", "sensor_layout", "VREF", "R_DIVID
 VREF, R_DIVIDER, NODE_CAP_F = 3.3, 4700.0, 2.2e-9
 F0_N, KP_N = 0.6, 7.0
 TAU_RISE_S, TAU_FALL_S = 0.030, 0.060
+TAU_TISSUE_S, TAU_CREEP_S, CREEP_GAIN = 0.15, 2.0, 0.15
 UPPER_BAND_CM = 6.0  # from the elbow crease
 LOWER_BAND_FROM_WRIST_CM = 9.0
 
@@ -109,6 +111,8 @@ class Forearm:
         self._prev: np.ndarray | None = None
         self._prev_t: float | None = None
         self._last_t: float | None = None
+        self._lags: list | None = None
+        self._tissue_t: float | None = None
 
     def drive(self, h: HandState) -> np.ndarray:
         """Target activation (T, M) from hand state, including joint velocities."""
@@ -154,10 +158,25 @@ class Forearm:
         self._last_t = float(t[-1])
         return a
 
+    def _tissue(self, p: np.ndarray, t: np.ndarray) -> np.ndarray:
+        """Viscoelastic skin and FSR creep: two first-order lags of the muscle pressure."""
+        if self._lags is None:
+            self._lags = [p[0].copy(), p[0].copy()]
+        dts = np.diff(np.concatenate([[t[0] - 0.025 if self._tissue_t is None else self._tissue_t], t]))
+        k1, k2 = 1 - np.exp(-np.maximum(dts, 0) / TAU_TISSUE_S), 1 - np.exp(-np.maximum(dts, 0) / TAU_CREEP_S)
+        out = np.empty_like(p)
+        fast, slow = self._lags
+        for i in range(len(t)):
+            fast = fast + k1[i] * (p[i] - fast)
+            slow = slow + k2[i] * (p[i] - slow)
+            out[i] = fast + CREEP_GAIN * slow
+        self._lags, self._tissue_t = [fast, slow], float(t[-1])
+        return out / (1 + CREEP_GAIN)
+
     def forces(self, h: HandState) -> np.ndarray:
         """FSR force (T, 28) in N."""
         a = self.activate(self.drive(h), h.t)
-        p = (a * self.gain) @ self.footprint
+        p = self._tissue((a * self.gain) @ self.footprint, h.t)
         # Forearm rotation also slides the skin over the muscles: a slow shift of pressure round the band.
         p = p * (1 + 0.08 * np.sin(np.deg2rad(h.rotation))[:, None])
         f = self.fit

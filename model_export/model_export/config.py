@@ -64,8 +64,8 @@ class TrainConfig:
     epochs: int = 30
     lr: float = 1e-3
     weight_decay: float = 1e-4
-    batch_chunks: int = 16           # sequence chunks per step (TCN)
-    chunk: int = 512                 # frames per chunk; loss counted after the receptive-field warm-up
+    batch_chunks: int = 8            # sequence chunks per step (TCN)
+    chunk: int = 256                 # frames per chunk; loss counted after the receptive-field warm-up
     batch_windows: int = 256         # windows per step (window-trained models)
     noise_std: float = 0.05          # Gaussian augmentation, in normalised input units
     patience: int = 5                # early stopping on validation sessions

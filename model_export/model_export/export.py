@@ -87,7 +87,7 @@ def _export(module: nn.Module, args: tuple, path: Path, inputs: list[str], outpu
     import onnx
     module.eval()
     torch.onnx.export(module, args, str(path), input_names=inputs, output_names=outputs, opset_version=18,
-                      dynamo=DYNAMO)
+                      dynamo=DYNAMO, external_data=False)
     m = onnx.load(str(path))
     del m.metadata_props[:]
     for k, v in meta.items():

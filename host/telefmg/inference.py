@@ -1,0 +1,132 @@
+"""ONNX models on the host (onnxruntime only): metadata checks against the device, and runners for
+the streaming step model (state kept in bound buffers, swapped each step) and the window model."""
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+
+from .errors import ErrorCode, TeleFMGError
+
+__all__ = ["load_model", "check_against_device", "StepRunner", "WindowRunner", "make_runner", "default_model_path"]
+
+
+def default_model_path() -> Path:
+    return Path(__file__).parent / "assets" / "tcn_demo.step.onnx"
+
+
+def _session(path: str | Path, threads: int = 1):
+    import onnxruntime as ort
+    so = ort.SessionOptions()
+    so.intra_op_num_threads = threads
+    so.inter_op_num_threads = 1
+    so.add_session_config_entry("session.intra_op.allow_spinning", "0")
+    try:
+        return ort.InferenceSession(str(path), so, providers=["CPUExecutionProvider"])
+    except FileNotFoundError:
+        raise TeleFMGError(ErrorCode.BAD_FILE, f"no such model {path}; `make model` builds the demo model") from None
+    except Exception as e:
+        raise TeleFMGError(ErrorCode.BAD_FILE, f"{path} is not a usable ONNX model: {str(e).splitlines()[0]}") from None
+
+
+def load_model(path: str | Path):
+    """(session, metadata dict). Refuses ONNX files without TeleFMG metadata."""
+    if not Path(path).exists():
+        raise TeleFMGError(ErrorCode.BAD_FILE, f"no such model {path}; `make model` builds the demo model")
+    sess = _session(path)
+    raw = sess.get_modelmeta().custom_metadata_map
+    if "telefmg_model" not in raw:
+        raise TeleFMGError(ErrorCode.MODEL_MISMATCH, f"{path} has no TeleFMG metadata (rate, window, sensor order); "
+                           "export it with `telefmg export`")
+    meta = {}
+    for k, v in raw.items():
+        try:
+            meta[k] = json.loads(v)
+        except json.JSONDecodeError:
+            meta[k] = v
+    return sess, meta
+
+
+def check_against_device(meta: dict, info, rate_hz: float | None = None) -> None:
+    """Refuse a model that would be fed the wrong frames: grid, sensor map, protocol, rate."""
+    problems = []
+    if (meta["grid_rows"], meta["grid_cols"]) != tuple(info.grid_shape):
+        problems.append(f"grid {meta['grid_rows']}x{meta['grid_cols']} vs device {info.grid_shape[0]}x{info.grid_shape[1]}")
+    dev_order = [(s["row"], s["col"]) for s in info.sensors]
+    model_order = [(s["row"], s["col"]) for s in meta["sensor_order"]]
+    if dev_order != model_order:
+        problems.append("sensor order differs from the device's sensor map")
+    if meta.get("protocol_version") != info.protocol_version:
+        problems.append(f"protocol v{meta.get('protocol_version')} vs device v{info.protocol_version}")
+    if rate_hz is not None and abs(float(meta["sample_rate_hz"]) - rate_hz) > 1e-6:
+        problems.append(f"trained at {meta['sample_rate_hz']:g} Hz, streaming at {rate_hz:g} Hz")
+    if problems:
+        raise TeleFMGError(ErrorCode.MODEL_MISMATCH, "model does not fit this device: " + "; ".join(problems) +
+                           " (retrain or re-export for this band, or stream at the model's rate)")
+
+
+class StepRunner:
+    """The streaming TCN: one frame in, angles out, O(1) per step."""
+
+    def __init__(self, sess, meta: dict) -> None:
+        import onnxruntime as ort
+        self.sess, self.meta = sess, meta
+        self.rows, self.cols = meta["grid_rows"], meta["grid_cols"]
+        self._frame = np.zeros((1, self.rows, self.cols), np.float32)
+        self._in = {i.name: i for i in sess.get_inputs()}
+        outs = sess.get_outputs()
+        self.state_in, self.state_out = meta["state_inputs"], meta["state_outputs"]
+        shapes = [self._in[n].shape for n in self.state_in]
+        self._bufs = [[ort.OrtValue.ortvalue_from_numpy(np.zeros(s, np.float32)) for s in shapes] for _ in range(2)]
+        self._frame_v = ort.OrtValue.ortvalue_from_numpy(self._frame)
+        self._angles = ort.OrtValue.ortvalue_from_numpy(np.zeros(outs[0].shape, np.float32))
+        self._io = [sess.io_binding(), sess.io_binding()]
+        for k in range(2):  # binding k reads buffer set k and writes set 1-k; steps alternate
+            io = self._io[k]
+            io.bind_ortvalue_input("frame", self._frame_v)
+            for name, v in zip(self.state_in, self._bufs[k]):
+                io.bind_ortvalue_input(name, v)
+            io.bind_ortvalue_output(outs[0].name, self._angles)
+            for name, v in zip(self.state_out, self._bufs[1 - k]):
+                io.bind_ortvalue_output(name, v)
+        self._k = 0
+
+    def reset(self) -> None:
+        for bufs in self._bufs:
+            for v in bufs:
+                v.update_inplace(np.zeros(v.shape(), np.float32))
+
+    def step(self, frame: np.ndarray) -> np.ndarray:
+        self._frame[0] = frame.reshape(self.rows, self.cols)
+        self._frame_v.update_inplace(self._frame)
+        self.sess.run_with_iobinding(self._io[self._k])
+        self._k = 1 - self._k
+        return self._angles.numpy()[0].copy()
+
+
+class WindowRunner:
+    """Any window model: keeps the last H frames and runs the whole window each step."""
+
+    def __init__(self, sess, meta: dict) -> None:
+        self.sess, self.meta = sess, meta
+        self.h = int(meta["window"])
+        self.buf = np.zeros((1, self.h, meta["grid_rows"], meta["grid_cols"]), np.float32)
+        self.filled = 0
+
+    def reset(self) -> None:
+        self.buf[:] = 0
+        self.filled = 0
+
+    def step(self, frame: np.ndarray) -> np.ndarray:
+        self.buf[0, :-1] = self.buf[0, 1:]
+        self.buf[0, -1] = frame.reshape(self.buf.shape[2:])
+        if self.filled == 0:
+            self.buf[0, :-1] = self.buf[0, -1]  # before H frames: pad with the first frame
+        self.filled += 1
+        return self.sess.run(None, {"window": self.buf})[0][0]
+
+
+def make_runner(path: str | Path):
+    sess, meta = load_model(path)
+    return (StepRunner if meta["telefmg_model"] == "step" else WindowRunner)(sess, meta)

@@ -1,0 +1,83 @@
+"""Human joint angles (deg, JOINT_NAMES order) -> robot hand joint targets (rad), per hand config.
+
+Allegro (4 fingers): the little finger is dropped; each finger's j0 (abduction) is fixed, j1 = MCP,
+j2 = PIP, j3 (DIP) = 2/3 PIP; the thumb's j0 is a fixed opposition, j1 follows thumb MCP as
+abduction, j2 = thumb MCP, j3 = thumb IP. Five-finger hands map directly, DIP coupled to PIP.
+"""
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from .errors import ErrorCode, TeleFMGError
+from .joints import FINGERS
+
+__all__ = ["HandConfig", "load_hand", "retarget", "HANDS_DIR"]
+
+HANDS_DIR = Path(__file__).parent / "hands"
+
+
+@dataclass
+class HandConfig:
+    name: str
+    joint_names: list[str]
+    lower: np.ndarray
+    upper: np.ndarray
+    raw: dict
+    path: Path
+
+    @property
+    def mjcf(self) -> Path:
+        return self.path.parent / self.raw["mjcf"]
+
+    def open_pose(self) -> np.ndarray:
+        q = np.clip(np.zeros(len(self.joint_names)), self.lower, self.upper)
+        for name, v in self.raw.get("open_pose_rad", {}).items():
+            q[self.joint_names.index(name)] = v
+        return q
+
+    def clamp(self, q: np.ndarray) -> np.ndarray:
+        return np.clip(q, self.lower, self.upper)
+
+
+def load_hand(name_or_path: str) -> HandConfig:
+    p = Path(name_or_path)
+    if not p.suffix:
+        p = HANDS_DIR / f"{name_or_path}.json"
+    if not p.exists():
+        known = ", ".join(sorted(x.stem for x in HANDS_DIR.glob("*.json")))
+        raise TeleFMGError(ErrorCode.BAD_ARGUMENT, f"unknown hand {name_or_path!r}; choose {known} or give a JSON file")
+    raw = json.loads(p.read_text())
+    names = [j for f in raw["fingers"].values() for j in f["joints"]]
+    lim = raw["limits_rad"]
+    missing = [n for n in names if n not in lim]
+    if missing:
+        raise TeleFMGError(ErrorCode.BAD_FILE, f"{p}: no limits for joints {', '.join(missing)}")
+    return HandConfig(raw["name"], names, np.array([lim[n][0] for n in names]), np.array([lim[n][1] for n in names]), raw, p)
+
+
+def retarget(angles_deg: np.ndarray, hand: HandConfig) -> np.ndarray:
+    """(10,) human angles -> (n_joints,) clamped robot targets in rad."""
+    a = np.deg2rad(np.asarray(angles_deg, dtype=np.float64))
+    mcp = {f: a[i] for i, f in enumerate(FINGERS)}
+    pip = {f: a[5 + i] for i, f in enumerate(FINGERS)}
+    cfg = hand.raw
+    dip = float(cfg.get("dip_from_pip", 2.0 / 3.0))
+    q = []
+    for finger, spec in cfg["fingers"].items():
+        n = len(spec["joints"])
+        if finger == "thumb":
+            t = cfg.get("thumb", {})
+            if n == 4:  # Allegro: rotation, abduction, MCP, IP
+                q += [t.get("rotation_rad", 1.1), t.get("abduction_from_mcp", 0.6) * mcp["thumb"],
+                      t.get("mcp_gain", 1.0) * mcp["thumb"], t.get("ip_gain", 1.0) * pip["thumb"]]
+            else:       # CMC opposition fixed, MCP, IP
+                q += [t.get("rotation_rad", 0.8), mcp["thumb"], pip["thumb"]]
+        elif n == 4:    # abduction fixed, MCP, PIP, DIP = k * PIP
+            q += [cfg.get("abduction_rad", 0.0), mcp[finger], pip[finger], dip * pip[finger]]
+        else:           # MCP, PIP, DIP = k * PIP
+            q += [mcp[finger], pip[finger], dip * pip[finger]]
+    return hand.clamp(np.array(q))
