@@ -80,3 +80,10 @@ model: setup native  ## regenerate the shipped demo model (host/telefmg/assets/t
 
 flash:  ## build and upload to a Teensy 4.1 with PlatformIO on your own PC (ENV=teensy41 or teensy41_glove)
 	cd firmware && pio run -e $${ENV:-teensy41} -t upload
+
+$(BUILD)/bench_frame_cost: bench/frame_cost.cpp $(CORE_SRC) $(wildcard firmware/core/*.hpp)
+	@mkdir -p $(BUILD)
+	$(CXX) $(CXXFLAGS_COMMON) -O2 -g bench/frame_cost.cpp $(CORE_SRC) -o $@
+
+bench: setup native $(BUILD)/bench_frame_cost  ## print every benchmark figure, write bench/results.json
+	$(VPY) bench/run.py

@@ -23,6 +23,7 @@ from .transport import open_serial, parse_sim_url
 
 __all__ = ["Device", "Band", "Glove", "open", "DeviceInfo", "HostStats"]
 
+COALESCE_S = 0.02  # reader batching unless low_latency (infer, teleop): 50 wake-ups a second
 _SIMS: dict = {}  # sim:// options -> [Simulator, users]
 _SIMS_LOCK = threading.Lock()
 
@@ -110,6 +111,7 @@ class Device:
         self.rate_hz: int | None = None
         self.logs: list[str] = []
         self._closing = threading.Event()
+        self._listeners: list = []
         self._reader: threading.Thread | None = None
         self._connected = True
         try:
@@ -309,11 +311,10 @@ class Device:
     # ---- reading ----
     def _pump_once(self) -> None:
         try:
-            waiting = self._ser.in_waiting
-            data = self._ser.read(waiting if waiting else 1)
-            if not self.low_latency and not waiting and data and self._reader is not None \
+            data = self._ser.read(max(1, self._ser.in_waiting))  # blocks for the first byte (timeout)
+            if data and not self.low_latency and self._reader is not None \
                     and threading.current_thread() is self._reader:
-                time.sleep(0.004)  # coalesce: fewer wake-ups, bigger numpy batches
+                time.sleep(COALESCE_S)  # fewer wake-ups, bigger numpy batches
                 data += self._ser.read(self._ser.in_waiting)
         except (serial.SerialException, OSError, TypeError, AttributeError):
             raise ConnectionError("port lost")
@@ -323,7 +324,7 @@ class Device:
     def _ingest(self, data: bytes, t_arrival: float) -> None:
         self.stats.bytes += len(data)
         self._buf += data
-        batch, others, corrupt, tail = decode_data_frames(self._buf, self.info.n if hasattr(self, "info") else 28)
+        batch, others, corrupt, tail = decode_data_frames(bytes(self._buf), self.info.n if hasattr(self, "info") else 28)
         del self._buf[:tail]
         if corrupt:
             self.stats.crc_errors += corrupt
@@ -359,7 +360,7 @@ class Device:
         t_host = np.where(np.isnan(t_host), arrival, np.minimum(t_host, arrival))
         cal = b.raw.astype(np.float32)
         ids = b.baseline_id
-        for bid in np.unique(ids):
+        for bid in ((int(ids[0]),) if ids.min() == ids.max() else np.unique(ids)):
             base = self.baselines.get(int(bid))
             if base is None:
                 self._send(MsgType.GET_BASELINE)  # missed a BASELINE message: fetch it
@@ -367,7 +368,12 @@ class Device:
             sel = ids == bid
             applied = (b.flags[sel] & Flag.BASELINE_APPLIED) != 0
             cal[sel] -= np.where(applied[:, None], base[None, :], 0.0)
-        self._ring.push(Frames(seq, t_us, t_host, arrival, b.flags, ids, b.raw, cal, self.info.grid_shape))
+        frames = Frames(seq, t_us, t_host, arrival, b.flags, ids, b.raw, cal, self.info.grid_shape)
+        if self._listeners:
+            for fn in self._listeners:
+                fn(frames)  # in the reader thread, right after decoding: the low-latency path
+        else:
+            self._ring.push(frames)
         self.stats.host_overwritten = self._ring.overwritten
 
     def _read_loop(self) -> None:
@@ -430,6 +436,14 @@ class Device:
                     break
                 self._ring.cond.wait(0.1 if left is None else min(left, 0.1))
         return self._ring.pop(n)
+
+    def add_listener(self, fn) -> None:
+        """fn(frames) is called from the reader thread for every decoded batch, instead of buffering.
+        Keep it short: it delays the next read."""
+        self._listeners.append(fn)
+
+    def remove_listener(self, fn) -> None:
+        self._listeners.remove(fn)
 
     def read_available(self) -> Frames:
         return self._ring.pop(len(self._ring))

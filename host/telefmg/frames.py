@@ -77,9 +77,14 @@ class FrameRing:
                 f = Frames(*(getattr(f, k)[-self.capacity:] for k in FIELDS))
                 self.overwritten += n - self.capacity
                 n = self.capacity
-            idx = (self._head + np.arange(n)) % self.capacity
-            for k in FIELDS:
-                self._arrays[k][idx] = getattr(f, k)
+            if self._head + n <= self.capacity:  # the usual case: one contiguous slice
+                sl = slice(self._head, self._head + n)
+                for k in FIELDS:
+                    self._arrays[k][sl] = getattr(f, k)
+            else:
+                idx = (self._head + np.arange(n)) % self.capacity
+                for k in FIELDS:
+                    self._arrays[k][idx] = getattr(f, k)
             self._head = (self._head + n) % self.capacity
             over = max(0, self._count + n - self.capacity)
             self.overwritten += over
@@ -90,7 +95,11 @@ class FrameRing:
         with self.cond:
             n = min(n, self._count)
             start = (self._head - self._count) % self.capacity
-            idx = (start + np.arange(n)) % self.capacity
-            out = Frames(*(self._arrays[k][idx].copy() for k in FIELDS), grid_shape=self.grid_shape)
+            if start + n <= self.capacity:
+                sl = slice(start, start + n)
+                out = Frames(*(self._arrays[k][sl].copy() for k in FIELDS), grid_shape=self.grid_shape)
+            else:
+                idx = (start + np.arange(n)) % self.capacity
+                out = Frames(*(self._arrays[k][idx].copy() for k in FIELDS), grid_shape=self.grid_shape)
             self._count -= n
             return out

@@ -2,6 +2,7 @@
 from the time the frame's bytes were read off the port to the time the command left the sink."""
 from __future__ import annotations
 
+import threading
 import time
 from dataclasses import dataclass, field
 
@@ -55,28 +56,39 @@ class Pipeline:
                 self.log.commands.append(q)
                 self.log.states.append(self.safety.state)
 
+    def _on_frames(self, part, on_frame=None) -> None:
+        with self._lock:
+            for i in range(len(part)):
+                angles = self.runner.step(part.calibrated[i])
+                if self.smoothing is not None:
+                    angles = self.smoothing(part.t_host[i], angles)
+                self._emit(time.monotonic(), angles, int(part.seq[i]), float(part.t_arrival[i]))
+                self._last_frame = time.monotonic()
+                if self.keep_log:
+                    self.log.t_device_us.append(int(part.t_device_us[i]))
+                    self.log.seq.append(int(part.seq[i]))
+                    self.log.angles.append(angles)
+                if on_frame is not None:
+                    on_frame(part, i, angles)
+                self._done += 1
+
     def run(self, duration_s: float | None = None, frames: int | None = None, tick_s: float = 0.02,
             on_frame=None) -> PipelineLog:
+        """Processes frames in the device's reader thread as they are decoded (no hand-off); this
+        thread only ticks the safety rules when frames stop coming."""
         t_end = None if duration_s is None else time.monotonic() + duration_s
-        done = 0
+        self._lock = threading.Lock()
+        self._done = 0
+        self._last_frame = time.monotonic()
         self.band.read_available()  # frames that waited in the buffer are stale: start from now
-        while (t_end is None or time.monotonic() < t_end) and (frames is None or done < frames):
-            batch = self.band.read(1, timeout=tick_s)
-            if len(batch) == 0:
-                self._emit(time.monotonic(), None, -1, None)  # no data: the safety rules decide
-                continue
-            more = self.band.read_available()
-            for part in (batch, more):
-                for i in range(len(part)):
-                    angles = self.runner.step(part.calibrated[i])
-                    if self.smoothing is not None:
-                        angles = self.smoothing(part.t_host[i], angles)
-                    self._emit(time.monotonic(), angles, int(part.seq[i]), float(part.t_arrival[i]))
-                    if self.keep_log:
-                        self.log.t_device_us.append(int(part.t_device_us[i]))
-                        self.log.seq.append(int(part.seq[i]))
-                        self.log.angles.append(angles)
-                    if on_frame is not None:
-                        on_frame(part, i, angles)
-                    done += 1
+        listener = lambda part: self._on_frames(part, on_frame)  # noqa: E731
+        self.band.add_listener(listener)
+        try:
+            while (t_end is None or time.monotonic() < t_end) and (frames is None or self._done < frames):
+                time.sleep(tick_s)
+                with self._lock:
+                    if time.monotonic() - self._last_frame > tick_s:
+                        self._emit(time.monotonic(), None, -1, None)  # no data: the safety rules decide
+        finally:
+            self.band.remove_listener(listener)
         return self.log

@@ -34,18 +34,31 @@ class Unwrapper:
 
 
 class ClockSync:
-    def __init__(self, window_s: float = 30.0, max_points: int = 512) -> None:
-        self.window_s, self.max_points = window_s, max_points
+    def __init__(self, window_s: float = 30.0, max_points: int = 512, refit_s: float = 0.25) -> None:
+        self.window_s, self.max_points, self.refit_s = window_s, max_points, refit_s
         self._dev = np.zeros(0)
         self._host = np.zeros(0)
+        self._pending: list[tuple[float, float]] = []
+        self._last_fit = -np.inf
         self.slope, self.intercept = 1.0, None
 
     def update(self, dev_s: np.ndarray, host_s: np.ndarray) -> None:
+        """Adds pairs; refits at most every refit_s of device time (cheap on a hot path)."""
         if len(dev_s) == 0:
             return
-        step = max(1, len(dev_s) // 32)
-        self._dev = np.concatenate([self._dev, dev_s[::step]])
-        self._host = np.concatenate([self._host, host_s[::step]])
+        self._pending.append((float(dev_s[-1]), float(host_s[-1])))
+        if len(dev_s) > 1:
+            self._pending.append((float(dev_s[0]), float(host_s[0])))
+        if self.intercept is not None and dev_s[-1] - self._last_fit < self.refit_s:
+            # between refits only the envelope moves: a frame that came earlier than the line
+            self.intercept = min(self.intercept, float(np.min(host_s - self.slope * dev_s)))
+            return
+        self._last_fit = float(dev_s[-1])
+        pts = np.array(self._pending)
+        self._pending.clear()
+        order = np.argsort(pts[:, 0])
+        self._dev = np.concatenate([self._dev, pts[order, 0]])
+        self._host = np.concatenate([self._host, pts[order, 1]])
         keep = self._dev > self._dev[-1] - self.window_s
         self._dev, self._host = self._dev[keep][-self.max_points:], self._host[keep][-self.max_points:]
         if len(self._dev) >= 8 and self._dev[-1] - self._dev[0] > 1.0:

@@ -107,6 +107,8 @@ def decode_data_frames(buf: bytes | bytearray, n_channels: int):
     frames, offset of the unconsumed tail).
     """
     starts, ends, tail = split_frames(buf)
+    if len(starts) < SMALL_BATCH:
+        return _decode_few(bytes(buf[:tail]), starts, ends, n_channels) + (tail,)
     arr = np.frombuffer(buf, dtype=np.uint8)
     length = data_encoded_len(n_channels)
     lens = ends - starts
@@ -150,6 +152,28 @@ def decode_data_frames(buf: bytes | bytearray, n_channels: int):
         order = np.argsort(batch.seq, kind="stable")
         batch = DataBatch(*(getattr(batch, k)[order] for k in ("seq", "t_us", "flags", "baseline_id", "dropped", "raw")))
     return batch, others, corrupt, tail
+
+
+SMALL_BATCH = 8  # below this many frames numpy's fixed costs exceed a plain loop
+
+
+def _decode_few(buf: bytes, starts, ends, n_channels: int):
+    rows, others, corrupt = [], [], 0
+    for a, b in zip(starts.tolist(), ends.tolist()):
+        status, payload = classify(buf[a:b])
+        if status is not FrameStatus.FRAME:
+            corrupt += 1
+            continue
+        if payload[0] == MsgType.DATA and len(payload) == 15 + 2 * n_channels and payload[14] == n_channels:
+            rows.append(payload)
+            continue
+        try:
+            others.append(decode(payload))
+        except ProtocolError:
+            corrupt += 1
+    if not rows:
+        return DataBatch.empty(n_channels), others, corrupt
+    return _fields(np.frombuffer(b"".join(rows), np.uint8).reshape(len(rows), -1), n_channels), others, corrupt
 
 
 def _fields(rows: np.ndarray, n: int) -> DataBatch:

@@ -1,6 +1,7 @@
 """CRC-16/CCITT-FALSE, COBS, and a byte-stream frame splitter (same rules as firmware/core/cobs.cpp)."""
 from __future__ import annotations
 
+import binascii
 from enum import Enum
 
 from .wire import MAX_PAYLOAD
@@ -25,10 +26,10 @@ CRC_TABLE = _make_table()
 
 
 def crc16(data: bytes, crc: int = 0xFFFF) -> int:
-    """CRC-16/CCITT-FALSE (poly 0x1021, init 0xFFFF, no reflection, xorout 0)."""
-    for b in data:
-        crc = ((crc << 8) & 0xFFFF) ^ CRC_TABLE[(crc >> 8) ^ b]
-    return crc
+    """CRC-16/CCITT-FALSE (poly 0x1021, init 0xFFFF, no reflection, xorout 0).
+
+    binascii.crc_hqx is this CRC (non-reflected 0x1021) with the initial value as its argument."""
+    return binascii.crc_hqx(data, crc)
 
 
 class FramingError(ValueError):

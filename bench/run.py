@@ -1,0 +1,220 @@
+"""`make bench`: every figure the issues name, printed as `name: value unit` and written to
+bench/results.json (a flat object). Ratios are measured side by side in this one run."""
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+REPO = Path(__file__).resolve().parents[1]
+RESULTS: dict[str, float] = {}
+
+
+def report(name: str, value: float, unit: str) -> None:
+    RESULTS[name] = float(value)
+    print(f"{name}: {value:.6g} {unit}", flush=True)
+
+
+def bench_core_instructions() -> None:
+    exe = REPO / "build" / "bench_frame_cost"
+    counts = []
+    for n in (0, 2000):
+        out = REPO / "build" / f"callgrind.{n}.out"
+        subprocess.run(["valgrind", "--tool=callgrind", f"--callgrind-out-file={out}", str(exe), str(n)],
+                       check=True, capture_output=True)
+        text = out.read_text()
+        total = next(int(line.split()[1]) for line in text.splitlines() if line.startswith("summary:"))
+        counts.append(total)
+    report("core_instructions_per_data_frame", (counts[1] - counts[0]) / 2000, "instructions")
+
+
+def bench_sim() -> None:
+    os.sched_setaffinity(0, {sorted(os.sched_getaffinity(0))[0]})  # one core
+    from hil_sim.runner import SimConfig, Simulator
+    from telefmg.protocol import MsgType, encode_frame
+    sim = Simulator(SimConfig(link="memory", realtime=False, minutes=3))
+    for d in sim.devices.values():
+        d.endpoint.inbox.append(encode_frame(MsgType.START, {"rate_hz": 40, "oversampling": 4}))
+    t0 = time.perf_counter()
+    sim.run_fast(120.0)
+    dt = time.perf_counter() - t0
+    sim.stop()
+    os.sched_setaffinity(0, set(range(os.cpu_count())))
+    report("sim_fast_x_realtime", 120.0 / dt, "x (band + glove at 40 Hz, one core)")
+
+
+def bench_decode() -> None:
+    from telefmg.protocol import MsgType, encode_frame
+    from telefmg.protocol.batch import decode_data_frames
+    rng = np.random.default_rng(0)
+    frames = [encode_frame(MsgType.DATA, {"seq": i, "t_us": i * 1000, "flags": 4, "baseline_id": 1, "dropped": 0,
+                                          "n": 28, "raw": [int(x) for x in rng.integers(0, 4096, 28)]})
+              for i in range(5000)]
+    buf = b"".join(frames) * 100  # 500,000 frames
+    decode_data_frames(buf[:75 * 1000], 28)
+    best = 0.0
+    for _ in range(3):
+        t0 = time.perf_counter()
+        batch, _, corrupt, _ = decode_data_frames(buf, 28)
+        best = max(best, len(batch) / (time.perf_counter() - t0))
+        assert len(batch) == 500_000 and corrupt == 0
+    report("decode_frames_per_s", best, "frames/s (batch of 500,000)")
+
+
+def _sim_process():
+    p = subprocess.Popen([sys.executable, "-m", "telefmg.cli", "sim", "--no-glove", "--seed", "2"],
+                         stdout=subprocess.PIPE, text=True)
+    port = p.stdout.readline().strip().split(": ", 1)[1]
+    return p, port
+
+
+def bench_stream_cpu() -> None:
+    import telefmg
+    p, port = _sim_process()
+    try:
+        with telefmg.open(port) as band:
+            band.start(1000)
+            band.read(1000, timeout=5)
+            c0, t0 = time.process_time(), time.perf_counter()
+            n = 0
+            while time.perf_counter() - t0 < 8.0:
+                n += len(band.read(200, timeout=1))
+            cpu = (time.process_time() - c0) / (time.perf_counter() - t0) * 100
+            lost = band.stats.frames_lost
+    finally:
+        p.terminate()
+        p.wait()
+    report("stream_1khz_cpu_percent", cpu, f"% of one core (host process; {n} frames, {lost} lost)")
+
+
+def bench_inference() -> None:
+    import torch
+    from model_export.export import export_onnx
+    from model_export.registry import build_model, default_config
+    from telefmg.inference import make_runner
+    torch.manual_seed(0)
+    cfg = default_config("tcn")
+    model = build_model(cfg).eval()
+    norm = {"x_mean": np.zeros(28), "x_std": np.ones(28), "y_mean": np.zeros(10), "y_std": np.ones(10)}
+    paths = export_onnx(model, cfg, norm, REPO / "build" / "bench_onnx", 40.0, "bench", "bench")
+    step, win = make_runner(paths["step"]), make_runner(paths["window"])
+    x = np.random.default_rng(0).normal(0, 100, (4000, 4, 7)).astype(np.float32)
+    for i in range(300):
+        step.step(x[i])
+        win.step(x[i])
+    t0 = time.perf_counter()
+    for i in range(4000):
+        step.step(x[i])
+    s = 4000 / (time.perf_counter() - t0)
+    t0 = time.perf_counter()
+    for i in range(400):
+        win.step(x[i])
+    w = 400 / (time.perf_counter() - t0)
+    report("stream_steps_per_s", s, "steps/s (onnxruntime, 1 thread, batch 1)")
+    report("window_steps_per_s", w, f"steps/s (full {cfg.window}-frame window each step)")
+    report("stream_vs_window_x", s / w, "x")
+
+
+def bench_training() -> None:
+    import torch
+    from model_export.config import TrainConfig
+    from model_export.data import Normalizer, Session
+    from model_export.registry import build_model, default_config
+    from model_export.train import Prepared, steps_per_epoch
+    torch.set_num_threads(2)
+    rng = np.random.default_rng(0)
+    sessions = [Session(f"s{i}", "bench", rng.normal(0, 1, (25_530, 4, 7)).astype(np.float32),
+                        rng.normal(0, 1, (25_530, 10)).astype(np.float32)) for i in range(15)]
+    frames = sum(len(s) for s in sessions)  # 382,950: the paper's 15 training sessions
+    norm = Normalizer(np.zeros(28), np.ones(28), np.zeros(10), np.ones(10))
+    cfg = default_config("tcn")
+    tcfg = TrainConfig()
+    data = Prepared(sessions, norm, torch.device("cpu"))
+    model = build_model(cfg)
+    opt = torch.optim.AdamW(model.parameters(), 1e-3)
+    loss_fn = torch.nn.MSELoss()
+    warm = cfg.receptive_field - 1
+
+    def seq_step():
+        xb, yb = data.chunks(rng, tcfg.batch_chunks, tcfg.chunk)
+        loss = loss_fn(model(xb)[:, warm:], yb[:, warm:])
+        opt.zero_grad()
+        loss.backward()
+        opt.step()
+        return tcfg.batch_chunks * (tcfg.chunk - warm)
+
+    def window_step():  # naive: every target frame gets its own receptive-field window
+        xb, yb = data.windows(rng, 64, cfg.receptive_field)
+        loss = loss_fn(model(xb)[:, -1], yb)
+        opt.zero_grad()
+        loss.backward()
+        opt.step()
+        return 64
+
+    model.train()
+    steps = steps_per_epoch(cfg, tcfg, frames)
+    t0 = time.perf_counter()
+    targets = sum(seq_step() for _ in range(steps))
+    epoch_s = time.perf_counter() - t0
+    seq_rate = targets / epoch_s
+    for _ in range(3):
+        window_step()
+    t0 = time.perf_counter()
+    wt = sum(window_step() for _ in range(40))
+    win_rate = wt / (time.perf_counter() - t0)
+    report("train_epoch_s_paper_size", epoch_s, f"s (TCN, {frames} frames, {steps} steps, 2 threads)")
+    report("train_seq_vs_window_x", seq_rate / win_rate, "x (target frames/s, seq2seq vs per-window)")
+
+
+def bench_latency() -> None:
+    import socket
+    import telefmg
+    from telefmg.inference import check_against_device, default_model_path, make_runner
+    from telefmg.retarget import load_hand
+    from telefmg.safety import SafetyConfig
+    from telefmg.sinks import make_sink
+    from telefmg.teleop import Pipeline
+    rx = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    rx.bind(("127.0.0.1", 0))
+    rx.setblocking(False)
+    runner = make_runner(default_model_path())
+    hand = load_hand("allegro")
+    sink = make_sink(f"udp://127.0.0.1:{rx.getsockname()[1]}", hand)
+    p, port = _sim_process()
+    try:
+        with telefmg.open(port, low_latency=True) as band:
+            check_against_device(runner.meta, band.info, runner.meta["sample_rate_hz"])
+            band.start(int(runner.meta["sample_rate_hz"]))
+            band.capture_baseline(40, 400)
+            log = Pipeline(band, runner, hand, sink, SafetyConfig()).run(12.0)
+    finally:
+        p.terminate()
+        p.wait()
+    rx.close()
+    st = log.latency_stats()
+    report("e2e_latency_p99_ms", st["p99_ms"], f"ms (frame bytes read -> UDP command sent, 40 Hz; p50 {st['p50_ms']:.3f} ms, "
+           f"{st['n']} frames)")
+
+
+def main() -> int:
+    only = set(sys.argv[1:])
+    benches = [bench_core_instructions, bench_sim, bench_decode, bench_stream_cpu, bench_inference, bench_training,
+               bench_latency]
+    for b in benches:
+        if only and b.__name__.replace("bench_", "") not in only:
+            continue
+        b()
+    out = REPO / "bench" / "results.json"
+    old = json.loads(out.read_text()) if out.exists() and only else {}
+    out.write_text(json.dumps({**old, **RESULTS}, indent=1) + "\n")
+    print(f"wrote {out}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
