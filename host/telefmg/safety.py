@@ -75,8 +75,9 @@ class SafetyFilter:
             elif age < cfg.ease_after_s:
                 goal, self.state = self.q, "hold"
             else:
-                if self._ease_from is None:
-                    self._ease_from = (self.q.copy(), t)
+                if self._ease_from is None:  # the ease runs on the clock of the data loss itself
+                    start = t if self._last_fresh is None else self._last_fresh + cfg.ease_after_s
+                    self._ease_from = (self.q.copy(), start)
                 q0, t0 = self._ease_from
                 s = min((t - t0) / cfg.ease_s, 1.0)
                 s = s * s * (3 - 2 * s)

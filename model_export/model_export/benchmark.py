@@ -22,7 +22,7 @@ def run_benchmark(args, train, test, norm, tcfg) -> str:
     errors, timings = {}, {}
     for kind in args.models.split(","):
         cfg = default_config(kind, rows, cols, train[0].y.shape[1])
-        model = build_model(cfg)
+        model = build_model(cfg, tcfg.seed)
         t0 = time.perf_counter()
         res = train_model(model, cfg, tcfg, train, test, norm, progress=not args.no_progress)
         timings[NAMES[kind]] = {"train_s": time.perf_counter() - t0, "epochs": len(res["history"])}

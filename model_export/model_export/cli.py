@@ -95,7 +95,7 @@ def cmd_train(args) -> int:
     train, test, norm = _load(args)
     rows, cols = train[0].x.shape[1:]
     cfg = default_config(args.model, rows, cols, train[0].y.shape[1])
-    model = build_model(cfg)
+    model = build_model(cfg, args.seed)
     result = train_model(model, cfg, _tcfg(args), train, test, norm, progress=not args.no_progress)
     meta = {"rate_hz": train[0].rate_hz, "data_hash": data_hash(train), "train_frames": sum(len(s) for s in train),
             "sessions": [s.name for s in train], "history": result["history"]}

@@ -40,7 +40,7 @@ def main(argv=None) -> int:
         train = [s for i, s in enumerate(sessions) if i != args.sessions - 1]
         norm = Normalizer.fit(train)
         cfg = default_config("tcn")
-        model = build_model(cfg)
+        model = build_model(cfg, 0)
         res = train_model(model, cfg, TrainConfig(epochs=args.epochs, seed=0), train, val, norm, progress=True)
         val_err = float(angle_errors(model, cfg, val, norm).mean())
         out = Path(args.out)

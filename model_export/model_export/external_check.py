@@ -54,7 +54,7 @@ def _evaluate(train, test, tcfg, progress) -> list[dict]:
         if kind == "tcn":
             cfg.kernel, cfg.dilations = 4, (1, 2, 4)  # ~9 Hz data: 22 frames = 2.4 s of history
             cfg.window = cfg.receptive_field
-        m = build_model(cfg)
+        m = build_model(cfg, tcfg.seed)
         tc = type(tcfg)(**{**tcfg.as_dict(), "chunk": 96, "batch_chunks": 8, "batch_windows": 128})
         train_model(m, cfg, tc, train, [], norm, progress=progress)
         res.append(_score(kind, [norm.y_inverse(predict(m, cfg, norm.x(s.x))) for s in test], test))

@@ -30,7 +30,10 @@ def default_config(kind: str, rows: int = 4, cols: int = 7, n_outputs: int = 10,
     return cfg
 
 
-def build_model(cfg: ModelConfig) -> torch.nn.Module:
+def build_model(cfg: ModelConfig, seed: int | None = None) -> torch.nn.Module:
+    """A fresh model; with a seed its initial weights are reproducible."""
+    if seed is not None:
+        torch.manual_seed(seed)
     return CLASSES[cfg.kind](cfg)
 
 

@@ -1,0 +1,71 @@
+"""Recording: schema, refusal to overwrite, survival of kill -9, inspect on bad files."""
+import json
+import signal
+import subprocess
+import sys
+import time
+
+import h5py
+import numpy as np
+import pytest
+
+from telefmg.errors import TeleFMGError
+from telefmg.recording import list_sessions, load_session, open_recording
+
+CLI = [sys.executable, "-m", "telefmg.cli"]
+
+
+def test_record_band_and_glove_then_inspect(tmp_path):
+    out = tmp_path / "s.h5"
+    r = subprocess.run(CLI + ["record", "--band", "sim://?seed=3", "--glove", "sim://?seed=3&device=glove",
+                              "--out", str(out), "--duration", "3", "--baseline-frames", "40", "--max-spread", "200",
+                              "--user", "alice", "--anthropometrics", "28,17.5,24"], capture_output=True, text=True,
+                       timeout=60)
+    assert r.returncode == 0, r.stderr
+    f = open_recording(out)
+    s = load_session(f, list_sessions(f)[0])
+    assert s["user"] == {"name": "alice", "forearm_length_cm": 28.0, "lower_circumference_cm": 17.5,
+                         "upper_circumference_cm": 24.0}
+    assert s["raw"].shape[1] == 28 and len(s["raw"]) >= 100 and s["angles"].shape == (len(s["raw"]), 10)
+    assert np.isfinite(s["angles"]).all()
+    g = f[list_sessions(f)[0]]
+    assert g["baselines/id"][()].tolist() == [1]
+    assert json.loads(g.attrs["band_info"])["n"] == 28
+    f.close()
+    r2 = subprocess.run(CLI + ["record", "--band", "sim://", "--out", str(out), "--duration", "1"],
+                        capture_output=True, text=True, timeout=60)
+    assert r2.returncode == 2 and "--append" in r2.stderr
+    r3 = subprocess.run(CLI + ["inspect", str(out), "--json"], capture_output=True, text=True, timeout=60)
+    info = json.loads(r3.stdout)
+    assert info["sessions"][0]["missing_frames"] == 0 and info["sessions"][0]["labelled_frames"] > 100
+
+
+def test_recording_survives_kill_9(tmp_path):
+    out = tmp_path / "killed.h5"
+    p = subprocess.Popen(CLI + ["record", "--band", "sim://?seed=4", "--out", str(out), "--duration", "60",
+                                "--baseline-frames", "0", "--rate", "100"], stdout=subprocess.PIPE,
+                         stderr=subprocess.PIPE)
+    time.sleep(5.0)
+    p.send_signal(signal.SIGKILL)
+    p.wait()
+    f = open_recording(out)
+    seq = f["session_000/band/seq"][()]
+    raw = f["session_000/band/raw"][()]
+    f.close()
+    assert len(seq) >= 150  # several flushes at 100 Hz happened before the kill
+    assert len(raw) == len(seq)
+    assert (np.diff(seq) == 1).all()  # every frame up to the last flush, none missing
+
+
+def test_inspect_refuses_non_hdf5_and_foreign_hdf5(tmp_path):
+    txt = tmp_path / "notes.txt"
+    txt.write_text("hello")
+    with pytest.raises(TeleFMGError, match="not an HDF5 file"):
+        open_recording(txt)
+    foreign = tmp_path / "other.h5"
+    with h5py.File(foreign, "w") as f:
+        f["x"] = np.arange(3)
+    with pytest.raises(TeleFMGError, match="not a TeleFMG recording"):
+        open_recording(foreign)
+    r = subprocess.run(CLI + ["inspect", str(foreign)], capture_output=True, text=True, timeout=30)
+    assert r.returncode == 2 and r.stderr.startswith("telefmg: error E61")

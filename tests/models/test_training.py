@@ -1,0 +1,70 @@
+"""Training on a small emulator dataset: learns, is deterministic, and checkpoints load safely."""
+import numpy as np
+import pytest
+import torch
+
+from hil_sim.dataset import generate_dataset
+from model_export.config import TrainConfig
+from model_export.data import Normalizer, load_recordings, split_sessions
+from model_export.evaluate import angle_errors, stats_tests, table1
+from model_export.registry import build_model, default_config, load_checkpoint, save_checkpoint
+from model_export.train import train_model
+from telefmg.errors import TeleFMGError
+
+
+@pytest.fixture(scope="module")
+def sessions(tmp_path_factory):
+    path = generate_dataset(tmp_path_factory.mktemp("ds"), "train", 3, 1.5, seed=11)
+    return load_recordings([path], label="true_angles")
+
+
+def _train(kind, train, test, norm, epochs=3):
+    cfg = default_config(kind)
+    if kind == "transformer":  # the paper's five blocks train for minutes on CPU; one checks the code path
+        cfg.tf_blocks = 1
+    model = build_model(cfg, seed=0)
+    train_model(model, cfg, TrainConfig(epochs=epochs, max_steps_per_epoch=40, patience=10), train, test, norm,
+                progress=False)
+    return model, cfg
+
+
+@pytest.mark.parametrize("kind", ["tcn", "fcnn", "cnn", "lstm", "fcnn5", "transformer"])
+def test_every_model_beats_predicting_the_mean(sessions, kind):
+    train, test = split_sessions(sessions, 1)
+    norm = Normalizer.fit(train)
+    model, cfg = _train(kind, train, test, norm, epochs={"transformer": 2, "lstm": 12}.get(kind, 4))
+    err = angle_errors(model, cfg, test, norm).mean()
+    mean_err = np.abs(test[0].y - norm.y_mean).mean()
+    assert err < 0.8 * mean_err
+
+
+def test_training_is_deterministic(sessions):
+    train, test = split_sessions(sessions, 1)
+    norm = Normalizer.fit(train)
+    a, cfg = _train("tcn", train, [], norm, epochs=1)
+    b, _ = _train("tcn", train, [], norm, epochs=1)
+    for pa, pb in zip(a.state_dict().values(), b.state_dict().values()):
+        assert torch.equal(pa, pb)
+
+
+def test_checkpoint_round_trip_and_foreign_files_refused(sessions, tmp_path):
+    train, _ = split_sessions(sessions, 1)
+    norm = Normalizer.fit(train)
+    cfg = default_config("cnn")
+    model = build_model(cfg)
+    save_checkpoint(tmp_path / "m.pt", model, cfg, norm.as_dict(), {"rate_hz": 40.0})
+    m2, cfg2, norm2, meta = load_checkpoint(tmp_path / "m.pt")
+    assert cfg2 == cfg and meta["rate_hz"] == 40.0
+    np.testing.assert_allclose(norm2["x_mean"], norm.x_mean)
+    (tmp_path / "bad.pt").write_bytes(b"not a checkpoint")
+    with pytest.raises(TeleFMGError, match="not a TeleFMG checkpoint"):
+        load_checkpoint(tmp_path / "bad.pt")
+
+
+def test_tables_and_tests_are_computed():
+    rng = np.random.default_rng(0)
+    errors = {"A": np.abs(rng.normal(5, 1, (500, 10))), "B": np.abs(rng.normal(8, 1, (500, 10)))}
+    t1 = table1(errors)
+    assert t1["A"]["mean_deg"] < t1["B"]["mean_deg"]
+    tests = stats_tests(errors)
+    assert tests["anova"]["p"] < 1e-6 and tests["tukey"][0]["p"] < 1e-6
