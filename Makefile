@@ -36,9 +36,9 @@ test-firmware: $(BUILD)/firmware_tests  ## C++ core tests under ASan/UBSan
 	$(BUILD)/firmware_tests
 
 test-python: setup native  ## pytest: codec, emulator, driver, models, end to end
-	$(VPY) -m pytest -q tests
+	$(VPY) -m pytest -q tests --ignore=tests/qemu
 
-test: test-firmware firmware-check test-python  ## everything CI runs
+test: test-firmware firmware-check qemu-test test-python  ## everything CI runs
 
 clean:
 	rm -rf $(BUILD)
@@ -87,3 +87,22 @@ $(BUILD)/bench_frame_cost: bench/frame_cost.cpp $(CORE_SRC) $(wildcard firmware/
 
 bench: setup native $(BUILD)/bench_frame_cost  ## print every benchmark figure, write bench/results.json
 	$(VPY) bench/run.py
+
+QEMU_SRC := firmware/ports/qemu_m7/startup.cpp firmware/ports/qemu_m7/qemu_hal.cpp
+QEMU_LD := -T firmware/ports/qemu_m7/mps2_an500.ld -nostartfiles --specs=nano.specs --specs=nosys.specs -Wl,--gc-sections
+
+$(BUILD)/qemu/band.elf: $(ARM_OBJ) $(QEMU_SRC) firmware/ports/qemu_m7/main.cpp $(wildcard firmware/ports/qemu_m7/*.hpp) firmware/ports/qemu_m7/mps2_an500.ld
+	@mkdir -p $(dir $@)
+	$(ARM_CXX) $(ARM_FLAGS) $(QEMU_LD) $(QEMU_SRC) firmware/ports/qemu_m7/main.cpp $(ARM_OBJ) -o $@
+
+$(BUILD)/qemu/vectors.elf: $(ARM_OBJ) firmware/ports/qemu_m7/startup.cpp firmware/ports/qemu_m7/vector_main.cpp $(BUILD)/gen/vectors_generated.inc
+	@mkdir -p $(dir $@)
+	$(ARM_CXX) $(ARM_FLAGS) -Wno-conversion -I$(BUILD)/gen $(QEMU_LD) firmware/ports/qemu_m7/startup.cpp firmware/ports/qemu_m7/vector_main.cpp $(ARM_OBJ) -o $@
+
+qemu-images: $(BUILD)/qemu/band.elf $(BUILD)/qemu/vectors.elf
+
+qemu-test: setup qemu-images  ## the core as Cortex-M7 code under qemu-system-arm: vectors, 500+ frames, sizes, stack
+	@echo "Cortex-M7 band image (text = flash, data + bss = RAM):"
+	@arm-none-eabi-size $(BUILD)/qemu/band.elf $(BUILD)/qemu/vectors.elf
+	timeout 120 qemu-system-arm -M mps2-an500 -nographic -monitor none -serial stdio -semihosting-config enable=on,target=native -kernel $(BUILD)/qemu/vectors.elf
+	TELEFMG_QEMU_IMAGE=$(BUILD)/qemu/band.elf timeout 170 $(VPY) -m pytest -q -s tests/qemu

@@ -1,0 +1,186 @@
+"""The band firmware as Cortex-M7 code under qemu-system-arm -M mps2-an500.
+
+UART0 (host link) is a loopback socket bridged to a pty, so the host sees an ordinary serial port;
+UART1 is the sensor feed: on each bank selection the firmware sends 0xB0|bank and this side answers
+0xA0|bank twice, then the bank's 14 counts (u16 LE, by analog input), from the virtual forearm or a test
+pattern."""
+from __future__ import annotations
+
+import os
+import shutil
+import socket
+import subprocess
+import threading
+import time
+from pathlib import Path
+
+import numpy as np
+
+from telefmg.errors import ErrorCode, TeleFMGError
+
+from .endpoints import PtyEndpoint
+from .forearm import Forearm, SessionFit
+from .runner import SimConfig
+from .scenarios import make_scenario
+from .users import get_user
+
+__all__ = ["QemuSimulator", "pattern_counts", "default_image"]
+
+REPO = Path(__file__).resolve().parents[2]
+FEED_REQUEST, FEED_ANSWER = 0xB0, 0xA0
+
+
+def default_image() -> Path:
+    return Path(os.environ.get("TELEFMG_QEMU_IMAGE", REPO / "build" / "qemu" / "band.elf"))
+
+
+def pattern_counts() -> np.ndarray:
+    """Channel ch reads 100 + 37 ch: every value distinct, so a swapped sensor shows."""
+    return (100 + 37 * np.arange(28)).astype(np.uint16)
+
+
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def _connect(port: int, timeout: float = 10.0) -> socket.socket:
+    deadline = time.monotonic() + timeout
+    while True:
+        try:
+            s = socket.create_connection(("127.0.0.1", port), timeout=1.0)
+            s.setsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY, 1)
+            return s
+        except OSError:
+            if time.monotonic() > deadline:
+                raise TeleFMGError(ErrorCode.SIM_UNAVAILABLE, f"QEMU did not open its UART socket on port {port}")
+            time.sleep(0.05)
+
+
+class _Dev:
+    """What tests read back: the pty endpoint (same shape as VirtualDevice.endpoint)."""
+
+    def __init__(self, endpoint) -> None:
+        self.endpoint = endpoint
+
+
+class QemuSimulator:
+    def __init__(self, cfg: SimConfig | None = None, image: str | Path | None = None, pattern: bool = False) -> None:
+        self.cfg = cfg or SimConfig()
+        self.image = Path(image or default_image())
+        if shutil.which("qemu-system-arm") is None:
+            raise TeleFMGError(ErrorCode.SIM_UNAVAILABLE, "qemu-system-arm not found: apt-get install qemu-system-arm")
+        if not self.image.exists():
+            raise TeleFMGError(ErrorCode.SIM_UNAVAILABLE, f"no Cortex-M7 image at {self.image}: run `make qemu-images`")
+        self.pattern = pattern
+        self.pty = PtyEndpoint("band")
+        self.devices = {"band": _Dev(self.pty)}
+        user = get_user(self.cfg.user)
+        self.scenario = make_scenario(self.cfg.scenario, self.cfg.minutes, self.cfg.seed)
+        self.forearm = Forearm(user, SessionFit.random(np.random.default_rng(self.cfg.seed)), self.cfg.seed)
+        self._stop = threading.Event()
+        self.error: BaseException | None = None
+        self.feed_requests = 0
+        self._proc = None
+        self._threads: list[threading.Thread] = []
+
+    def port(self, name: str = "band") -> str:
+        return self.pty.path
+
+    def start(self) -> "QemuSimulator":
+        p0, p1 = _free_port(), _free_port()
+        cmd = ["qemu-system-arm", "-M", "mps2-an500", "-nographic", "-monitor", "none", "-kernel", str(self.image),
+               "-chardev", f"socket,id=u0,host=127.0.0.1,port={p0},server=on,wait=on", "-serial", "chardev:u0",
+               "-chardev", f"socket,id=u1,host=127.0.0.1,port={p1},server=on,wait=on", "-serial", "chardev:u1"]
+        self._proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+        self._host = _connect(p0)
+        self._feed = _connect(p1)
+        self._t0 = time.monotonic()
+        for fn in (self._bridge_to_qemu, self._bridge_to_host, self._serve_feed):
+            t = threading.Thread(target=self._guard(fn), daemon=True, name=f"qemu-{fn.__name__}")
+            t.start()
+            self._threads.append(t)
+        return self
+
+    def _guard(self, fn):
+        def run():
+            try:
+                fn()
+            except OSError:
+                if not self._stop.is_set():
+                    raise
+            except BaseException as e:
+                self.error = e
+        return run
+
+    def _bridge_to_qemu(self) -> None:
+        while not self._stop.is_set():
+            self.pty.wait(0.05)
+            data = self.pty.read()
+            if data:
+                self._host.sendall(data)
+
+    def _bridge_to_host(self) -> None:
+        self._host.settimeout(0.1)
+        while not self._stop.is_set():
+            try:
+                data = self._host.recv(4096)
+            except socket.timeout:
+                continue
+            if not data:
+                return
+            while data and not self._stop.is_set():
+                n = self.pty.write(data)
+                data = data[n:]
+                if data:
+                    time.sleep(0.001)
+
+    def _bank_counts(self, bank: int) -> np.ndarray:
+        if self.pattern:
+            counts = pattern_counts()
+        else:
+            t = time.monotonic() - self._t0
+            v, _ = self.forearm.sensor_volts(self.scenario.sample(np.array([t])))
+            counts = np.clip(np.round(v[0] / 3.3 * 4095), 0, 4095).astype(np.uint16)
+        # channel -> (bank, input): rows 2 bank + input // 7, col input % 7
+        inputs = np.arange(14)
+        channels = (bank * 2 + inputs // 7) * 7 + inputs % 7
+        return counts[channels]
+
+    def _serve_feed(self) -> None:
+        self._feed.settimeout(0.1)
+        while not self._stop.is_set():
+            try:
+                req = self._feed.recv(64)
+            except socket.timeout:
+                continue
+            if not req:
+                return
+            for b in req:
+                if b & 0xF0 == FEED_REQUEST:
+                    self.feed_requests += 1
+                    bank = b & 0x0F
+                    self._feed.sendall(bytes([FEED_ANSWER | bank] * 2) + self._bank_counts(bank).astype("<u2").tobytes())
+
+    def stop(self) -> None:
+        self._stop.set()
+        for s in (getattr(self, "_host", None), getattr(self, "_feed", None)):
+            if s is not None:
+                s.close()
+        if self._proc is not None:
+            self._proc.terminate()
+            try:
+                self._proc.wait(timeout=5)
+            except subprocess.TimeoutExpired:
+                self._proc.kill()
+        self.pty.close()
+
+    def fault_logs(self) -> dict:
+        return {}
+
+    def __enter__(self):
+        return self.start()
+
+    def __exit__(self, *exc) -> None:
+        self.stop()

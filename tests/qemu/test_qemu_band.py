@@ -1,0 +1,52 @@
+"""The band firmware as Cortex-M7 code under QEMU, driven like a real band (`make qemu-test`)."""
+import re
+import shutil
+import time
+
+import numpy as np
+import pytest
+
+import telefmg
+from hil_sim.qemu import QemuSimulator, default_image, pattern_counts
+
+pytestmark = pytest.mark.skipif(shutil.which("qemu-system-arm") is None or not default_image().exists(),
+                                reason="needs qemu-system-arm and the image from `make qemu-images`")
+
+
+def test_500_frames_in_sensor_order_with_a_working_baseline():
+    with QemuSimulator(pattern=True) as sim:
+        with telefmg.open(sim.port(), timeout=3.0) as band:
+            assert band.info.kind == "band" and band.info.link == 3  # UART
+            assert band.info.rate_link_max == 20000 * 90 // 100 // 75
+            band.start(40)  # the band's default; QEMU's one-byte UARTs carry it with room to spare
+            frames = band.read(520, timeout=90)
+            assert len(frames) == 520
+            assert band.stats.crc_errors == 0 and band.stats.frames_lost == 0 and band.stats.sequence_gaps == 0
+            assert (frames.raw == pattern_counts()[None, :]).all()  # every sensor lands in its grid cell
+            assert (np.diff(frames.seq) == 1).all()
+            rate = (len(frames) - 1) / ((frames.t_device_us[-1] - frames.t_device_us[0]) / 1e6)
+            assert abs(rate - 40) < 1
+            base = band.capture_baseline(50, 10)
+            assert np.array_equal(base, pattern_counts().astype(np.float32))
+            band.read_available()  # frames scanned before the capture finished
+            after = band.read(20, timeout=10)
+            assert (after.baseline_id == band.baseline_id).all() and (after.flags & 0x04).all()
+            assert (after.calibrated == 0).all()  # raw - baseline of a constant pattern
+            deadline = time.monotonic() + 5
+            while not any("stack_high_water" in m for m in band.logs) and time.monotonic() < deadline:
+                band.read(10, timeout=1)
+            stats = band.device_stats()
+    line = next(m for m in band.logs if "stack_high_water" in m)
+    used, size = (int(x) for x in re.findall(r"stack_high_water=(\d+) stack_size=(\d+)", line)[0])
+    print(f"\nCortex-M7 stack high-water mark: {used} of {size} bytes; device stats {stats}")
+    assert 0 < used < size // 2
+    assert stats["frames_dropped"] == 0 and stats["rx_crc_errors"] == 0
+
+
+def test_virtual_forearm_through_the_sensor_feed():
+    with QemuSimulator() as sim:
+        with telefmg.open(sim.port(), timeout=3.0) as band:
+            band.start(50)
+            frames = band.read(100, timeout=60)
+    assert len(frames) == 100
+    assert frames.raw.min() > 0 and frames.raw.max() < 4095 and len(np.unique(frames.raw[0])) > 20
