@@ -106,3 +106,12 @@ qemu-test: setup qemu-images  ## the core as Cortex-M7 code under qemu-system-ar
 	@arm-none-eabi-size $(BUILD)/qemu/band.elf $(BUILD)/qemu/vectors.elf
 	timeout 120 qemu-system-arm -M mps2-an500 -nographic -monitor none -serial stdio -semihosting-config enable=on,target=native -kernel $(BUILD)/qemu/vectors.elf
 	TELEFMG_QEMU_IMAGE=$(BUILD)/qemu/band.elf timeout 170 $(VPY) -m pytest -q -s tests/qemu
+
+FUZZ_S ?= 60
+$(BUILD)/fuzz_parser: firmware/fuzz/fuzz_parser.cpp $(CORE_SRC) $(wildcard firmware/core/*.hpp)
+	@mkdir -p $(BUILD)/fuzz_corpus
+	clang++ -std=c++17 -g -O1 -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all firmware/fuzz/fuzz_parser.cpp $(CORE_SRC) -o $@
+
+fuzz: $(BUILD)/fuzz_parser  ## libFuzzer on the command parser, frame decoder and device for FUZZ_S seconds (not in CI)
+	python3 -c "import json,pathlib; [pathlib.Path('$(BUILD)/fuzz_corpus/'+v['name']).write_bytes(bytes.fromhex(v['hex'])) for f in ('golden','negative') for v in json.load(open('protocol/vectors/'+f+'.json'))]"
+	$(BUILD)/fuzz_parser -max_total_time=$(FUZZ_S) -print_final_stats=1 $(BUILD)/fuzz_corpus
