@@ -45,6 +45,14 @@ def register(sub: argparse._SubParsersAction) -> None:
     d.add_argument("--force", action="store_true", help="overwrite an existing file")
     d.set_defaults(func=run_sim_dataset)
 
+    g = sub.add_parser("sim-plot", help="PNG of one simulated session: 4x7 heatmaps over time beside the joint angles")
+    g.add_argument("--out", default="docs/session.png")
+    g.add_argument("--user", default="train", choices=sorted(USERS))
+    g.add_argument("--seed", type=int, default=0)
+    g.add_argument("--minutes", type=float, default=1.5)
+    g.add_argument("--scenario", default="protocol", choices=SCENARIOS)
+    g.set_defaults(func=run_sim_plot)
+
 
 def run_sim(args) -> int:
     from .runner import SimConfig, Simulator
@@ -84,4 +92,10 @@ def run_sim_dataset(args) -> int:
     path = generate_dataset(args.out, args.user, args.sessions, args.minutes, rate_hz=args.rate,
                             scenario=args.scenario, seed=args.seed, force=args.force, progress=True)
     print(path)
+    return 0
+
+
+def run_sim_plot(args) -> int:
+    from .plot import plot_session
+    print(plot_session(args.out, args.user, args.seed, args.minutes, args.scenario))
     return 0
