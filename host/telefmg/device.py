@@ -23,7 +23,7 @@ from .transport import open_serial, parse_sim_url
 
 __all__ = ["Device", "Band", "Glove", "open", "DeviceInfo", "HostStats"]
 
-COALESCE_S = 0.02  # reader batching unless low_latency (infer, teleop): 50 wake-ups a second
+COALESCE_S = 0.05  # reader batching unless low_latency (infer, teleop): 20 wake-ups a second
 _SIMS: dict = {}  # sim:// options -> [Simulator, users]
 _SIMS_LOCK = threading.Lock()
 
