@@ -95,7 +95,7 @@ $(BUILD)/qemu/band.elf: $(ARM_OBJ) $(QEMU_SRC) firmware/ports/qemu_m7/main.cpp $
 	@mkdir -p $(dir $@)
 	$(ARM_CXX) $(ARM_FLAGS) $(QEMU_LD) $(QEMU_SRC) firmware/ports/qemu_m7/main.cpp $(ARM_OBJ) -o $@
 
-$(BUILD)/qemu/vectors.elf: $(ARM_OBJ) firmware/ports/qemu_m7/startup.cpp firmware/ports/qemu_m7/vector_main.cpp $(BUILD)/gen/vectors_generated.inc
+$(BUILD)/qemu/vectors.elf: $(ARM_OBJ) firmware/ports/qemu_m7/startup.cpp firmware/ports/qemu_m7/vector_main.cpp firmware/tests/vector_outcome.hpp $(BUILD)/gen/vectors_generated.inc
 	@mkdir -p $(dir $@)
 	$(ARM_CXX) $(ARM_FLAGS) -Wno-conversion -I$(BUILD)/gen $(QEMU_LD) firmware/ports/qemu_m7/startup.cpp firmware/ports/qemu_m7/vector_main.cpp $(ARM_OBJ) -o $@
 

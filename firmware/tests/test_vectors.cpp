@@ -9,6 +9,7 @@
 #include "../core/framer.hpp"
 #include "../core/messages.hpp"
 #include "fake_hal.hpp"
+#include "vector_outcome.hpp"
 
 struct GoldenDeviceVector { const char* name; const char* hex; size_t (*build)(uint8_t*, size_t); };
 struct GoldenCommandVector { const char* name; const char* hex; void (*check)(const tf::msg::Command&); };
@@ -24,24 +25,6 @@ std::string to_hex(const uint8_t* d, size_t n) {
   return s;
 }
 
-std::string outcome(tf::FrameStatus st, const tf::FrameSplitter& s) {
-  switch (st) {
-    case tf::FrameStatus::kBadCrc: return "bad_crc";
-    case tf::FrameStatus::kTooShort: return "too_short";
-    case tf::FrameStatus::kTooLong: return "too_long";
-    case tf::FrameStatus::kBadCobs: return "bad_cobs";
-    default: break;
-  }
-  tf::msg::Command c;
-  switch (tf::msg::decode_command(s.payload(), s.payload_len(), c)) {
-    case tf::msg::DecodeError::kUnknownType: return "frame:unknown_type";
-    case tf::msg::DecodeError::kBadLength: return "frame:bad_length";
-    default: break;
-  }
-  static const char* names[] = {"", "PING", "GET_INFO", "START", "STOP", "CAPTURE_BASELINE", "GET_BASELINE",
-                                "CLEAR_BASELINE", "SET_SETTLE_US", "GET_STATS", "RESET_STATS"};
-  return std::string("frame:ok:") + names[static_cast<uint8_t>(c.type)];
-}
 }  // namespace
 
 TEST_CASE("golden device-to-host vectors: the C++ encoder produces the same bytes") {
@@ -76,7 +59,7 @@ TEST_CASE("negative vectors: each bad frame costs only itself") {
       const auto st = s.push(b);
       if (st == tf::FrameStatus::kNone) continue;
       if (!got.empty()) got += ",";
-      got += outcome(st, s);
+      got += vector_outcome(st, s);
     }
     CHECK(got == v.expect);
   }

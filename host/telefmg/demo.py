@@ -136,7 +136,7 @@ def _angles_png(t, pred, truth, path: Path) -> None:
 
 
 def _markdown(s: dict) -> str:
-    lines = [f"# TeleFMG demo", "", f"- mean angle error: {s['angle_error_deg']:.2f} deg over {s['frames']} frames",
+    lines = ["# TeleFMG demo", "", f"- mean angle error: {s['angle_error_deg']:.2f} deg over {s['frames']} frames",
              f"- latency (frame bytes read -> hand command sent): p50 {s['latency'].get('p50_ms', 0):.2f} ms, "
              f"p99 {s['latency'].get('p99_ms', 0):.2f} ms", f"- task success (pose within tolerance): {s['task_success']}",
              "", "| task | success | best pose error (rad) |", "|---|---|---|"]

@@ -49,42 +49,35 @@ def record_session(band, writer: RecordingWriter, duration_s: float, glove=None,
     aligner = _Aligner() if glove is not None else None
     t0 = time.monotonic()
     gaps_written = 0
-    while True:
-        elapsed = time.monotonic() - t0
-        if elapsed >= duration_s or (stop is not None and stop()):
-            break
-        frames = band.read(1, timeout=0.2)
-        frames = type(frames).concat([frames, band.read_available()], band.info.n, band.info.grid_shape)
+
+    def take(frames, final: bool = False) -> None:
+        """Writes band frames and whatever the glove has, then the labels the glove now covers."""
         if len(frames):
             writer.write_frames("band", frames)
             if aligner is not None:
                 aligner.add_band(frames.t_host)
-        if glove is not None:
-            g = glove.read_available()
-            if len(g):
-                angles = cal.apply(g.raw)
-                writer.write_frames("glove", g, angles)
-                aligner.add_glove(g.t_host, angles)
-            labels = aligner.ready()
-            if len(labels):
-                writer.write_labels(labels)
-        for gap in band.stats.gaps[gaps_written:]:
-            writer.write_gap(*gap)
-            gaps_written += 1
-        if on_tick is not None:
-            on_tick(elapsed)
-    # Drain what is already in the buffers, then close the label stream.
-    rest = band.read_available()
-    if len(rest):
-        writer.write_frames("band", rest)
-        if aligner is not None:
-            aligner.add_band(rest.t_host)
-    if glove is not None:
+        if glove is None:
+            return
         g = glove.read_available()
         if len(g):
             angles = cal.apply(g.raw)
             writer.write_frames("glove", g, angles)
             aligner.add_glove(g.t_host, angles)
-        writer.write_labels(aligner.ready(final=True))
+        labels = aligner.ready(final=final)
+        if len(labels):
+            writer.write_labels(labels)
+
+    while True:
+        elapsed = time.monotonic() - t0
+        if elapsed >= duration_s or (stop is not None and stop()):
+            break
+        frames = band.read(1, timeout=0.2)
+        take(type(frames).concat([frames, band.read_available()], band.info.n, band.info.grid_shape))
+        for gap in band.stats.gaps[gaps_written:]:
+            writer.write_gap(*gap)
+            gaps_written += 1
+        if on_tick is not None:
+            on_tick(elapsed)
+    take(band.read_available(), final=True)  # what is already buffered, then close the label stream
     writer.flush()
     return dict(writer.counts)

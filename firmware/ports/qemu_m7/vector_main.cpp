@@ -10,6 +10,7 @@
 #include "../../core/messages.hpp"
 #include "cmsdk_uart.hpp"
 #include "semihost.hpp"
+#include "../../tests/vector_outcome.hpp"
 
 namespace {
 int g_checks = 0, g_failed = 0;
@@ -35,26 +36,6 @@ size_t from_hex(const char* hex, uint8_t* out, size_t cap) {
   auto nib = [](char c) { return c <= '9' ? c - '0' : c - 'a' + 10; };
   for (; hex[0] && hex[1] && n < cap; hex += 2) out[n++] = static_cast<uint8_t>(nib(hex[0]) << 4 | nib(hex[1]));
   return n;
-}
-
-const char* outcome(tf::FrameStatus st, const tf::FrameSplitter& s) {
-  switch (st) {
-    case tf::FrameStatus::kBadCrc: return "bad_crc";
-    case tf::FrameStatus::kTooShort: return "too_short";
-    case tf::FrameStatus::kTooLong: return "too_long";
-    case tf::FrameStatus::kBadCobs: return "bad_cobs";
-    default: break;
-  }
-  tf::msg::Command c;
-  switch (tf::msg::decode_command(s.payload(), s.payload_len(), c)) {
-    case tf::msg::DecodeError::kUnknownType: return "frame:unknown_type";
-    case tf::msg::DecodeError::kBadLength: return "frame:bad_length";
-    default: break;
-  }
-  static const char* names[] = {"", "frame:ok:PING", "frame:ok:GET_INFO", "frame:ok:START", "frame:ok:STOP",
-                                "frame:ok:CAPTURE_BASELINE", "frame:ok:GET_BASELINE", "frame:ok:CLEAR_BASELINE",
-                                "frame:ok:SET_SETTLE_US", "frame:ok:GET_STATS", "frame:ok:RESET_STATS"};
-  return names[static_cast<uint8_t>(c.type)];
 }
 
 void print(const char* s) { uart.write(reinterpret_cast<const uint8_t*>(s), strlen(s)); }
@@ -94,7 +75,7 @@ int main() {
       const auto st = s.push(bytes[i]);
       if (st == tf::FrameStatus::kNone) continue;
       if (got[0]) strncat(got, ",", sizeof(got) - strlen(got) - 1);
-      strncat(got, outcome(st, s), sizeof(got) - strlen(got) - 1);
+      strncat(got, vector_outcome(st, s), sizeof(got) - strlen(got) - 1);
     }
     const bool ok = strcmp(got, v.expect) == 0;
     record(ok);
