@@ -29,7 +29,7 @@ class VirtualDevice:
         self._last_t = 0.0
         self.offline_until: float | None = None
         self.reboots = 0
-        self.true_state_log: list | None = None
+        self._stalling = False
 
     def _boot(self, storage: bytes) -> NativeDevice:
         dev = NativeDevice(self.kind, storage)
@@ -117,8 +117,6 @@ class VirtualDevice:
             self._budget -= n
         del self._held[:n]
         return len(self._held)
-
-    _stalling = False
 
     def _unplug(self, t_s: float) -> None:
         storage = self.dev.storage()

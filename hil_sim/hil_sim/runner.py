@@ -5,6 +5,8 @@ import threading
 import time
 from dataclasses import dataclass
 
+import numpy as np
+
 from .devices import VirtualDevice
 from .endpoints import MemoryEndpoint, PtyEndpoint, TcpEndpoint
 from .faults import FaultConfig
@@ -13,8 +15,6 @@ from .glove import Glove
 from .native import BAND, GLOVE
 from .scenarios import make_scenario
 from .users import get_user
-
-import numpy as np
 
 __all__ = ["SimConfig", "Simulator"]
 

@@ -17,7 +17,7 @@ PLUGINS = [
     ("hil_sim.cli", "the emulator: pip install -e hil_sim"),
     ("model_export.cli", "the model tools: pip install -e model_export (torch)"),
     ("telefmg.cli_infer", None),
-]
+]  # hint None: part of the driver itself, so an ImportError there is a bug and is raised
 MISSING = {"hil_sim.cli": ["sim", "sim-dataset"],
            "model_export.cli": ["train", "evaluate", "benchmark", "finetune", "importance", "export", "import-external"]}
 
@@ -33,7 +33,7 @@ def build_parser() -> argparse.ArgumentParser:
         try:
             importlib.import_module(module).register(sub)
         except ImportError as e:
-            if hint is None and not module.startswith("telefmg.cli_infer"):
+            if hint is None:
                 raise
             for name in MISSING.get(module, []):
                 p = sub.add_parser(name, help=f"(unavailable: needs {hint})", add_help=False)
