@@ -7,7 +7,7 @@ from pathlib import Path
 
 from .data import data_hash
 from .evaluate import angle_errors, markdown_table1, markdown_table2, stats_tests, table1, table2
-from .registry import build_model, default_config, save_checkpoint
+from .registry import build_model, default_config, load_checkpoint, save_checkpoint
 from .train import train_model
 
 __all__ = ["run_benchmark"]
@@ -21,6 +21,12 @@ def run_benchmark(args, train, test, norm, tcfg) -> str:
     rows, cols = train[0].x.shape[1:]
     errors, timings = {}, {}
     for kind in args.models.split(","):
+        ckpt = out / f"{kind}.pt"
+        if getattr(args, "resume", False) and ckpt.exists():  # trained by an earlier, interrupted run
+            model, cfg, _, meta = load_checkpoint(ckpt)
+            timings[NAMES[kind]] = {"train_s": None, "epochs": len(meta.get("history", [])), "resumed": True}
+            errors[NAMES[kind]] = angle_errors(model, cfg, test, norm)
+            continue
         cfg = default_config(kind, rows, cols, train[0].y.shape[1])
         model = build_model(cfg, tcfg.seed)
         t0 = time.perf_counter()

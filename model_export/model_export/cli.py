@@ -43,6 +43,7 @@ def register(sub) -> None:
     _train_args(p)
     p.add_argument("--models", default="tcn,fcnn,fcnn5,cnn,lstm,transformer")
     p.add_argument("--out", required=True, help="directory for tables, JSON and checkpoints")
+    p.add_argument("--resume", action="store_true", help="reuse checkpoints already in --out instead of retraining")
     p.set_defaults(func=cmd_benchmark)
 
     p = sub.add_parser("finetune", help="fine-tune on a new user: error against 1, 2, 5, 10 %% of the base data")
