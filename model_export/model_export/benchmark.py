@@ -19,6 +19,8 @@ def run_benchmark(args, train, test, norm, tcfg) -> str:
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     rows, cols = train[0].x.shape[1:]
+    # Early stopping watches the last training session, never the held-out test sessions.
+    train, val = (train[:-1], train[-1:]) if len(train) > 1 else (train, [])
     errors, timings = {}, {}
     for kind in args.models.split(","):
         ckpt = out / f"{kind}.pt"
@@ -30,7 +32,7 @@ def run_benchmark(args, train, test, norm, tcfg) -> str:
         cfg = default_config(kind, rows, cols, train[0].y.shape[1])
         model = build_model(cfg, tcfg.seed)
         t0 = time.perf_counter()
-        res = train_model(model, cfg, tcfg, train, test, norm, progress=not args.no_progress)
+        res = train_model(model, cfg, tcfg, train, val, norm, progress=not args.no_progress)
         timings[NAMES[kind]] = {"train_s": time.perf_counter() - t0, "epochs": len(res["history"])}
         save_checkpoint(out / f"{kind}.pt", model, cfg, norm.as_dict(),
                         {"rate_hz": train[0].rate_hz, "data_hash": data_hash(train), "history": res["history"],
