@@ -28,10 +28,12 @@ def test_500_frames_in_sensor_order_with_a_working_baseline():
             assert abs(rate - 40) < 1
             base = band.capture_baseline(50, 10)
             assert np.array_equal(base, pattern_counts().astype(np.float32))
-            band.read_available()  # frames scanned before the capture finished
-            after = band.read(20, timeout=10)
-            assert (after.baseline_id == band.baseline_id).all() and (after.flags & 0x04).all()
-            assert (after.calibrated == 0).all()  # raw - baseline of a constant pattern
+            band.read_available()  # frames buffered while the capture ran
+            after = band.read(40, timeout=10)
+            new = after.baseline_id == band.baseline_id  # frames scanned before the capture ended keep id 0
+            assert new.sum() >= 35 and (after.flags[new] & 0x04).all()
+            assert (after.calibrated[new] == 0).all()  # raw - baseline of a constant pattern
+            assert (after.calibrated[~new] == after.raw[~new]).all()  # no baseline yet: calibrated is raw
             deadline = time.monotonic() + 5
             while not any("stack_high_water" in m for m in band.logs) and time.monotonic() < deadline:
                 band.read(10, timeout=1)
