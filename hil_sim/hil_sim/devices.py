@@ -73,7 +73,7 @@ class VirtualDevice:
             self.dev.advance_ns(max(nxt - now, 0))
 
     # ---- link ----
-    def pump(self, t_s: float, allow_drain: bool = True) -> int:
+    def pump(self, t_s: float) -> int:
         """Moves host bytes in and device bytes out; returns bytes the link still holds back."""
         cfg = self.faults_cfg
         if self.offline_until is not None:
@@ -104,8 +104,6 @@ class VirtualDevice:
                 self.injector.log.events.append((t_s, "stall"))
             return len(self._held)
         self._stalling = False
-        if not allow_drain:
-            return len(self._held)
         if len(self._held) < 65536:
             self._held += self.injector.process(self.dev.take_tx(), t_s)
         limit = len(self._held)

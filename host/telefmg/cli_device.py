@@ -133,8 +133,8 @@ def cmd_stream(args) -> int:
         try:
             while left is None or left > 0:
                 frames = dev.read(1 if left is None else min(left, 64), timeout=0.5)
-                more = dev.read_available() if left is None else dev.read(0)
-                for part in (frames, more):
+                parts = [frames, dev.read_available()] if left is None else [frames]
+                for part in parts:
                     if len(part):
                         printer.rows(part)
                         if outlet is not None:

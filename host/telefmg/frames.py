@@ -57,7 +57,7 @@ class FrameRing:
     """Fixed-capacity FIFO of frames; when full the oldest are overwritten and counted."""
 
     def __init__(self, capacity: int, n_channels: int, grid_shape=(4, 7)) -> None:
-        self.capacity, self.n, self.grid_shape = capacity, n_channels, grid_shape
+        self.capacity, self.grid_shape = capacity, grid_shape
         e = Frames.empty(n_channels)
         self._arrays = {f: np.zeros((capacity,) + getattr(e, f).shape[1:], getattr(e, f).dtype) for f in FIELDS}
         self._head = 0  # next write
