@@ -76,9 +76,14 @@ def run_demo(out_dir: str = "telefmg-demo", hand: str = "allegro", seed: int = 3
     err = float(np.abs(pred[warm:] - truth[warm:]).mean())
     tasks = score_tasks([s for s in scenario.segments if s[0] >= t0_dev], np.array(robot_t), np.array(robot_q),
                         hand_cfg, lambda t: scenario.sample(t).angles)
-    gif = sink.write_gif(str(out / "demo.gif"))
-    strip = _strip(sink, scenario, out / "strip.png", t0_dev, robot_t, robot_q)
     _angles_png(t_dev, pred, truth, out / "angles.png")
+    try:
+        gif = sink.write_gif(str(out / "demo.gif"))
+        strip = _strip(sink, scenario, out / "strip.png", t0_dev, robot_t, robot_q)
+    except Exception as e:  # no offscreen OpenGL here: the run and its numbers still stand
+        gif = strip = (f"not rendered ({type(e).__name__}: {str(e).splitlines()[0] if str(e) else ''}); "
+                       "install libosmesa6 (MUJOCO_GL=osmesa) or use MUJOCO_GL=egl")
+        print(f"demo: {gif}", file=sys.stderr)
     summary = {"angle_error_deg": err, "latency": log.latency_stats(),
                "task_success": f"{sum(r['success'] for r in tasks)}/{len(tasks)}", "tasks": tasks,
                "frames": len(pred), "host_stats": {k: stats[k] for k in ("frames", "crc_errors", "frames_lost")},
