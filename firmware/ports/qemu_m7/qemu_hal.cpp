@@ -64,7 +64,7 @@ bool QemuHal::request_bank(uint8_t bank) {
   bool synced = false;
   const uint32_t start = micros();
   // QEMU delays the first byte it delivers after boot by about a second; later answers take ms.
-  const uint32_t timeout_us = feed_answered_ ? 250000u : 3000000u;
+  const uint32_t timeout_us = feed_answered_ ? 250000u : 10000000u;
   while (got < sizeof(buf) && micros() - start < timeout_us) {
     if (!feed_.rx_ready()) continue;
     const uint8_t b = feed_.read();
