@@ -37,11 +37,12 @@ def test_500_frames_in_sensor_order_with_a_working_baseline():
             assert new.sum() >= 35 and (after.flags[new] & 0x04).all()
             assert (after.calibrated[new] == 0).all()  # raw - baseline of a constant pattern
             assert (after.calibrated[~new] == after.raw[~new]).all()  # no baseline yet: calibrated is raw
-            deadline = time.monotonic() + 5
-            while not any("stack_high_water" in m for m in band.logs) and time.monotonic() < deadline:
+            seen = len(band.logs)
+            deadline = time.monotonic() + 6  # the firmware logs every 2 s: wait for one from after the reads
+            while len(band.logs) == seen and time.monotonic() < deadline:
                 band.read(10, timeout=1)
             stats = band.device_stats()
-    line = next(m for m in band.logs if "stack_high_water" in m)
+    line = [m for m in band.logs if "stack_high_water" in m][-1]
     used, size = (int(x) for x in re.findall(r"stack_high_water=(\d+) stack_size=(\d+)", line)[0])
     print(f"\nCortex-M7 stack high-water mark: {used} of {size} bytes; device stats {stats}")
     assert 0 < used < size // 2
@@ -54,8 +55,9 @@ def test_virtual_forearm_through_the_sensor_feed():
         with telefmg.open(sim.port(), timeout=3.0) as band:
             band.start(50)
             frames = band.read(100, timeout=60)
-            deadline = time.monotonic() + 5
-            while not any("feed_timeouts" in m for m in band.logs) and time.monotonic() < deadline:
+            seen = len(band.logs)
+            deadline = time.monotonic() + 6
+            while len(band.logs) == seen and time.monotonic() < deadline:
                 band.read(10, timeout=1)
     assert len(frames) == 100
     # A bank whose feed answer never came reads all zeros, and the firmware counts it; QEMU's UART
