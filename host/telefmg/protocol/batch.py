@@ -127,30 +127,16 @@ def decode_data_frames(buf: bytes | bytearray, n_channels: int):
         good_rows.append(body[good])
         # Valid frames of this length that are not DATA go the scalar way.
         fast[order_fast[ok & crc_ok & ~is_data]] = False
-        fast[order_fast[~(ok & crc_ok)]] = True
-    others = []
-    slow_data = []
-    for i in np.flatnonzero(~fast):
-        status, payload = classify(bytes(arr[starts[i]:ends[i]]))
-        if status is not FrameStatus.FRAME:
-            corrupt += 1
-            continue
-        try:
-            msg = decode(payload)
-        except ProtocolError:
-            corrupt += 1
-            continue
-        if msg.type == MsgType.DATA and msg["n"] == n_channels:
-            slow_data.append((int(starts[i]), np.frombuffer(payload, np.uint8)))
-        else:
-            others.append(msg)
-    rows = good_rows[0] if good_rows else np.zeros((0, 15 + 2 * n_channels), np.uint8)
-    if slow_data:  # only for payloads past 254 bytes, which COBS lengthens: merge back by sequence
-        rows = np.concatenate([rows, np.stack([p for _, p in slow_data])])
-    batch = _fields(np.ascontiguousarray(rows), n_channels)
-    if slow_data:
-        order = np.argsort(batch.seq, kind="stable")
-        batch = DataBatch(*(getattr(batch, k)[order] for k in ("seq", "t_us", "flags", "baseline_id", "dropped", "raw")))
+    # Everything else (replies, logs, corrupt or odd-length frames) through the scalar decoder.
+    slow = ~fast
+    slow_batch, others, slow_corrupt = _decode_few(bytes(buf[:tail]), starts[slow], ends[slow], n_channels)
+    corrupt += slow_corrupt
+    batch = _fields(np.ascontiguousarray(good_rows[0]), n_channels) if good_rows else DataBatch.empty(n_channels)
+    if len(slow_batch):  # DATA the fast path could not take: merge back in sequence order
+        keys = ("seq", "t_us", "flags", "baseline_id", "dropped", "raw")
+        merged = [np.concatenate([getattr(batch, k), getattr(slow_batch, k)]) for k in keys]
+        order = np.argsort(merged[0], kind="stable")
+        batch = DataBatch(*(m[order] for m in merged))
     return batch, others, corrupt, tail
 
 
