@@ -26,31 +26,27 @@ class Session:
 
 def load_recordings(paths, label: str = "angles", grid=(4, 7)) -> list[Session]:
     """Every session of every file; `label` = 'angles' (glove) or 'true_angles' (emulator truth)."""
-    from telefmg.recording import list_sessions, open_recording
+    from telefmg.recording import list_sessions, load_session, open_recording
     out = []
     for p in paths:
         f = open_recording(p)
         try:
             for name in list_sessions(f):
-                g = f[name]
-                if "labels" not in g or label not in g["labels"]:
+                s = load_session(f, name)  # the schema is read in one place: telefmg.recording
+                if label not in s:
                     continue
-                y = g["labels"][label][()]
-                x = g["band/calibrated"][()]
-                n = min(len(x), len(y))
-                x, y = x[:n], y[:n]
+                x, y = s["calibrated"], s[label]
                 ok = np.isfinite(y).all(1) & np.isfinite(x).all(1)
                 # frames before the session's baseline are raw counts, not calibrated: skip them
-                applied = (g["band/flags"][:n] & 0x04) != 0
+                applied = (s["flags"] & 0x04) != 0
                 keep = ok & applied
                 if keep.sum() < 100:
                     continue
                 first = int(np.argmax(keep))
                 x, y = x[first:], y[first:]
-                import json
-                user = json.loads(g.attrs.get("user", "{}")).get("name", "")
-                out.append(Session(f"{Path(p).stem}/{name}", user, x.reshape(len(x), *grid).astype(np.float32),
-                                   y.astype(np.float32), float(g.attrs.get("rate_hz", 40))))
+                out.append(Session(f"{Path(p).stem}/{name}", s["user"].get("name", ""),
+                                   x.reshape(len(x), *grid).astype(np.float32), y.astype(np.float32),
+                                   s["rate_hz"] or 40.0))
         finally:
             f.close()
     if not out:
