@@ -9,7 +9,7 @@ CORE_SRC := $(wildcard firmware/core/*.cpp)
 CXXFLAGS_COMMON := -std=c++17 -Wall -Wextra -Werror -Wshadow -Wconversion -fno-exceptions -fno-rtti
 SAN := -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all
 
-.PHONY: help setup test test-firmware test-python native firmware-check bench fuzz demo model qemu-test flash clean vectors
+.PHONY: help setup test test-firmware test-python native firmware-check bench fuzz demo model qemu-test flash clean vectors table3
 
 help:  ## list targets
 	@grep -E '^[a-z-]+:.*## ' $(MAKEFILE_LIST) | sed 's/:.*## /\t/'
@@ -77,6 +77,9 @@ demo: setup native  ## emulator band -> baseline -> shipped streaming TCN -> All
 
 model: setup native  ## regenerate the shipped demo model (host/telefmg/assets/tcn_demo.*.onnx) from emulator data
 	$(VPY) -m model_export.demo_model
+
+table3: setup native  ## the paper's Table III in simulation: 20 attempts per task, 5 users, before/after fine-tuning -> docs/TABLE3.md
+	MUJOCO_GL=$${MUJOCO_GL:-osmesa} $(VENV)/bin/telefmg table3 --out docs
 
 flash:  ## build and upload to a Teensy 4.1 with PlatformIO on your own PC (ENV=teensy41 or teensy41_glove)
 	cd firmware && pio run -e $${ENV:-teensy41} -t upload

@@ -9,7 +9,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["HandState", "Scenario", "SCENARIOS", "GESTURES", "GRASPS", "make_scenario", "REST_POSE"]
+__all__ = ["HandState", "Scenario", "SCENARIOS", "GESTURES", "GRASPS", "make_scenario", "REST_POSE", "ATTEMPT",
+           "attempts_round_s"]
 
 N_STATE = 14  # 10 angles, wrist flex, wrist dev, rotation, grip
 MAX_DEG = np.array([60, 90, 90, 90, 90, 80, 100, 100, 100, 100], dtype=float)
@@ -30,9 +31,9 @@ GESTURES = {
 }
 GRASPS = {
     "ball": (pose([40, 45, 45, 45, 45], [35, 50, 50, 50, 50]), 0.5),
-    "bottle": (pose([35, 55, 55, 55, 55], [30, 45, 45, 45, 45]), 0.6),
+    "bottle": (pose([50, 55, 55, 55, 55], [50, 45, 45, 45, 45]), 0.6),  # thumb wrapped round it
     "pole": (pose([45, 75, 78, 80, 82], [55, 85, 85, 85, 85]), 0.8),
-    "pinch": (pose([35, 38, 20, 20, 20], [30, 40, 20, 20, 20]), 0.35),
+    "pinch": (pose([35, 45, 45, 20, 20], [30, 45, 45, 20, 20]), 0.35),  # tripod: thumb, index, middle
     "four_finger_lift": (pose([10, 30, 30, 30, 30], [10, 85, 88, 88, 88]), 0.7),
 }
 
@@ -124,6 +125,21 @@ class _Builder:
                     self.hold(a, g, self.rng.uniform(0.6, 1.0), self.rng.uniform(2.0, 3.0)),
                     self.hold(REST_POSE, 0.0, 0.8, 0.7)))
 
+    def attempts(self, repeats: int) -> None:
+        """Table III: each task `repeats` times. A grasp opens the hand first (the pre-shape while
+        the arm brings it over the object), then closes; every segment starts at its first move."""
+        open_hand = GESTURES["open_hand"][0]
+        for _ in range(repeats):
+            for name, (angles, grip) in {**GESTURES, **GRASPS}.items():
+                goal = angles + self.rng.normal(0, 4, 10)
+
+                def run(goal=goal, grip=grip, grasp=name in GRASPS):
+                    if grasp:
+                        self.hold(open_hand, 0.0, ATTEMPT["preshape_move_s"], ATTEMPT["preshape_hold_s"])
+                    self.hold(goal, grip, ATTEMPT["close_s"], ATTEMPT["hold_s"])
+                    self.hold(REST_POSE, 0.0, 0.8, RETURN_S - 0.8)
+                self.segment(name, run)
+
     def build(self) -> Scenario:
         return Scenario(np.array(self.times), np.array(self.states), self.segments)
 
@@ -141,7 +157,16 @@ def _protocol(b: _Builder, minutes: float) -> None:
             b.fingers(k, per)
 
 
-SCENARIOS = ("protocol", "relax", "single", "pairs", "all", "gestures", "grasps", "tasks", "calibration")
+SCENARIOS = ("protocol", "relax", "single", "pairs", "all", "gestures", "grasps", "tasks", "attempts", "calibration")
+# The `attempts` timeline (s from a segment's start), shared with the task evaluation.
+ATTEMPT = {"preshape_move_s": 0.5, "preshape_hold_s": 0.5, "close_s": 0.8, "hold_s": 3.4}
+RETURN_S = 2.0  # back to rest (0.8 s) and a pause (1.2 s) after each attempt
+
+
+def attempts_round_s() -> float:
+    """Seconds for one attempt at each of the ten tasks."""
+    a = ATTEMPT["close_s"] + ATTEMPT["hold_s"] + RETURN_S
+    return len(GESTURES) * a + len(GRASPS) * (a + ATTEMPT["preshape_move_s"] + ATTEMPT["preshape_hold_s"])
 # The glove-calibrate timeline (telefmg/cli_record.py): 2 s lead, then per pose 1 s move + 4 s hold.
 CALIBRATION_POSES = (np.zeros(10), np.array([30, 45, 45, 45, 45, 40, 50, 50, 50, 50], float),
                      np.array([60, 90, 90, 90, 90, 80, 100, 100, 100, 100], float))
@@ -160,6 +185,9 @@ def make_scenario(name: str = "protocol", minutes: float = 10.0, seed: int = 0, 
         while b.times[-1] < total:
             for k, angles in enumerate(CALIBRATION_POSES):
                 b.segment(f"calibration_{k}", lambda a=angles: b.hold(a, 0.0, 1.0, 4.0, calm=True))
+    elif name == "attempts":  # `minutes` sets how many rounds of all ten tasks
+        b.relax(min(8.0, total * 0.2))
+        b.attempts(max(1, int((total - b.times[-1] + 1e-6) // attempts_round_s())))
     elif name == "relax":
         b.relax(total)
     elif name in ("single", "pairs", "all"):

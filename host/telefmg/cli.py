@@ -19,7 +19,7 @@ PLUGINS = [
     ("telefmg.cli_infer", None),
 ]  # hint None: part of the driver itself, so an ImportError there is a bug and is raised
 MISSING = {"hil_sim.cli": ["sim", "sim-dataset"],
-           "model_export.cli": ["train", "evaluate", "benchmark", "finetune", "importance", "export", "import-external"]}
+           "model_export.cli": ["train", "evaluate", "benchmark", "finetune", "importance", "export", "import-external", "table3"]}
 
 
 def build_parser() -> argparse.ArgumentParser:

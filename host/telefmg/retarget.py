@@ -1,8 +1,8 @@
 """Human joint angles (deg, JOINT_NAMES order) -> robot hand joint targets (rad), per hand config.
 
 Allegro (4 fingers): the little finger is dropped; each finger's j0 (abduction) is fixed, j1 = MCP,
-j2 = PIP, j3 (DIP) = 2/3 PIP; the thumb's j0 is a fixed opposition, j1 follows thumb MCP as
-abduction, j2 = thumb MCP, j3 = thumb IP. Five-finger hands map directly, DIP coupled to PIP.
+j2 = PIP, j3 (DIP) = 2/3 PIP; the thumb's j0 (opposition) grows with thumb MCP from a resting rotation, j1
+follows thumb MCP as abduction, j2 = thumb MCP, j3 = thumb IP (gains in the hand's JSON). Five-finger hands map directly, DIP coupled to PIP.
 """
 from __future__ import annotations
 
@@ -72,7 +72,8 @@ def retarget(angles_deg: np.ndarray, hand: HandConfig) -> np.ndarray:
         if finger == "thumb":
             t = cfg.get("thumb", {})
             if n == 4:  # Allegro: rotation, abduction, MCP, IP
-                q += [t.get("rotation_rad", 1.1), t.get("abduction_from_mcp", 0.6) * mcp["thumb"],
+                q += [t.get("rotation_rad", 1.1) + t.get("rotation_from_mcp", 0.0) * mcp["thumb"],
+                      t.get("abduction_from_mcp", 0.6) * mcp["thumb"],
                       t.get("mcp_gain", 1.0) * mcp["thumb"], t.get("ip_gain", 1.0) * pip["thumb"]]
             else:       # CMC opposition fixed, MCP, IP
                 q += [t.get("rotation_rad", 0.8), mcp["thumb"], pip["thumb"]]

@@ -1,7 +1,8 @@
 """`make model`: regenerate the shipped demo model from emulator data (train user).
 
 Emulator sessions (the paper's protocol plus gestures and grasps) -> TCN -> ONNX window and step
-models in host/telefmg/assets/ (each under 5 MB), with a JSON report beside them."""
+models in host/telefmg/assets/ (each under 5 MB), the checkpoint (tcn_demo.pt, fine-tuned by Table III)
+and a JSON report beside them."""
 from __future__ import annotations
 
 import argparse
@@ -45,7 +46,9 @@ def main(argv=None) -> int:
         val_err = float(angle_errors(model, cfg, val, norm).mean())
         out = Path(args.out)
         out.mkdir(parents=True, exist_ok=True)
-        save_checkpoint(tmp / "tcn_demo.pt", model, cfg, norm.as_dict(), {"rate_hz": 40.0})
+        # the checkpoint ships too: Table III fine-tunes it for each new user
+        save_checkpoint(out / "tcn_demo.pt", model, cfg, norm.as_dict(),
+                        {"rate_hz": 40.0, "train_frames": sum(len(s) for s in train), "data_hash": data_hash(train)})
         paths = export_onnx(model, cfg, norm.as_dict(), out, 40.0, data_hash(train), "tcn_demo",
                             {"trained_on": "hil_sim train user, protocol + tasks scenarios"})
         report = {"validation_error_deg": val_err, "epochs": len(res["history"]), "train_sessions": len(train),

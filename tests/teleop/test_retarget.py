@@ -31,12 +31,14 @@ def test_allegro_dip_is_two_thirds_of_pip_and_mcp_maps_to_j1():
     assert q["ffj0"] == q["mfj0"] == q["rfj0"] == hand.raw["abduction_rad"]
 
 
-def test_allegro_thumb_rotation_fixed_and_flexion_follows_the_thumb():
+def test_allegro_thumb_opposes_as_it_flexes_and_flexion_follows_the_thumb():
     hand = load_hand("allegro")
+    t = hand.raw["thumb"]
     q0 = dict(zip(hand.joint_names, retarget(angles(), hand)))
     q1 = dict(zip(hand.joint_names, retarget(angles(thumb_mcp=40, thumb_pip=50), hand)))
-    assert q0["thj0"] == q1["thj0"] == pytest.approx(hand.raw["thumb"]["rotation_rad"])
-    assert q1["thj2"] > q0["thj2"] and q1["thj3"] == pytest.approx(np.deg2rad(50))
+    assert q0["thj0"] == pytest.approx(t["rotation_rad"])
+    assert q1["thj0"] == pytest.approx(t["rotation_rad"] + t["rotation_from_mcp"] * np.deg2rad(40))
+    assert q1["thj2"] == pytest.approx(np.deg2rad(40)) and q1["thj3"] == pytest.approx(np.deg2rad(50))
 
 
 def test_targets_are_clamped_to_the_hand_model_limits():

@@ -1,7 +1,7 @@
 <mujoco model="telefmg_five">
   <compiler angle="radian"/>
   <option timestep="0.002" integrator="implicitfast" gravity="0 0 -9.81"/>
-  <default><joint damping="0.1" armature="0.001"/><geom friction="1.2 0.02 0.001" condim="4"/></default>
+  <default><joint damping="0.1" armature="0.001"/><geom friction="1.2 0.02 0.001" condim="4" contype="2" conaffinity="1"/></default>
   <visual><global offwidth="640" offheight="480"/></visual>
   <asset><texture name="grid" type="2d" builtin="checker" rgb1="0.92 0.92 0.94" rgb2="0.82 0.84 0.88" width="256" height="256"/>
     <material name="floor" texture="grid" texrepeat="8 8"/></asset>
@@ -22,6 +22,8 @@
 <body name="index_dip_link" pos="0 0 0.0384">
 <joint name="index_dip" axis="0 1 0" range="0.0 1.4"/>
 <geom type="capsule" fromto="0 0 0 0 0 0.0267" size="0.0095" rgba="0.85 0.7 0.6 1"/>
+<geom type="box" size="0.003 0.008 0.009" pos="0.0075 0 0.020700000000000003" rgba="0.85 0.7 0.6 1"/>
+<site name="index_dip_tip" pos="0 0 0.0267" size="0.004" group="4"/>
 </body></body></body>
 <body name="middle_mcp_base" pos="0 0.013199999999999998 0.095">
 <joint name="middle_mcp" axis="0 1 0" range="0.0 1.57"/>
@@ -32,6 +34,8 @@
 <body name="middle_dip_link" pos="0 0 0.0384">
 <joint name="middle_dip" axis="0 1 0" range="0.0 1.4"/>
 <geom type="capsule" fromto="0 0 0 0 0 0.0267" size="0.0095" rgba="0.85 0.7 0.6 1"/>
+<geom type="box" size="0.003 0.008 0.009" pos="0.0075 0 0.020700000000000003" rgba="0.85 0.7 0.6 1"/>
+<site name="middle_dip_tip" pos="0 0 0.0267" size="0.004" group="4"/>
 </body></body></body>
 <body name="ring_mcp_base" pos="0 -0.013199999999999998 0.095">
 <joint name="ring_mcp" axis="0 1 0" range="0.0 1.57"/>
@@ -42,6 +46,8 @@
 <body name="ring_dip_link" pos="0 0 0.0384">
 <joint name="ring_dip" axis="0 1 0" range="0.0 1.4"/>
 <geom type="capsule" fromto="0 0 0 0 0 0.0267" size="0.0095" rgba="0.85 0.7 0.6 1"/>
+<geom type="box" size="0.003 0.008 0.009" pos="0.0075 0 0.020700000000000003" rgba="0.85 0.7 0.6 1"/>
+<site name="ring_dip_tip" pos="0 0 0.0267" size="0.004" group="4"/>
 </body></body></body>
 <body name="little_mcp_base" pos="0 -0.0396 0.095">
 <joint name="little_mcp" axis="0 1 0" range="0.0 1.57"/>
@@ -52,8 +58,10 @@
 <body name="little_dip_link" pos="0 0 0.032639999999999995">
 <joint name="little_dip" axis="0 1 0" range="0.0 1.4"/>
 <geom type="capsule" fromto="0 0 0 0 0 0.022695" size="0.0095" rgba="0.85 0.7 0.6 1"/>
+<geom type="box" size="0.003 0.008 0.009" pos="0.0075 0 0.016695" rgba="0.85 0.7 0.6 1"/>
+<site name="little_dip_tip" pos="0 0 0.022695" size="0.004" group="4"/>
 </body></body></body>
-<body name="thumb_base" pos="0.02 0.045 0.005" euler="0 0 0">
+<body name="thumb_base" pos="0.02 0.045 0.005">
 <joint name="thumb_cmc" axis="0 0 1" range="0.0 1.2"/>
 <geom type="capsule" fromto="0 0 0 0 0.03 0.0" size="0.011" rgba="0.85 0.7 0.6 1"/>
 <body name="thumb_proximal" pos="0 0.03 0">

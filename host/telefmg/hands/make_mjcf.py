@@ -25,27 +25,58 @@ def _finger(prefix_joints, base, limits, abduction: bool, color: str, scale=1.0)
             depth += 1
         out.append(f'<joint name="{j}" axis="0 1 0" range="{limits[j][0]} {limits[j][1]}"/>')
         out.append(f'<geom type="capsule" fromto="0 0 0 0 0 {length}" size="0.0095" rgba="{color}"/>')
+    # a flat pad on the palmar side of the fingertip: pinches press pad to pad, as fingers do
+    out.append(f'<geom type="box" size="0.003 0.008 0.009" pos="0.0075 0 {length - 0.006}" rgba="{color}"/>')
+    out.append(f'<site name="{prefix_joints[-1]}_tip" pos="0 0 {length}" size="0.004" group="4"/>')
+    out.append("</body>" * depth)
+    return "\n".join(out)
+
+
+# Allegro thumb: base at the palm's lower index-side corner; thj0 swings it out of the palm plane,
+# thj1 tilts it toward the fingertips, thj2/thj3 curl it across the palm. Mount pose and the thumb
+# mapping in allegro.json were fitted together: open, the thumb lies beside the palm; the retargeted
+# pinch meets the index pad; the fist folds it over the index and middle fingers.
+ALLEGRO_THUMB = {"pos": "0.026 0.06 0.0155", "quat": "0.8424 0.0583 -0.5051 0.1785",
+                 "links": (0.0208, 0.05, 0.045)}
+
+
+def _allegro_thumb(j, limits, color: str) -> str:
+    rng = {n: f'range="{limits[n][0]} {limits[n][1]}"' for n in j}
+    l0, l1, l2 = ALLEGRO_THUMB["links"]
+    cap = f'size="0.0105" rgba="{color}"'
+    return "\n".join([
+        f'<body name="thumb_base" pos="{ALLEGRO_THUMB["pos"]}" quat="{ALLEGRO_THUMB["quat"]}">',
+        f'<joint name="{j[0]}" axis="0 0 -1" {rng[j[0]]}/>',
+        f'<geom type="capsule" fromto="0 0 0 0 {l0} 0" size="0.011" rgba="{color}"/>',
+        f'<body name="{j[1]}_link" pos="0 {l0} 0"><joint name="{j[1]}" axis="1 0 0" {rng[j[1]]}/>',
+        f'<geom type="sphere" size="0.011" rgba="{color}"/>',
+        f'<body name="{j[2]}_link"><joint name="{j[2]}" axis="0 0 -1" {rng[j[2]]}/>',
+        f'<geom type="capsule" fromto="0 0 0 0 {l1} 0" {cap}/>',
+        f'<body name="{j[3]}_link" pos="0 {l1} 0"><joint name="{j[3]}" axis="0 0 -1" {rng[j[3]]}/>',
+        f'<geom type="capsule" fromto="0 0 0 0 {l2} 0" {cap}/>',
+        f'<geom type="box" size="0.003 0.009 0.008" pos="0.0085 {l2 - 0.006} 0" rgba="{color}"/>',
+        f'<site name="{j[3]}_tip" pos="0 {l2} 0" size="0.004" group="4"/>',
+        "</body></body></body></body>"])
+
+
+def _five_thumb(j, limits, color: str) -> str:
+    out = ['<body name="thumb_base" pos="0.02 0.045 0.005">']
+    out.append(f'<joint name="{j[0]}" axis="0 0 1" range="{limits[j[0]][0]} {limits[j[0]][1]}"/>')
+    out.append(f'<geom type="capsule" fromto="0 0 0 0 0.03 0.0" size="0.011" rgba="{color}"/>')
+    out.append('<body name="thumb_proximal" pos="0 0.03 0">')
+    depth = 2
+    for k, name in enumerate(j[1:]):
+        if k > 0:
+            out.append(f'<body name="{name}_link" pos="0 0 {LINKS[min(k - 1, 2)]}">')
+            depth += 1
+        out.append(f'<joint name="{name}" axis="0 -1 0" range="{limits[name][0]} {limits[name][1]}"/>')
+        out.append(f'<geom type="capsule" fromto="0 0 0 0 0 {LINKS[min(k, 2)]}" size="0.0105" rgba="{color}"/>')
     out.append("</body>" * depth)
     return "\n".join(out)
 
 
 def _thumb(joints, limits, color: str, allegro: bool) -> str:
-    j = list(joints)
-    out = ['<body name="thumb_base" pos="0.02 0.045 0.005" euler="0 0 0">']
-    out.append(f'<joint name="{j[0]}" axis="0 0 1" range="{limits[j[0]][0]} {limits[j[0]][1]}"/>')
-    out.append(f'<geom type="capsule" fromto="0 0 0 0 0.03 0.0" size="0.011" rgba="{color}"/>')
-    rest = j[1:]
-    out.append('<body name="thumb_proximal" pos="0 0.03 0">')
-    depth = 2
-    axes = ["1 0 0", "0 -1 0", "0 -1 0"] if allegro else ["0 -1 0", "0 -1 0"]
-    for k, name in enumerate(rest):
-        if k > 0:
-            out.append(f'<body name="{name}_link" pos="0 0 {LINKS[min(k - 1, 2)]}">')
-            depth += 1
-        out.append(f'<joint name="{name}" axis="{axes[k]}" range="{limits[name][0]} {limits[name][1]}"/>')
-        out.append(f'<geom type="capsule" fromto="0 0 0 0 0 {LINKS[min(k, 2)]}" size="0.0105" rgba="{color}"/>')
-    out.append("</body>" * depth)
-    return "\n".join(out)
+    return _allegro_thumb(list(joints), limits, color) if allegro else _five_thumb(list(joints), limits, color)
 
 
 def build(cfg: dict) -> str:
@@ -67,7 +98,7 @@ def build(cfg: dict) -> str:
     return f"""<mujoco model="telefmg_{cfg['name']}">
   <compiler angle="radian"/>
   <option timestep="0.002" integrator="implicitfast" gravity="0 0 -9.81"/>
-  <default><joint damping="0.1" armature="0.001"/><geom friction="1.2 0.02 0.001" condim="4"/></default>
+  <default><joint damping="0.1" armature="0.001"/><geom friction="1.2 0.02 0.001" condim="4" contype="2" conaffinity="1"/></default>
   <visual><global offwidth="640" offheight="480"/></visual>
   <asset><texture name="grid" type="2d" builtin="checker" rgb1="0.92 0.92 0.94" rgb2="0.82 0.84 0.88" width="256" height="256"/>
     <material name="floor" texture="grid" texrepeat="8 8"/></asset>

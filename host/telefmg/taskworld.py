@@ -1,0 +1,248 @@
+"""MuJoCo worlds for the paper's grasp tasks (Table III): the hand palm-down on a vertical lift, one
+object per grasp, all in simple geometry made here (nothing downloaded).
+
+An attempt (GraspWorld.attempt): the object waits where the nominal grasp closes (held in place
+as if resting on a table); the hand starts APPROACH_M above it, descends while the user pre-shapes
+(opens) the hand, and follows the commanded joints throughout; at `release_s` the weld lets go and
+the lift raises the hand LIFT_M over LIFT_S; the grasp succeeds if the object then stays with the
+palm (within HOLD_TOL_M) for HOLD_S: it is held against gravity for 2 s.
+"""
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass
+
+import numpy as np
+
+from .retarget import HandConfig
+
+__all__ = ["GraspObject", "GRASP_OBJECTS", "GraspWorld", "APPROACH_M", "LIFT_M", "LIFT_S", "HOLD_S", "HOLD_TOL_M"]
+
+APPROACH_M, LIFT_M, LIFT_S, HOLD_S, HOLD_TOL_M = 0.08, 0.10, 0.5, 2.0, 0.03
+SQUEEZE_M = 0.003  # the nominal grasp pose presses this far into the object (grip force)
+OBJECT_FRICTION = 1.2
+_ACROSS_PALM = [np.cos(np.pi / 4), np.sin(np.pi / 4), 0.0, 0.0]  # a geom's z axis -> the hand's y axis
+
+
+@dataclass(frozen=True)
+class GraspObject:
+    geoms: tuple            # (type, size, pos in the object's frame, quat, mass kg); the first is gripped
+    contact_bodies: tuple   # hand bodies that touch it in the nominal grasp (fits its place)
+
+
+GRASP_OBJECTS = {
+    "ball": GraspObject((("sphere", (0.05, 0, 0), (0, 0, 0), (1, 0, 0, 0), 0.10),),
+                        ("ffj3_link", "mfj3_link", "rfj3_link", "thj3_link", "palm")),
+    "bottle": GraspObject((("cylinder", (0.033, 0.06, 0), (0, 0, 0), _ACROSS_PALM, 0.20),),
+                          ("ffj2_link", "mfj2_link", "rfj2_link", "thj3_link", "palm")),
+    "pole": GraspObject((("cylinder", (0.014, 0.15, 0), (0, 0, 0), _ACROSS_PALM, 0.15),),
+                        ("ffj2_link", "mfj2_link", "rfj2_link", "thj3_link")),
+    "pinch": GraspObject((("box", (0.015, 0.015, 0.015), (0, 0, 0), (1, 0, 0, 0), 0.03),),  # a 3 cm cube
+                         ("ffj3_link", "mfj3_link", "thj3_link")),
+    # a bag: handle across the curled fingers, the load hanging below it (the +x of the hand)
+    "four_finger_lift": GraspObject((("capsule", (0.01, 0.065, 0), (0, 0, 0), _ACROSS_PALM, 0.05),
+                                     ("box", (0.02, 0.06, 0.03), (0, 0, -0.09), (1, 0, 0, 0), 0.35)),
+                                    ("ffj0_base", "mfj0_base", "rfj0_base", "ffj3_link", "mfj3_link", "rfj3_link")),
+}
+_KIND = {"sphere": "mjGEOM_SPHERE", "cylinder": "mjGEOM_CYLINDER", "box": "mjGEOM_BOX", "capsule": "mjGEOM_CAPSULE"}
+_PALM_DOWN = [np.cos(np.pi / 4), 0.0, np.sin(np.pi / 4), 0.0]  # the hand's palm normal (+x) -> world -z
+_PALM_HEIGHT = 0.3
+
+
+def _yaw_quat(yaw: float) -> np.ndarray:
+    return np.array([np.cos(yaw / 2), 0.0, 0.0, np.sin(yaw / 2)])
+
+
+def _mujoco():
+    os.environ.setdefault("MUJOCO_GL", "osmesa")
+    import mujoco
+    return mujoco
+
+
+def _hand_frame_to_world(p_hand: np.ndarray) -> np.ndarray:
+    """Points in the hand's frame -> world, palm at its home height (palm normal down)."""
+    x, y, z = p_hand
+    return np.array([z, y, _PALM_HEIGHT - x])
+
+
+class GraspWorld:
+    """One hand and one object (or none: gestures), stepped at the model's 2 ms."""
+
+    def __init__(self, hand: HandConfig, task: str | None, nominal_q: np.ndarray | None = None) -> None:
+        mj = self.mj = _mujoco()
+        self.hand, self.task = hand, task
+        spec = mj.MjSpec.from_file(str(hand.mjcf))
+        spec.option.cone = mj.mjtCone.mjCONE_ELLIPTIC
+        spec.option.impratio = 10.0
+        spec.option.noslip_iterations = 5
+        palm = spec.body("palm")
+        palm.pos, palm.quat = [0, 0, _PALM_HEIGHT], _PALM_DOWN
+        lift = palm.add_joint(name="lift", type=mj.mjtJoint.mjJNT_SLIDE, axis=[-1, 0, 0], range=[-0.05, 0.3])
+        for b in spec.bodies:
+            b.gravcomp = 1.0  # the arm carries the hand; only the object feels gravity
+        act = spec.add_actuator(name="lift_act", target="lift", trntype=mj.mjtTrn.mjTRN_JOINT)
+        act.set_to_position(kp=3000.0, kv=150.0)
+        lift.damping = [5.0, 0.0, 0.0]
+        spec.worldbody.add_camera(name="task", pos=[0.09, -0.28, 0.30], xyaxes=[1, 0, 0, 0, 0.2, 1])
+        if task is not None:
+            obj = GRASP_OBJECTS[task]
+            body = spec.worldbody.add_body(name="object", pos=[0.12, 0, 0.2])
+            body.add_freejoint()
+            for kind, size, pos, quat, mass in obj.geoms:
+                body.add_geom(type=getattr(mj.mjtGeom, _KIND[kind]), size=list(size), pos=list(pos), quat=list(quat),
+                              mass=mass, rgba=[0.95, 0.55, 0.1, 1], friction=[OBJECT_FRICTION, 0.02, 0.002], condim=6,
+                              contype=1, conaffinity=3)  # the hand (contype 2) touches it, not itself
+            body.gravcomp = 0.0
+        self._bind(spec.compile())
+        self.object_home = None
+        if task is not None:
+            self.object_home, self.object_quat = self._fit_object(nominal_q)
+        self._resting = False
+
+    def _bind(self, model) -> None:
+        self.model = model
+        self.data = self.mj.MjData(model)
+        acts = {model.actuator(i).name: i for i in range(model.nu)}
+        self._act = np.array([acts[f"{j}_act"] for j in self.hand.joint_names])
+        self._lift_act = acts["lift_act"]
+        self._qadr = np.array([model.joint(j).qposadr[0] for j in self.hand.joint_names])
+        self._palm = model.body("palm").id
+        if self.task is not None:
+            self._obj_qadr = model.joint(model.body("object").jntadr[0]).qposadr[0]
+
+    # -- placement -------------------------------------------------------------------------------
+    def _fit_object(self, q: np.ndarray):
+        """The object's resting pose (world position, quaternion turned about the vertical) where
+        the nominal pose touches it with every contact body, pressing SQUEEZE_M in, without going
+        deeper anywhere else."""
+        from scipy.optimize import minimize
+        m, d, mj = self.model, self.data, self.mj
+        obj = GRASP_OBJECTS[self.task]
+        mj.mj_resetData(m, d)
+        d.qpos[self._qadr] = q
+        grip_geom = m.body("object").geomadr[0]
+        hand_geoms = [g for g in range(m.ngeom) if m.geom_bodyid[g] != m.body("object").id and m.geom_contype[g]]
+        key = {m.body(b).id for b in obj.contact_bodies}
+
+        def distances(p):
+            d.qpos[self._obj_qadr:self._obj_qadr + 3] = p[:3]
+            d.qpos[self._obj_qadr + 3:self._obj_qadr + 7] = _yaw_quat(p[3])
+            mj.mj_kinematics(m, d)
+            out = {}
+            for g in hand_geoms:
+                out[g] = mj.mj_geomDistance(m, d, grip_geom, g, 0.2, None)
+            return out
+
+        def cost(p):
+            dist = distances(p)
+            per_body = {}
+            for g, v in dist.items():
+                b = int(m.geom_bodyid[g])
+                per_body[b] = min(per_body.get(b, 1.0), v)
+            c = sum((per_body[b] + SQUEEZE_M) ** 2 for b in key if b in per_body)
+            c += sum(20 * min(0.0, v + 2 * SQUEEZE_M) ** 2 for v in dist.values())
+            return c
+
+        # coarse grid over the space in front of the palm (hand frame), then refine the best few
+        yaws = (-0.6, -0.3, 0.0, 0.3, 0.6) if obj.geoms[0][0] == "cylinder" else (0.0,)
+        grid = [np.r_[_hand_frame_to_world(np.array([x, y, z])), yaw] for x in np.arange(0.02, 0.13, 0.01)
+                for y in np.arange(-0.04, 0.051, 0.01) for z in np.arange(0.04, 0.21, 0.01) for yaw in yaws]
+        scored = sorted(grid, key=cost)[:3]
+        best = min((minimize(cost, p0, method="Nelder-Mead", options={"xatol": 1e-5, "fatol": 1e-12})
+                    for p0 in scored), key=lambda r: r.fun)
+        return np.asarray(best.x[:3]), _yaw_quat(best.x[3])
+
+    # -- running -----------------------------------------------------------------------------------
+    def reset(self, q: np.ndarray) -> None:
+        m, d = self.model, self.data
+        self.mj.mj_resetData(m, d)
+        d.qpos[self._qadr] = q
+        d.ctrl[self._act] = q
+        if self.object_home is not None:
+            self._place_object()
+            self._resting = True
+        self.mj.mj_forward(m, d)
+
+    def _place_object(self) -> None:
+        """Back to its resting place, still: until the release the object does not move (a table
+        holding it would have to be shaped around every finger)."""
+        q, d = self._obj_qadr, self.data
+        d.qpos[q:q + 3] = self.object_home
+        d.qpos[q + 3:q + 7] = self.object_quat
+        v = self.model.jnt_dofadr[self.model.body("object").jntadr[0]]
+        d.qvel[v:v + 6] = 0.0
+
+    def step(self, q_cmd: np.ndarray, lift_m: float, seconds: float) -> None:
+        d = self.data
+        d.ctrl[self._act] = q_cmd
+        d.ctrl[self._lift_act] = lift_m
+        for _ in range(max(1, int(round(seconds / self.model.opt.timestep)))):
+            self.mj.mj_step(self.model, d)
+            if self._resting:
+                self._place_object()
+
+    def attempt(self, t: np.ndarray, q_cmd: np.ndarray, descend: tuple[float, float], release_s: float,
+                record: list | None = None) -> dict:
+        """Commands q_cmd[k] (rad) from time t[k] (s) until release_s + LIFT_S + HOLD_S; the hand goes
+        down from APPROACH_M to the object over `descend` (start, end). Returns success and the
+        object's largest drift from its place in the hand after the release (m)."""
+        end = release_s + LIFT_S + HOLD_S
+        keep = (t >= t[0]) & (t <= end)
+        t, q_cmd = t[keep], q_cmd[keep]
+        self.reset(q_cmd[0])
+        ref, drift = None, 0.0
+        for k in range(len(t)):
+            now = t[k]
+            dt = (t[k + 1] - now) if k + 1 < len(t) else 0.0
+            if now < release_s:
+                s = np.clip((now - descend[0]) / max(descend[1] - descend[0], 1e-6), 0.0, 1.0)
+                lift = APPROACH_M * (1.0 - s)
+            else:
+                if ref is None:
+                    self.release()
+                    ref = self.object_in_palm_frame()
+                lift = LIFT_M * min((now - release_s) / LIFT_S, 1.0)
+            if k == 0:
+                self.data.qpos[self.model.joint("lift").qposadr[0]] = lift
+            self.step(q_cmd[k], lift, dt)
+            if record is not None and k % 8 == 0:
+                record.append(self.qpos())
+            if ref is not None:
+                drift = max(drift, float(np.linalg.norm(self.object_in_palm_frame() - ref)))
+        held = ref is not None and t[-1] >= end - 0.05 and drift < HOLD_TOL_M
+        return {"held": bool(held), "drift_m": drift}
+
+    def track(self, t: np.ndarray, q_cmd: np.ndarray) -> np.ndarray:
+        """Follow the commands (no lift, no object); the joint angles after each, (T, n) rad."""
+        self.reset(q_cmd[0])
+        out = np.empty((len(t), len(self._qadr)))
+        for k in range(len(t)):
+            dt = (t[k + 1] - t[k]) if k + 1 < len(t) else 0.0
+            self.step(q_cmd[k], 0.0, dt)
+            out[k] = self.joints()
+        return out
+
+    def release(self) -> None:
+        self._resting = False
+
+    def joints(self) -> np.ndarray:
+        return self.data.qpos[self._qadr].copy()
+
+    def object_in_palm_frame(self) -> np.ndarray:
+        d = self.data
+        rel = d.qpos[self._obj_qadr:self._obj_qadr + 3] - d.xpos[self._palm]
+        return d.xmat[self._palm].reshape(3, 3).T @ rel
+
+    def qpos(self) -> np.ndarray:
+        return self.data.qpos.copy()
+
+    def render(self, qpos_list, width: int = 240, height: int = 200) -> list[np.ndarray]:
+        r = self.mj.Renderer(self.model, height, width)
+        out = []
+        for q in qpos_list:
+            self.data.qpos[:] = q
+            self.mj.mj_forward(self.model, self.data)
+            r.update_scene(self.data, camera="task")
+            out.append(r.render().copy())
+        r.close()
+        return out

@@ -1,0 +1,49 @@
+"""Table III scoring: the virtual user's exact angles succeed at every task; a hand stuck at rest
+lifts nothing and makes no fist; the Markdown table reports what was scored."""
+import numpy as np
+import pytest
+
+pytest.importorskip("mujoco")
+pytest.importorskip("torch")
+
+from hil_sim.scenarios import GESTURES, GRASPS, REST_POSE  # noqa: E402
+from model_export.table3 import _attempt_session, markdown_table3, score_attempts  # noqa: E402
+from telefmg.retarget import load_hand, retarget  # noqa: E402
+from telefmg.taskworld import GraspWorld  # noqa: E402
+
+HAND = load_hand("allegro")
+
+
+@pytest.fixture(scope="module")
+def setup():
+    worlds = {None: GraspWorld(HAND, None)}
+    worlds.update({n: GraspWorld(HAND, n, retarget(p, HAND)) for n, (p, _) in GRASPS.items()})
+    return worlds, _attempt_session("train", 1, seed=3)
+
+
+def test_one_round_has_one_attempt_per_task(setup):
+    worlds, (t, x, truth, scenario) = setup
+    assert x.shape[1:] == (4, 7) and len(t) == len(truth)
+    res = score_attempts(t, truth, truth, scenario.segments, HAND, worlds)
+    assert {k: len(v) for k, v in res.items()} == {k: 1 for k in list(GESTURES) + list(GRASPS)}
+
+
+def test_the_users_exact_angles_succeed_at_every_task(setup):
+    worlds, (t, _, truth, scenario) = setup
+    res = score_attempts(t, truth, truth, scenario.segments, HAND, worlds)
+    assert all(v == [True] for v in res.values()), res
+
+
+def test_a_hand_stuck_at_rest_fails_every_grasp_and_the_fist(setup):
+    worlds, (t, _, truth, scenario) = setup
+    stuck = np.repeat(REST_POSE[None], len(t), 0)
+    res = score_attempts(t, stuck, truth, scenario.segments, HAND, worlds)
+    assert not any(res[g][0] for g in GRASPS)
+    assert res["close_hand"] == [False] and res["thumbs_up"] == [False]
+
+
+def test_markdown_table_has_a_row_per_task_and_the_totals():
+    table = {"train before": {k: {"success": 1, "attempts": 2} for k in list(GESTURES) + list(GRASPS)}}
+    md = markdown_table3({"table": table, "angle_error_deg": {"train before": 4.2}})
+    assert "| ball | 50% |" in md and "**all grasps** | **50%**" in md and "4.20" in md
+    assert len(md.strip().splitlines()) == 2 + 10 + 2 + 1
