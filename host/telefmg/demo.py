@@ -1,5 +1,7 @@
 """`telefmg demo`: emulated band -> baseline -> shipped streaming TCN -> Allegro hand in MuJoCo,
-through scripted gestures and grasps; writes a GIF, a PNG strip and a summary."""
+through one attempt at each of the paper's five gestures and five grasps; each attempt is then scored
+as in Table III (grasps: the object held against gravity for 2 s); writes a GIF, a PNG strip and a
+summary."""
 from __future__ import annotations
 
 import json
@@ -13,34 +15,25 @@ from .inference import check_against_device, default_model_path, make_runner
 from .retarget import load_hand, retarget
 from .safety import SafetyConfig
 
-__all__ = ["run_demo", "score_tasks"]
-
-POSE_TOLERANCE_RAD = 0.3
+__all__ = ["run_demo"]
 
 
-def score_tasks(segments, t_cmd: np.ndarray, q_robot: np.ndarray, hand, truth_fn) -> list[dict]:
-    """Per task segment: success if, for at least 1 s of the hold, the robot's joints are within
-    POSE_TOLERANCE_RAD (mean absolute) of the task pose retargeted onto the same hand."""
-    rows = []
-    for start, end, name in segments:
-        if name in ("relax",):
-            continue
-        hold = (t_cmd >= start + 1.2) & (t_cmd <= end - 0.9)
-        if hold.sum() < 3:
-            continue
-        goal = retarget(truth_fn(np.array([(start + end) / 2]))[0], hand)
-        err = np.abs(q_robot[hold] - goal).mean(1)
-        dt = np.median(np.diff(t_cmd[hold])) if hold.sum() > 1 else 0
-        ok_s = float((err < POSE_TOLERANCE_RAD).sum() * dt)
-        rows.append({"task": name, "success": ok_s >= 1.0, "best_pose_error_rad": float(err.min()),
-                     "seconds_within_tolerance": ok_s})
-    return rows
+def _task_worlds(hand) -> dict:
+    """Grasp physics for the hand the taskworld knows (Allegro); any other hand scores by pose."""
+    from hil_sim.scenarios import GRASPS
+    from .taskworld import GraspWorld
+    worlds = {None: GraspWorld(hand, None)}
+    if hand.name == "allegro":
+        worlds.update({n: GraspWorld(hand, n, retarget(p, hand)) for n, (p, _) in GRASPS.items()})
+    return worlds
 
 
 def run_demo(out_dir: str = "telefmg-demo", hand: str = "allegro", seed: int = 3, user: str = "train",
              model: str | None = None) -> dict:
+    from hil_sim.scenarios import ATTEMPT, GRASPS, attempts_round_s
     from .device import open as open_device
     from .sinks.mujoco_sink import MujocoSink
+    from .taskeval import score_attempts
     from .teleop import Pipeline
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
@@ -49,7 +42,8 @@ def run_demo(out_dir: str = "telefmg-demo", hand: str = "allegro", seed: int = 3
     rate = int(runner.meta["sample_rate_hz"])
     hand_cfg = load_hand(hand)
     sink = MujocoSink(hand_cfg)
-    url = f"sim://?scenario=tasks&minutes=1.0&seed={seed}&user={user}"
+    minutes = (8.0 + attempts_round_s() + 1.0) / 60.0  # relax, then one attempt at each of the ten tasks
+    url = f"sim://?scenario=attempts&minutes={minutes:.4f}&seed={seed}&user={user}"
     print(f"demo: starting the emulated band ({url})", file=sys.stderr)
     with open_device(url, low_latency=True) as band:
         check_against_device(runner.meta, band.info, rate)
@@ -61,25 +55,23 @@ def run_demo(out_dir: str = "telefmg-demo", hand: str = "allegro", seed: int = 3
         duration = scenario.duration_s - t0_dev
         print(f"demo: streaming {duration:.0f} s of gestures and grasps through the model to the {hand} hand",
               file=sys.stderr)
-        pipe = Pipeline(band, runner, hand_cfg, sink, SafetyConfig())
-        robot_q, robot_t = [], []
-
-        def on_frame(part, i, angles):
-            robot_q.append(sink.joint_positions())
-            robot_t.append(part.t_device_us[i] / 1e6)
-        log = pipe.run(duration, on_frame=on_frame)
+        log = Pipeline(band, runner, hand_cfg, sink, SafetyConfig()).run(duration)
         stats = band.stats.as_dict()
     t_dev = np.array(log.t_device_us) / 1e6
     pred = np.array(log.angles)
     truth = scenario.sample(t_dev).angles
     warm = 64
     err = float(np.abs(pred[warm:] - truth[warm:]).mean())
-    tasks = score_tasks([s for s in scenario.segments if s[0] >= t0_dev], np.array(robot_t), np.array(robot_q),
-                        hand_cfg, lambda t: scenario.sample(t).angles)
+    print("demo: scoring each attempt (grasps: object held against gravity for 2 s)", file=sys.stderr)
+    worlds = _task_worlds(hand_cfg)
+    record: dict = {}
+    results = score_attempts(t_dev, pred, truth, [s for s in scenario.segments if s[0] >= t0_dev], hand_cfg,
+                             worlds, ATTEMPT, record, preshaped=set(GRASPS) - set(worlds))
+    tasks = [{"task": name, "success": ok[0], "scored_by": "physics" if name in worlds else "pose"}
+             for name, ok in results.items()]
     _angles_png(t_dev, pred, truth, out / "angles.png")
     try:
-        gif = sink.write_gif(str(out / "demo.gif"))
-        strip = _strip(sink, scenario, out / "strip.png", t0_dev, robot_t, robot_q)
+        gif, strip = _pictures(worlds, record, out)
     except Exception as e:  # no offscreen OpenGL here: the run and its numbers still stand
         gif = strip = (f"not rendered ({type(e).__name__}: {str(e).splitlines()[0] if str(e) else ''}); "
                        "install libosmesa6 (MUJOCO_GL=osmesa) or use MUJOCO_GL=egl")
@@ -95,30 +87,30 @@ def run_demo(out_dir: str = "telefmg-demo", hand: str = "allegro", seed: int = 3
     return summary
 
 
-def _strip(sink, scenario, path: Path, t0_dev: float, robot_t, robot_q) -> Path:
+def _pictures(worlds: dict, record: dict, out: Path, size=(240, 200)) -> tuple[str, str]:
+    """A GIF of every attempt and a strip with one tile per task (grasps once lifted, gestures held),
+    rendered in the worlds that scored them, so the objects are in the picture."""
     from PIL import Image, ImageDraw
-    t = np.array(robot_t)
-    tiles = []
-    full_q = sink.frames_q
-    # one tile per task: the recorded state closest to the middle of its hold
-    sim_times = np.array(sink.frames_t) - sink.frames_t[0] if sink.frames_t else np.zeros(0)
-    for start, end, name in scenario.segments:
-        if name == "relax" or start < t0_dev or len(sim_times) == 0:
-            continue
-        target = (start + end) / 2 - 0.3 - t0_dev
-        k = int(np.argmin(np.abs(sim_times - (target - (t[0] - t0_dev if len(t) else 0)))))
-        img = Image.fromarray(sink.render([full_q[k]], 200, 160)[0])
-        ImageDraw.Draw(img).text((6, 4), name.replace("_", " "), fill=(255, 255, 255))
-        tiles.append(img)
-    if not tiles:
-        tiles = [Image.new("RGB", (200, 160))]
+    frames, tiles = [], []
+    for name, attempts in record.items():
+        states = attempts[0]
+        world = worlds.get(name, worlds[None])
+        images = [Image.fromarray(im) for im in world.render(states[::2], *size)]
+        for im in images:
+            ImageDraw.Draw(im).text((6, 4), name.replace("_", " "), fill=(255, 255, 255))
+        frames += images
+        tiles.append(images[int(len(images) * (0.85 if name in worlds else 0.6))])
+    if not frames:
+        raise RuntimeError("nothing was simulated")
+    gif = out / "demo.gif"
+    frames[0].save(gif, save_all=True, append_images=frames[1:], duration=120, loop=0)
     cols = min(len(tiles), 5)
     rows = (len(tiles) + cols - 1) // cols
-    sheet = Image.new("RGB", (200 * cols, 160 * rows))
+    sheet = Image.new("RGB", (size[0] * cols, size[1] * rows))
     for i, tile in enumerate(tiles):
-        sheet.paste(tile, (200 * (i % cols), 160 * (i // cols)))
-    sheet.save(path)
-    return path
+        sheet.paste(tile, (size[0] * (i % cols), size[1] * (i // cols)))
+    sheet.save(out / "strip.png")
+    return str(gif), str(out / "strip.png")
 
 
 def _angles_png(t, pred, truth, path: Path) -> None:
@@ -143,7 +135,8 @@ def _angles_png(t, pred, truth, path: Path) -> None:
 def _markdown(s: dict) -> str:
     lines = ["# TeleFMG demo", "", f"- mean angle error: {s['angle_error_deg']:.2f} deg over {s['frames']} frames",
              f"- latency (frame bytes read -> hand command sent): p50 {s['latency'].get('p50_ms', 0):.2f} ms, "
-             f"p99 {s['latency'].get('p99_ms', 0):.2f} ms", f"- task success (pose within tolerance): {s['task_success']}",
-             "", "| task | success | best pose error (rad) |", "|---|---|---|"]
-    lines += [f"| {r['task']} | {'yes' if r['success'] else 'no'} | {r['best_pose_error_rad']:.2f} |" for r in s["tasks"]]
+             f"p99 {s['latency'].get('p99_ms', 0):.2f} ms", f"- task success: {s['task_success']}",
+             "", "| task | success | scored by |", "|---|---|---|"]
+    lines += [f"| {r['task'].replace('_', ' ')} | {'yes' if r['success'] else 'no'} | {r['scored_by']} |"
+              for r in s["tasks"]]
     return "\n".join(lines) + "\n"

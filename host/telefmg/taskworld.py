@@ -83,7 +83,11 @@ class GraspWorld:
         act = spec.add_actuator(name="lift_act", target="lift", trntype=mj.mjtTrn.mjTRN_JOINT)
         act.set_to_position(kp=3000.0, kv=150.0)
         lift.damping = [5.0, 0.0, 0.0]
-        spec.worldbody.add_camera(name="task", pos=[0.09, -0.28, 0.30], xyaxes=[1, 0, 0, 0, 0.2, 1])
+        cam = spec.worldbody.add_camera(name="task", pos=[0.15, -0.46, 0.37])
+        cam.mode, cam.targetbody = mj.mjtCamLight.mjCAMLIGHT_TARGETBODY, "palm"
+        spec.add_texture(name="sky", type=mj.mjtTexture.mjTEXTURE_SKYBOX, builtin=mj.mjtBuiltin.mjBUILTIN_GRADIENT,
+                         rgb1=[0.55, 0.62, 0.72], rgb2=[0.15, 0.17, 0.2], width=64, height=64)
+        spec.worldbody.add_light(pos=[0.1, -0.4, 0.7], dir=[0, 0.5, -1], diffuse=[0.7, 0.7, 0.7])
         if task is not None:
             obj = GRASP_OBJECTS[task]
             body = spec.worldbody.add_body(name="object", pos=[0.12, 0, 0.2])
@@ -212,7 +216,7 @@ class GraspWorld:
         held = ref is not None and t[-1] >= end - 0.05 and drift < HOLD_TOL_M
         return {"held": bool(held), "drift_m": drift}
 
-    def track(self, t: np.ndarray, q_cmd: np.ndarray) -> np.ndarray:
+    def track(self, t: np.ndarray, q_cmd: np.ndarray, record: list | None = None) -> np.ndarray:
         """Follow the commands (no lift, no object); the joint angles after each, (T, n) rad."""
         self.reset(q_cmd[0])
         out = np.empty((len(t), len(self._qadr)))
@@ -220,6 +224,8 @@ class GraspWorld:
             dt = (t[k + 1] - t[k]) if k + 1 < len(t) else 0.0
             self.step(q_cmd[k], 0.0, dt)
             out[k] = self.joints()
+            if record is not None and k % 8 == 0:
+                record.append(self.qpos())
         return out
 
     def release(self) -> None:

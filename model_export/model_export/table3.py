@@ -19,16 +19,15 @@ import numpy as np
 from hil_sim.dataset import run_session
 from hil_sim.scenarios import ATTEMPT, GESTURES, GRASPS, attempts_round_s, make_scenario
 from telefmg.retarget import load_hand, retarget
-from telefmg.safety import SafetyFilter
+from telefmg.taskeval import POSE_TOL_RAD, score_attempts
 from telefmg.taskworld import GraspWorld
 
 from .data import Normalizer, Session
 from .finetune import finetune
 from .train import predict
 
-__all__ = ["run_table3", "score_attempts", "markdown_table3", "POSE_TOL_RAD"]
+__all__ = ["run_table3", "markdown_table3"]
 
-POSE_TOL_RAD, POSE_OK_S = 0.3, 1.0
 RATE_HZ = 40
 
 
@@ -43,51 +42,27 @@ def _attempt_session(user: str, rounds: int, seed: int):
     return t, x, truth[first:], make_scenario("attempts", minutes, seed)
 
 
-def _commands(t: np.ndarray, angles: np.ndarray, hand) -> np.ndarray:
-    safety = SafetyFilter(hand)
-    return np.array([safety.update(ti, retarget(a, hand)) for ti, a in zip(t, angles)])
-
-
-def score_attempts(t: np.ndarray, angles: np.ndarray, truth: np.ndarray, segments, hand, worlds: dict) -> dict:
-    """Per task, one bool per attempt. angles: (T, 10) deg driving the hand; truth: the user's."""
-    q = _commands(t, angles, hand)
-    out: dict[str, list[bool]] = {name: [] for name in list(GESTURES) + list(GRASPS)}
-    for a, b, name in segments:
-        if name not in out or a < t[0]:
-            continue
-        if name in GRASPS:
-            pre = ATTEMPT["preshape_move_s"] + ATTEMPT["preshape_hold_s"]
-            release = a + pre + ATTEMPT["close_s"] + 0.4
-            sel = (t >= a - 0.2) & (t <= b)
-            res = worlds[name].attempt(t[sel], q[sel], (a + 0.1, a + pre - 0.1), release)
-            out[name].append(res["held"])
-        else:
-            hold_start, hold_end = a + ATTEMPT["close_s"], a + ATTEMPT["close_s"] + ATTEMPT["hold_s"]
-            sel = (t >= a - 0.2) & (t <= hold_end)
-            joints = worlds[None].track(t[sel], q[sel])
-            ts = t[sel]
-            win = (ts >= hold_start + 0.3) & (ts <= hold_end - 0.2)
-            goal = retarget(truth[sel][win].mean(0), hand)
-            within = np.abs(joints[win] - goal).mean(1) < POSE_TOL_RAD
-            out[name].append(bool(within.sum() / RATE_HZ >= POSE_OK_S))
-    return out
-
-
 def _rates(results: dict) -> dict:
     return {k: {"success": int(sum(v)), "attempts": len(v)} for k, v in results.items()}
 
 
-def _protocol_sessions(user: str, minutes: float, seed: int) -> list[Session]:
-    band, _, truth, _ = run_session(user, seed, minutes, RATE_HZ, "protocol")
-    applied = (band.flags & 0x04) != 0
-    first = int(np.argmax(applied))
-    x = band.calibrated[first:].reshape(-1, 4, 7).astype(np.float32)
-    return [Session(f"{user}/finetune", user, x, truth[first:].astype(np.float32), RATE_HZ)]
+def _finetune_sessions(user: str, minutes: float, seed: int, scenarios=("protocol", "tasks")) -> list[Session]:
+    """What a new user records to fine-tune: the paper's protocol and a few of each task, `minutes`
+    split between them (as many minutes as the base model's training mix had of each, in ratio)."""
+    out = []
+    for k, scenario in enumerate(scenarios):
+        share = minutes * (0.6 if scenario == "protocol" else 0.4) if len(scenarios) > 1 else minutes
+        band, _, truth, _ = run_session(user, seed + k, share, RATE_HZ, scenario)
+        applied = (band.flags & 0x04) != 0
+        first = int(np.argmax(applied))
+        x = band.calibrated[first:].reshape(-1, 4, 7).astype(np.float32)
+        out.append(Session(f"{user}/finetune-{scenario}", user, x, truth[first:].astype(np.float32), RATE_HZ))
+    return out
 
 
 def run_table3(model, cfg, norm: Normalizer, users=("train", "user1", "user2", "user3", "user4"),
                attempts: int = 20, finetune_minutes: float = 5.0, epochs: int = 8, lr: float = 1e-4,
-               seed: int = 7, log=print) -> dict:
+               seed: int = 7, scenarios=("protocol", "tasks"), log=print) -> dict:
     """Success counts per column and task, mean angle errors, settings and timings."""
     hand = load_hand("allegro")
     worlds = {None: GraspWorld(hand, None)}
@@ -98,18 +73,18 @@ def run_table3(model, cfg, norm: Normalizer, users=("train", "user1", "user2", "
         t, x, truth, scenario = _attempt_session(user, attempts, seed + k)
         models = {"before": model}
         if user != "train":
-            pool = _protocol_sessions(user, finetune_minutes, 1000 + seed + k)
+            pool = _finetune_sessions(user, finetune_minutes, 1000 + 10 * (seed + k), scenarios)
             models["after"] = finetune(model, cfg, pool, norm, epochs=epochs, lr=lr, seed=seed)
         for tag, m in models.items():
             pred = norm.y_inverse(predict(m, cfg, norm.x(x)))
             errors[f"{user} {tag}"] = float(np.abs(pred - truth)[64:].mean())
-            table[f"{user} {tag}"] = _rates(score_attempts(t, pred, truth, scenario.segments, hand, worlds))
+            table[f"{user} {tag}"] = _rates(score_attempts(t, pred, truth, scenario.segments, hand, worlds, ATTEMPT))
             log(f"table3: {user} {tag}: error {errors[f'{user} {tag}']:.2f} deg, "
                 f"{sum(r['success'] for r in table[f'{user} {tag}'].values())} successes ({time.time() - t0:.0f} s)")
         if k == 0:
-            table["exact angles"] = _rates(score_attempts(t, truth, truth, scenario.segments, hand, worlds))
+            table["exact angles"] = _rates(score_attempts(t, truth, truth, scenario.segments, hand, worlds, ATTEMPT))
     return {"table": table, "angle_error_deg": errors, "seconds": time.time() - t0,
-            "settings": {"attempts": attempts, "finetune_minutes": finetune_minutes, "epochs": epochs, "lr": lr,
+            "settings": {"attempts": attempts, "finetune_minutes": finetune_minutes, "finetune_scenarios": list(scenarios), "epochs": epochs, "lr": lr,
                          "seed": seed, "pose_tolerance_rad": POSE_TOL_RAD, "hand": "allegro"}}
 
 

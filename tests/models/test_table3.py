@@ -6,8 +6,9 @@ import pytest
 pytest.importorskip("mujoco")
 pytest.importorskip("torch")
 
-from hil_sim.scenarios import GESTURES, GRASPS, REST_POSE  # noqa: E402
-from model_export.table3 import _attempt_session, markdown_table3, score_attempts  # noqa: E402
+from hil_sim.scenarios import ATTEMPT, GESTURES, GRASPS, REST_POSE  # noqa: E402
+from model_export.table3 import _attempt_session, markdown_table3  # noqa: E402
+from telefmg.taskeval import score_attempts  # noqa: E402
 from telefmg.retarget import load_hand, retarget  # noqa: E402
 from telefmg.taskworld import GraspWorld  # noqa: E402
 
@@ -24,20 +25,20 @@ def setup():
 def test_one_round_has_one_attempt_per_task(setup):
     worlds, (t, x, truth, scenario) = setup
     assert x.shape[1:] == (4, 7) and len(t) == len(truth)
-    res = score_attempts(t, truth, truth, scenario.segments, HAND, worlds)
+    res = score_attempts(t, truth, truth, scenario.segments, HAND, worlds, ATTEMPT)
     assert {k: len(v) for k, v in res.items()} == {k: 1 for k in list(GESTURES) + list(GRASPS)}
 
 
 def test_the_users_exact_angles_succeed_at_every_task(setup):
     worlds, (t, _, truth, scenario) = setup
-    res = score_attempts(t, truth, truth, scenario.segments, HAND, worlds)
+    res = score_attempts(t, truth, truth, scenario.segments, HAND, worlds, ATTEMPT)
     assert all(v == [True] for v in res.values()), res
 
 
 def test_a_hand_stuck_at_rest_fails_every_grasp_and_the_fist(setup):
     worlds, (t, _, truth, scenario) = setup
     stuck = np.repeat(REST_POSE[None], len(t), 0)
-    res = score_attempts(t, stuck, truth, scenario.segments, HAND, worlds)
+    res = score_attempts(t, stuck, truth, scenario.segments, HAND, worlds, ATTEMPT)
     assert not any(res[g][0] for g in GRASPS)
     assert res["close_hand"] == [False] and res["thumbs_up"] == [False]
 

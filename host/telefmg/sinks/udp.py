@@ -15,14 +15,17 @@ class UdpSink:
         self.sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
         self.sock.setblocking(False)
         self.sent = 0
+        # the message is formatted from one template (a hot path: json.dumps of a dict costs 3x more)
+        head = json.dumps({"type": "telefmg.hand_command", "version": 1, "hand": hand.name}, separators=(",", ":"))
+        joints = ",".join(f"{json.dumps(n)}:%.5f" for n in hand.joint_names)
+        self._fmt = head[:-1] + ',"t":%.6f,"seq":%d,"state":"%s","joints":{' + joints + "}"
 
     def send(self, q, *, seq: int = -1, state: str = "live", angles_deg=None) -> float:
-        msg = {"type": "telefmg.hand_command", "version": 1, "hand": self.hand.name, "t": time.time(), "seq": seq,
-               "state": state, "joints": dict(zip(self.hand.joint_names, (round(float(x), 5) for x in q)))}
+        text = self._fmt % (time.time(), seq, state, *q)
         if angles_deg is not None:
-            msg["human_deg"] = [round(float(x), 2) for x in angles_deg]
+            text += ',"human_deg":[' + ",".join(["%.2f" % x for x in angles_deg]) + "]"
         try:
-            self.sock.sendto(json.dumps(msg, separators=(",", ":")).encode(), self.addr)
+            self.sock.sendto((text + "}").encode(), self.addr)
         except BlockingIOError:
             pass
         self.sent += 1
