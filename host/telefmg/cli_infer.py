@@ -11,11 +11,11 @@ __all__ = ["register"]
 
 def _model_args(p) -> None:
     from .inference import default_model_path
-    p.add_argument("--port", required=True)
+    p.add_argument("--port", required=True, help="serial device, any pyserial URL, or sim:// for the emulator")
     p.add_argument("--model", default=str(default_model_path()), help="ONNX step or window model (default: shipped demo)")
     p.add_argument("--rate", type=float, default=None, help="Hz (default: the model's rate)")
     p.add_argument("--baseline-frames", type=int, default=60, help="capture a baseline first (0: use the stored one)")
-    p.add_argument("--max-spread", type=int, default=150)
+    p.add_argument("--max-spread", type=int, default=150, help="baseline refused if a channel moves more (counts)")
     p.add_argument("--duration", type=float, default=None, help="seconds (default: until Ctrl-C)")
 
 
@@ -23,25 +23,26 @@ def register(sub) -> None:
     p = sub.add_parser("infer", help="streaming inference: joint angles as a table or JSON lines")
     _model_args(p)
     p.add_argument("--format", default="table", choices=["table", "jsonl"])
-    p.add_argument("--count", type=int, default=None)
+    p.add_argument("--count", type=int, default=None, help="stop after this many frames")
     p.set_defaults(func=cmd_infer)
 
     p = sub.add_parser("teleop", help="drive a robot hand: mujoco, udp://HOST:PORT or lsl")
     _model_args(p)
     p.add_argument("--hand", default="allegro", help="allegro, five, or a hand JSON file")
-    p.add_argument("--sink", default="mujoco")
+    p.add_argument("--sink", default="mujoco", help="mujoco (default), udp://HOST:PORT (JSON, docs/TELEOP.md) or lsl")
     p.add_argument("--smooth", action="store_true", help="One-Euro filter on the predicted angles")
-    p.add_argument("--stale-ms", type=float, default=150.0)
+    p.add_argument("--stale-ms", type=float, default=150.0, help="no frame for this long: hold, then ease open")
     p.add_argument("--max-velocity", type=float, default=8.0, help="rad/s")
     p.add_argument("--gif", default=None, help="mujoco sink: write a GIF of the run")
     p.set_defaults(func=cmd_teleop)
 
-    p = sub.add_parser("demo", help="one-command demo on the emulator: band, baseline, model, Allegro hand, GIF")
-    p.add_argument("--out", default="telefmg-demo")
-    p.add_argument("--hand", default="allegro")
-    p.add_argument("--seed", type=int, default=3)
-    p.add_argument("--user", default="train")
-    p.add_argument("--model", default=None)
+    p = sub.add_parser("demo", help="one-command demo on the emulator: band, baseline, model, Allegro hand doing "
+                       "the paper's gestures and grasps; GIF, PNG strip, summary")
+    p.add_argument("--out", default="telefmg-demo", help="directory for demo.gif, strip.png, angles.png, summary.*")
+    p.add_argument("--hand", default="allegro", help="allegro (grasps scored by physics) or five (by pose)")
+    p.add_argument("--seed", type=int, default=3, help="the virtual user's session seed")
+    p.add_argument("--user", default="train", help="virtual user: train, user1 .. user4")
+    p.add_argument("--model", default=None, help="ONNX model (default: the shipped TCN)")
     p.set_defaults(func=cmd_demo)
 
 
