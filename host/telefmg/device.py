@@ -112,6 +112,7 @@ class Device:
         self.logs: list[str] = []
         self._closing = threading.Event()
         self._listeners: list = []
+        self._baseline_asked_at = -1e9
         self._reader: threading.Thread | None = None
         self._connected = True
         try:
@@ -363,7 +364,10 @@ class Device:
         for bid in ((int(ids[0]),) if ids.min() == ids.max() else np.unique(ids)):
             base = self.baselines.get(int(bid))
             if base is None:
-                self._send(MsgType.GET_BASELINE)  # missed a BASELINE message: fetch it
+                now = time.monotonic()
+                if now - self._baseline_asked_at > 0.5:  # missed a BASELINE message: fetch it, once
+                    self._baseline_asked_at = now       # per half second, not once per batch
+                    self._send(MsgType.GET_BASELINE)
                 base = self.baselines.get(self.baseline_id, np.zeros(b.raw.shape[1], np.float32))
             sel = ids == bid
             applied = (b.flags[sel] & Flag.BASELINE_APPLIED) != 0

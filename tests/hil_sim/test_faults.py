@@ -82,3 +82,30 @@ def test_unplug_mid_stream_reconnects_records_the_gap_and_resumes():
         assert band.rate_hz == 100
         tail = band.read(50, timeout=3)
         assert len(tail) == 50 and (np.diff(tail.seq) == 1).all()
+
+
+def test_a_lost_baseline_is_asked_for_at_a_bounded_rate_and_frames_are_calibrated_again():
+    from telefmg.protocol import MsgType
+    with telefmg.open("sim://?seed=6") as band:
+        band.start(RATE)
+        band.capture_baseline(40, 400)
+        mean = band.baselines[band.baseline_id].copy()
+        asked, send = [], band._send
+        lose = [True]
+
+        def lossy_send(kind, *a, **k):  # the requests (so their answers) are lost while lose[0]
+            if kind == MsgType.GET_BASELINE:
+                asked.append(kind)
+                if lose[0]:
+                    return None
+            return send(kind, *a, **k)
+        band._send = lossy_send
+        band.baselines.clear()  # as if the BASELINE message had been lost on the wire
+        band.read(RATE, timeout=5)  # 1 s of frames with no baseline known
+        lost_phase = len(asked)
+        lose[0] = False
+        frames = band.read(RATE, timeout=5)
+        band.stop()
+    assert 1 <= lost_phase <= 3  # at most once per half second, not once per batch
+    late = frames.baseline_id == band.baseline_id
+    assert np.allclose(frames.calibrated[late][-50:], frames.raw[late][-50:] - mean)
