@@ -138,7 +138,7 @@ def cmd_stream(args) -> int:
                     if len(part):
                         printer.rows(part)
                         if outlet is not None:
-                            outlet.push_chunk(part.calibrated.tolist(), part.t_host.tolist())
+                            outlet.push(part)
                         if left is not None:
                             left -= len(part)
                 if len(frames) == 0 and not dev.connected and not dev.reconnect_enabled:

@@ -3,7 +3,20 @@ from __future__ import annotations
 
 from .errors import ErrorCode, TeleFMGError
 
-__all__ = ["make_outlet"]
+__all__ = ["make_outlet", "FrameOutlet"]
+
+
+class FrameOutlet:
+    """Pushes calibrated frames stamped in LSL's clock (pylsl.local_clock, not the epoch), so LSL
+    recorders line them up with every other stream."""
+
+    def __init__(self, outlet, pylsl) -> None:
+        self.outlet, self._clock = outlet, pylsl.local_clock
+
+    def push(self, frames) -> None:
+        import time
+        offset = self._clock() - time.time()  # epoch -> LSL clock, read now for each chunk
+        self.outlet.push_chunk(frames.calibrated.tolist(), (frames.t_host + offset).tolist())
 
 
 def make_outlet(info, rate_hz: float, name: str = "TeleFMG", kind: str = "FMG"):
@@ -21,4 +34,4 @@ def make_outlet(info, rate_hz: float, name: str = "TeleFMG", kind: str = "FMG"):
         ch.append_child_value("bank", str(s["bank"]))
         ch.append_child_value("input", str(s["input"]))
     si.desc().append_child_value("grid", f"{info.grid_rows}x{info.grid_cols}")
-    return pylsl.StreamOutlet(si)
+    return FrameOutlet(pylsl.StreamOutlet(si), pylsl)
