@@ -12,7 +12,7 @@ SAN := -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recove
 .PHONY: help setup test test-firmware test-python native firmware-check bench fuzz demo model qemu-test flash clean vectors table3
 
 help:  ## list targets
-	@grep -E '^[a-z-]+:.*## ' $(MAKEFILE_LIST) | sed 's/:.*## /\t/'
+	@grep -E '^[a-z0-9-]+:.*## ' $(MAKEFILE_LIST) | sed 's/:.*## /\t/'
 
 $(VENV)/.done: host/pyproject.toml hil_sim/pyproject.toml model_export/pyproject.toml
 	$(PY) -m venv $(VENV)
