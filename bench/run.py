@@ -191,7 +191,7 @@ def bench_latency() -> None:
             check_against_device(runner.meta, band.info, runner.meta["sample_rate_hz"])
             band.start(int(runner.meta["sample_rate_hz"]))
             band.capture_baseline(40, 400)
-            log = Pipeline(band, runner, hand, sink, SafetyConfig()).run(12.0)
+            log = Pipeline(band, runner, hand, sink, SafetyConfig()).run(30.0)  # 1,200 frames: a p99 of 12
     finally:
         p.terminate()
         p.wait()

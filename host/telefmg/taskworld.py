@@ -3,18 +3,19 @@ object per grasp, all in simple geometry made here (nothing downloaded).
 
 An attempt (GraspWorld.attempt): the object waits where the nominal grasp closes (held in place
 as if resting on a table); the hand starts APPROACH_M above it, descends while the user pre-shapes
-(opens) the hand, and follows the commanded joints throughout; at `release_s` the weld lets go and
-the lift raises the hand LIFT_M over LIFT_S; the grasp succeeds if the object then stays with the
+(opens) the hand, and follows the commanded joints throughout; at `release_s` the object is let go
+and the lift raises the hand LIFT_M over LIFT_S; the grasp succeeds if the object then stays with the
 palm (within HOLD_TOL_M) for HOLD_S: it is held against gravity for 2 s.
 """
 from __future__ import annotations
 
-import os
 from dataclasses import dataclass
 
 import numpy as np
 
+from .errors import ErrorCode, TeleFMGError
 from .retarget import HandConfig
+from .sinks.mujoco_sink import _mujoco
 
 __all__ = ["GraspObject", "GRASP_OBJECTS", "GraspWorld", "APPROACH_M", "LIFT_M", "LIFT_S", "HOLD_S", "HOLD_TOL_M"]
 
@@ -53,12 +54,6 @@ def _yaw_quat(yaw: float) -> np.ndarray:
     return np.array([np.cos(yaw / 2), 0.0, 0.0, np.sin(yaw / 2)])
 
 
-def _mujoco():
-    os.environ.setdefault("MUJOCO_GL", "osmesa")
-    import mujoco
-    return mujoco
-
-
 def _hand_frame_to_world(p_hand: np.ndarray) -> np.ndarray:
     """Points in the hand's frame -> world, palm at its home height (palm normal down)."""
     x, y, z = p_hand
@@ -90,6 +85,10 @@ class GraspWorld:
         spec.worldbody.add_light(pos=[0.1, -0.4, 0.7], dir=[0, 0.5, -1], diffuse=[0.7, 0.7, 0.7])
         if task is not None:
             obj = GRASP_OBJECTS[task]
+            missing = [b for b in obj.contact_bodies if spec.body(b) is None]
+            if missing:
+                raise TeleFMGError(ErrorCode.BAD_ARGUMENT, f"the {task} grasp is fitted to the Allegro hand's bodies; "
+                                   f"{hand.name} has no {', '.join(missing)} (score it by pose instead)")
             body = spec.worldbody.add_body(name="object", pos=[0.12, 0, 0.2])
             body.add_freejoint()
             for kind, size, pos, quat, mass in obj.geoms:
@@ -191,7 +190,7 @@ class GraspWorld:
         down from APPROACH_M to the object over `descend` (start, end). Returns success and the
         object's largest drift from its place in the hand after the release (m)."""
         end = release_s + LIFT_S + HOLD_S
-        keep = (t >= t[0]) & (t <= end)
+        keep = t <= end
         t, q_cmd = t[keep], q_cmd[keep]
         self.reset(q_cmd[0])
         ref, drift = None, 0.0

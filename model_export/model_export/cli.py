@@ -73,11 +73,12 @@ def register(sub) -> None:
                        "5 users, before and after fine-tuning")
     p.add_argument("--checkpoint", default=None, help="base model (default: the shipped tcn_demo.pt)")
     p.add_argument("--attempts", type=int, default=20, help="attempts per task and user")
-    p.add_argument("--users", default="train,user1,user2,user3,user4")
-    p.add_argument("--finetune-minutes", type=float, default=5.0, help="new user's protocol recording to fine-tune on")
-    p.add_argument("--epochs", type=int, default=8)
-    p.add_argument("--lr", type=float, default=1e-4)
-    p.add_argument("--seed", type=int, default=7)
+    p.add_argument("--users", default="train,user1,user2,user3,user4",
+                   help="virtual users, comma-separated; every one but train is also fine-tuned for")
+    p.add_argument("--finetune-minutes", type=float, default=5.0, help="minutes each new user records to fine-tune on (60 %% protocol, 40 %% tasks)")
+    p.add_argument("--epochs", type=int, default=8, help="fine-tuning epochs")
+    p.add_argument("--lr", type=float, default=1e-4, help="fine-tuning learning rate")
+    p.add_argument("--seed", type=int, default=7, help="seeds the users' sessions and the fine-tuning")
     p.add_argument("--out", required=True, help="directory for TABLE3.md and table3.json")
     p.set_defaults(func=cmd_table3)
 
@@ -192,6 +193,9 @@ def cmd_table3(args) -> int:
     from .data import Normalizer
     from .registry import load_checkpoint
     from .table3 import markdown_table3, run_table3
+    from telefmg.errors import ErrorCode, TeleFMGError
+    if args.attempts < 1 or args.finetune_minutes <= 0:
+        raise TeleFMGError(ErrorCode.BAD_ARGUMENT, "--attempts must be >= 1 and --finetune-minutes > 0")
     ck = args.checkpoint or str(Path(__file__).resolve().parents[2] / "host" / "telefmg" / "assets" / "tcn_demo.pt")
     model, cfg, norm_d, _ = load_checkpoint(ck)
     res = run_table3(model, cfg, Normalizer.from_dict(norm_d), tuple(args.users.split(",")), args.attempts,

@@ -7,8 +7,8 @@ the same retargeting and safety rules as teleoperation; each attempt is scored.
 - Grasp: physics (telefmg.taskworld): the object held against gravity for 2 s after a lift.
 
 Columns: each user with the base model ("before"), each new user after fine-tuning on a short
-recording of the paper's protocol ("after"), and the virtual user's exact angles ("exact": the
-harness's own ceiling, no model in the loop).
+recording of their own from another session (the paper's protocol and a few of each task: "after"),
+and the virtual user's exact angles ("exact angles": the harness's own ceiling, no model in the loop).
 """
 from __future__ import annotations
 
@@ -23,6 +23,7 @@ from telefmg.taskeval import POSE_TOL_RAD, score_attempts
 from telefmg.taskworld import GraspWorld
 
 from .data import Normalizer, Session
+from .evaluate import WARMUP
 from .finetune import finetune
 from .train import predict
 
@@ -31,15 +32,18 @@ __all__ = ["run_table3", "markdown_table3"]
 RATE_HZ = 40
 
 
+def _emulated(user: str, seed: int, minutes: float, scenario: str):
+    """One emulated session from its baseline on: (t s, calibrated (T, 4, 7), exact angles)."""
+    band, _, truth, _ = run_session(user, seed, minutes, RATE_HZ, scenario)
+    first = int(np.argmax((band.flags & 0x04) != 0))  # BASELINE_APPLIED
+    x = band.calibrated[first:].reshape(-1, 4, 7).astype(np.float32)
+    return band.t_device_us[first:] / 1e6, x, truth[first:].astype(np.float32)
+
+
 def _attempt_session(user: str, rounds: int, seed: int):
     """The user's attempts at every task: (t s, calibrated (T, 4, 7), exact angles, scenario)."""
     minutes = (8.0 + rounds * attempts_round_s() + 1.0) / 60.0
-    band, _, truth, _ = run_session(user, seed, minutes, RATE_HZ, "attempts")
-    applied = (band.flags & 0x04) != 0
-    first = int(np.argmax(applied))
-    t = band.t_device_us[first:] / 1e6
-    x = band.calibrated[first:].reshape(-1, 4, 7).astype(np.float32)
-    return t, x, truth[first:], make_scenario("attempts", minutes, seed)
+    return (*_emulated(user, seed, minutes, "attempts"), make_scenario("attempts", minutes, seed))
 
 
 def _rates(results: dict) -> dict:
@@ -47,16 +51,13 @@ def _rates(results: dict) -> dict:
 
 
 def _finetune_sessions(user: str, minutes: float, seed: int, scenarios=("protocol", "tasks")) -> list[Session]:
-    """What a new user records to fine-tune: the paper's protocol and a few of each task, `minutes`
-    split between them (as many minutes as the base model's training mix had of each, in ratio)."""
+    """What a new user records to fine-tune, in a session of its own: the paper's protocol and a few
+    of each task, `minutes` split 60/40 between them."""
     out = []
     for k, scenario in enumerate(scenarios):
         share = minutes * (0.6 if scenario == "protocol" else 0.4) if len(scenarios) > 1 else minutes
-        band, _, truth, _ = run_session(user, seed + k, share, RATE_HZ, scenario)
-        applied = (band.flags & 0x04) != 0
-        first = int(np.argmax(applied))
-        x = band.calibrated[first:].reshape(-1, 4, 7).astype(np.float32)
-        out.append(Session(f"{user}/finetune-{scenario}", user, x, truth[first:].astype(np.float32), RATE_HZ))
+        _, x, y = _emulated(user, seed + k, share, scenario)
+        out.append(Session(f"{user}/finetune-{scenario}", user, x, y, RATE_HZ))
     return out
 
 
@@ -77,15 +78,16 @@ def run_table3(model, cfg, norm: Normalizer, users=("train", "user1", "user2", "
             models["after"] = finetune(model, cfg, pool, norm, epochs=epochs, lr=lr, seed=seed)
         for tag, m in models.items():
             pred = norm.y_inverse(predict(m, cfg, norm.x(x)))
-            errors[f"{user} {tag}"] = float(np.abs(pred - truth)[64:].mean())
+            errors[f"{user} {tag}"] = float(np.abs(pred - truth)[WARMUP:].mean())
             table[f"{user} {tag}"] = _rates(score_attempts(t, pred, truth, scenario.segments, hand, worlds, ATTEMPT))
             log(f"table3: {user} {tag}: error {errors[f'{user} {tag}']:.2f} deg, "
                 f"{sum(r['success'] for r in table[f'{user} {tag}'].values())} successes ({time.time() - t0:.0f} s)")
         if k == 0:
             table["exact angles"] = _rates(score_attempts(t, truth, truth, scenario.segments, hand, worlds, ATTEMPT))
     return {"table": table, "angle_error_deg": errors, "seconds": time.time() - t0,
-            "settings": {"attempts": attempts, "finetune_minutes": finetune_minutes, "finetune_scenarios": list(scenarios), "epochs": epochs, "lr": lr,
-                         "seed": seed, "pose_tolerance_rad": POSE_TOL_RAD, "hand": "allegro"}}
+            "settings": {"attempts": attempts, "finetune_minutes": finetune_minutes,
+                         "finetune_scenarios": list(scenarios), "epochs": epochs, "lr": lr, "seed": seed,
+                         "pose_tolerance_rad": POSE_TOL_RAD, "hand": "allegro"}}
 
 
 def markdown_table3(result: dict) -> str:
