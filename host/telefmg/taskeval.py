@@ -32,8 +32,8 @@ def score_attempts(t: np.ndarray, angles: np.ndarray, truth: np.ndarray, segment
     rate = 1.0 / float(np.median(np.diff(t)))
     out: dict[str, list[bool]] = {}
     for a, b, name in segments:
-        if name == "relax" or a < t[0]:
-            continue
+        if name == "relax" or a < t[0] or a >= t[-1]:
+            continue  # not (wholly) in this run: no attempt to score
         states = [] if record is not None else None
         if name in worlds:
             pre = timing["preshape_move_s"] + timing["preshape_hold_s"]
@@ -48,9 +48,11 @@ def score_attempts(t: np.ndarray, angles: np.ndarray, truth: np.ndarray, segment
             joints = worlds[None].track(t[sel], q[sel], record=states)
             ts = t[sel]
             win = (ts >= hold_start + 0.3) & (ts <= hold_end - 0.2)
-            goal = retarget(truth[sel][win].mean(0), hand)
-            within = np.abs(joints[win] - goal).mean(1) < POSE_TOL_RAD
-            ok = bool(within.sum() / rate >= POSE_OK_S)
+            ok = False
+            if win.any():  # the run may end before the hold does
+                goal = retarget(truth[sel][win].mean(0), hand)
+                within = np.abs(joints[win] - goal).mean(1) < POSE_TOL_RAD
+                ok = bool(within.sum() / rate >= POSE_OK_S)
         out.setdefault(name, []).append(ok)
         if record is not None:
             record.setdefault(name, []).append(states)

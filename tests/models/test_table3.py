@@ -48,3 +48,12 @@ def test_markdown_table_has_a_row_per_task_and_the_totals():
     md = markdown_table3({"table": table, "angle_error_deg": {"train before": 4.2}})
     assert "| ball | 50% |" in md and "**all grasps** | **50%**" in md and "4.20" in md
     assert len(md.strip().splitlines()) == 2 + 10 + 2 + 1
+
+
+def test_a_run_that_ends_mid_attempt_scores_what_it_covers(setup):
+    worlds, (t, _, truth, scenario) = setup
+    cut = scenario.segments[3][0] + 2.0  # two seconds into index point, the third task
+    keep = t < cut
+    res = score_attempts(t[keep], truth[keep], truth[keep], scenario.segments, HAND, worlds, ATTEMPT)
+    assert list(res) == ["open_hand", "close_hand", "index_point"]  # thumbs-up never started
+    assert res["open_hand"] == [True] and res["index_point"] == [False]
