@@ -79,8 +79,11 @@ class StepRunner:
         self.state_in, self.state_out = meta["state_inputs"], meta["state_outputs"]
         shapes = [self._in[n].shape for n in self.state_in]
         self._bufs = [[ort.OrtValue.ortvalue_from_numpy(np.zeros(s, np.float32)) for s in shapes] for _ in range(2)]
+        # On the CPU an OrtValue made from a numpy array uses that array's memory (no copy), so a
+        # step writes the frame into self._frame and reads self._angles_np: no conversions per step.
         self._frame_v = ort.OrtValue.ortvalue_from_numpy(self._frame)
-        self._angles = ort.OrtValue.ortvalue_from_numpy(np.zeros(outs[0].shape, np.float32))
+        self._angles_np = np.zeros(outs[0].shape, np.float32)
+        self._angles = ort.OrtValue.ortvalue_from_numpy(self._angles_np)
         self._io = [sess.io_binding(), sess.io_binding()]
         for k in range(2):  # binding k reads buffer set k and writes set 1-k; steps alternate
             io = self._io[k]
@@ -99,10 +102,9 @@ class StepRunner:
 
     def step(self, frame: np.ndarray) -> np.ndarray:
         self._frame[0] = frame.reshape(self.rows, self.cols)
-        self._frame_v.update_inplace(self._frame)
         self.sess.run_with_iobinding(self._io[self._k])
         self._k = 1 - self._k
-        return self._angles.numpy()[0].copy()
+        return self._angles_np[0].copy()
 
 
 class WindowRunner:
