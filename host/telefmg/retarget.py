@@ -28,6 +28,8 @@ class HandConfig:
     upper: np.ndarray
     raw: dict
     path: Path
+    _affine: tuple | None = None  # (offset, gains) of the retargeting map, built on first use (so
+    # edit `raw` before the first retarget, or load the hand again)
 
     @property
     def mjcf(self) -> Path:
@@ -61,7 +63,18 @@ def load_hand(name_or_path: str) -> HandConfig:
 
 def retarget(angles_deg: np.ndarray, hand: HandConfig) -> np.ndarray:
     """(10,) human angles -> (n_joints,) clamped robot targets in rad."""
-    a = np.deg2rad(np.asarray(angles_deg, dtype=np.float64))
+    if hand._affine is None:  # the mapping is affine in the angles: build it once per hand
+        zero = _targets(np.zeros(10), hand)
+        gains = np.stack([_targets(np.eye(10)[j], hand) - zero for j in range(10)], 1)
+        probe = np.linspace(-0.3, 1.2, 10)
+        assert np.allclose(_targets(probe, hand), zero + gains @ probe), "retargeting must stay affine"
+        hand._affine = (zero, gains)
+    offset, gains = hand._affine
+    return hand.clamp(offset + gains @ np.deg2rad(np.asarray(angles_deg, dtype=np.float64)))
+
+
+def _targets(a: np.ndarray, hand: HandConfig) -> np.ndarray:
+    """The mapping itself, unclamped, from angles in rad."""
     mcp = {f: a[i] for i, f in enumerate(FINGERS)}
     pip = {f: a[5 + i] for i, f in enumerate(FINGERS)}
     cfg = hand.raw
@@ -81,4 +94,4 @@ def retarget(angles_deg: np.ndarray, hand: HandConfig) -> np.ndarray:
             q += [cfg.get("abduction_rad", 0.0), mcp[finger], pip[finger], dip * pip[finger]]
         else:           # MCP, PIP, DIP = k * PIP
             q += [mcp[finger], pip[finger], dip * pip[finger]]
-    return hand.clamp(np.array(q))
+    return np.array(q)
