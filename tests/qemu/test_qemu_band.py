@@ -24,9 +24,7 @@ def test_500_frames_in_sensor_order_with_a_working_baseline():
             assert band.stats.crc_errors == 0 and band.stats.frames_lost == 0
             # a slow feed answer on a loaded host can overrun a slot: the device must then say so
             assert band.stats.sequence_gaps <= band.stats.device_dropped <= 5
-            dead = (frames.raw.reshape(-1, 2, 14) == 0).all(axis=2).any(axis=1)  # feed stalls, counted below
-            assert dead.sum() <= 5
-            assert (frames.raw[~dead] == pattern_counts()[None, :]).all()  # every sensor lands in its grid cell
+            assert (frames.raw == pattern_counts()[None, :]).all()  # every sensor lands in its grid cell
             rate = (len(frames) - 1) / ((frames.t_device_us[-1] - frames.t_device_us[0]) / 1e6)
             assert abs(rate - 40) < 1
             base = band.capture_baseline(50, 10)
@@ -46,7 +44,10 @@ def test_500_frames_in_sensor_order_with_a_working_baseline():
     used, size = (int(x) for x in re.findall(r"stack_high_water=(\d+) stack_size=(\d+)", line)[0])
     print(f"\nCortex-M7 stack high-water mark: {used} of {size} bytes; device stats {stats}")
     assert 0 < used < size // 2
-    assert dead.sum() <= int(re.findall(r"feed_timeouts=(\d+)", line)[0])  # every dead bank was reported
+    # every bank answered, nearly always at the first request (micros() once went back 1 ms at a
+    # SysTick wrap, which timed out hundreds of requests per run and now and then a whole bank)
+    timeouts, retries = (int(re.findall(rf"{k}=(\d+)", line)[0]) for k in ("feed_timeouts", "feed_retries"))
+    assert timeouts == 0 and retries <= 2
     assert stats["frames_dropped"] == 0 and stats["rx_crc_errors"] == 0
 
 
@@ -60,10 +61,6 @@ def test_virtual_forearm_through_the_sensor_feed():
             while len(band.logs) == seen and time.monotonic() < deadline:
                 band.read(10, timeout=1)
     assert len(frames) == 100
-    # A bank whose feed answer never came reads all zeros, and the firmware counts it; QEMU's UART
-    # was seen to stall that long on a loaded host, rarely. Anything else must be live forearm data.
-    dead = (frames.raw.reshape(100, 2, 14) == 0).all(axis=2).any(axis=1)
     timeouts = max(int(re.findall(r"feed_timeouts=(\d+)", m)[0]) for m in band.logs if "feed_timeouts" in m)
-    assert dead.sum() <= timeouts and dead.sum() <= 5
-    live = frames.raw[~dead]
-    assert live.min() > 0 and live.max() < 4095 and len(np.unique(live[0])) > 20
+    assert timeouts == 0  # every bank's feed answer came: all of it is live forearm data
+    assert frames.raw.min() > 0 and frames.raw.max() < 4095 and len(np.unique(frames.raw[0])) > 20

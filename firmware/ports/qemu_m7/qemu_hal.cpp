@@ -6,6 +6,8 @@ namespace tf::qemu {
 namespace {
 volatile uint32_t& reg(uintptr_t a) { return *reinterpret_cast<volatile uint32_t*>(a); }
 constexpr uintptr_t kSysTickCtrl = 0xE000E010, kSysTickLoad = 0xE000E014, kSysTickVal = 0xE000E018;
+constexpr uintptr_t kIcsr = 0xE000ED04;
+constexpr uint32_t kPendStSet = 1u << 26;
 constexpr uint32_t kTicksPerMs = kCpuHz / 1000;
 }  // namespace
 
@@ -40,11 +42,17 @@ uint32_t QemuHal::take_ticks() {
 }
 
 uint32_t QemuHal::micros() {
+  // A wrap of the SysTick counter whose interrupt has not run yet (PENDSTSET) would otherwise
+  // read as time going back by a millisecond.
   uint32_t ms, val;
+  bool wrapped;
   do {
     ms = ms_;
     val = reg(kSysTickVal);
+    wrapped = (reg(kIcsr) & kPendStSet) != 0;
+    if (wrapped) val = reg(kSysTickVal);  // read after the wrap: belongs to ms + 1
   } while (ms != ms_);
+  if (wrapped) ms += 1;
   return ms * 1000u + (kTicksPerMs - 1 - val) / (kTicksPerMs / 1000);
 }
 
