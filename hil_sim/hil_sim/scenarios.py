@@ -157,7 +157,8 @@ def _protocol(b: _Builder, minutes: float) -> None:
             b.fingers(k, per)
 
 
-SCENARIOS = ("protocol", "relax", "single", "pairs", "all", "gestures", "grasps", "tasks", "attempts", "calibration")
+SCENARIOS = ("protocol", "relax", "single", "pairs", "all", "gestures", "grasps", "tasks", "attempts",
+             "calibration")
 # The `attempts` timeline (s from a segment's start), shared with the task evaluation.
 ATTEMPT = {"preshape_move_s": 0.5, "preshape_hold_s": 0.5, "close_s": 0.8, "hold_s": 3.4}
 RETURN_S = 2.0  # back to rest (0.8 s) and a pause (1.2 s) after each attempt
@@ -167,6 +168,8 @@ def attempts_round_s() -> float:
     """Seconds for one attempt at each of the ten tasks."""
     a = ATTEMPT["close_s"] + ATTEMPT["hold_s"] + RETURN_S
     return len(GESTURES) * a + len(GRASPS) * (a + ATTEMPT["preshape_move_s"] + ATTEMPT["preshape_hold_s"])
+
+
 # The glove-calibrate timeline (telefmg/cli_record.py): 2 s lead, then per pose 1 s move + 4 s hold.
 CALIBRATION_POSES = (np.zeros(10), np.array([30, 45, 45, 45, 45, 40, 50, 50, 50, 50], float),
                      np.array([60, 90, 90, 90, 90, 80, 100, 100, 100, 100], float))

@@ -1,6 +1,8 @@
 """LSL outlet with channel metadata (optional: pip install pylsl)."""
 from __future__ import annotations
 
+import time
+
 from .errors import ErrorCode, TeleFMGError
 
 __all__ = ["make_outlet", "FrameOutlet"]
@@ -14,7 +16,6 @@ class FrameOutlet:
         self.outlet, self._clock = outlet, pylsl.local_clock
 
     def push(self, frames) -> None:
-        import time
         offset = self._clock() - time.time()  # epoch -> LSL clock, read now for each chunk
         self.outlet.push_chunk(frames.calibrated.tolist(), (frames.t_host + offset).tolist())
 

@@ -1,8 +1,9 @@
 """Human joint angles (deg, JOINT_NAMES order) -> robot hand joint targets (rad), per hand config.
 
 Allegro (4 fingers): the little finger is dropped; each finger's j0 (abduction) is fixed, j1 = MCP,
-j2 = PIP, j3 (DIP) = 2/3 PIP; the thumb's j0 (opposition) grows with thumb MCP from a resting rotation, j1
-follows thumb MCP as abduction, j2 = thumb MCP, j3 = thumb IP (gains in the hand's JSON). Five-finger hands map directly, DIP coupled to PIP.
+j2 = PIP, j3 (DIP) = 2/3 PIP; the thumb's j0 (opposition) grows with thumb MCP from a resting
+rotation, j1 follows thumb MCP as abduction, j2 = thumb MCP, j3 = thumb IP (gains in the hand's
+JSON). Five-finger hands map directly, DIP coupled to PIP.
 """
 from __future__ import annotations
 
@@ -28,8 +29,8 @@ class HandConfig:
     upper: np.ndarray
     raw: dict
     path: Path
-    _affine: tuple | None = None  # (offset, gains) of the retargeting map, built on first use (so
-    # edit `raw` before the first retarget, or load the hand again)
+    # (offset, gains) of the retargeting map, built on the first retarget: edit `raw` before it
+    _affine: tuple | None = None
 
     @property
     def mjcf(self) -> Path:
