@@ -106,4 +106,12 @@ def markdown_table3(result: dict) -> str:
             cells.append(f"**{100 * s / max(a, 1):.0f}%**")
         lines.append(f"| **all {label}** | " + " | ".join(cells) + " |")
     lines.append("| angle error (deg) | " + " | ".join(f"{err.get(c, 0.0):.2f}" for c in cols) + " |")
+    st = result.get("settings")
+    if st:  # what the table is, under it: a Markdown reader sees the numbers first
+        lines += ["", f"Success rate per task in simulation ({st['hand']} hand), {st['attempts']} attempts per task "
+                  f"and column. Gestures: joints within {st['pose_tolerance_rad']} rad of the user's pose for 1 s; "
+                  "grasps: object held against gravity for 2 s. `after`: fine-tuned on "
+                  f"{st['finetune_minutes']:g} min ({' + '.join(st['finetune_scenarios'])}) from another session, "
+                  f"{st['epochs']} epochs, lr {st['lr']:g}. `exact angles`: the user's own angles, no model. "
+                  "Protocol: docs/TELEOP.md; made by `make table3`."]
     return "\n".join(lines) + "\n"
