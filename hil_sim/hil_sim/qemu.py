@@ -121,15 +121,20 @@ class QemuSimulator:
             if data:
                 self._host.sendall(data)
 
-    def _bridge_to_host(self) -> None:
-        self._host.settimeout(0.1)
+    def _received(self, sock: socket.socket, size: int):
+        """What QEMU sends on `sock`, chunk by chunk, until it closes or the simulator stops."""
+        sock.settimeout(0.1)
         while not self._stop.is_set():
             try:
-                data = self._host.recv(4096)
+                data = sock.recv(size)
             except socket.timeout:
                 continue
             if not data:
                 return
+            yield data
+
+    def _bridge_to_host(self) -> None:
+        for data in self._received(self._host, 4096):
             while data and not self._stop.is_set():
                 n = self.pty.write(data)
                 data = data[n:]
@@ -149,14 +154,7 @@ class QemuSimulator:
         return counts[channels]
 
     def _serve_feed(self) -> None:
-        self._feed.settimeout(0.1)
-        while not self._stop.is_set():
-            try:
-                req = self._feed.recv(64)
-            except socket.timeout:
-                continue
-            if not req:
-                return
+        for req in self._received(self._feed, 64):
             for b in req:
                 if b & 0xF0 == FEED_REQUEST:
                     self.feed_requests += 1
