@@ -1,49 +1,21 @@
-"""`telefmg train | evaluate | benchmark | finetune | importance | export | external-check | sim-calibrate`."""
+"""`telefmg train | evaluate | benchmark | finetune | importance | export | external-check | sim-calibrate | study`."""
 
 from __future__ import annotations
 
 import json
 from pathlib import Path
 
-from telefmg.cliargs import SEED, number, whole
+from telefmg.cliargs import whole
+
+from .cli_common import EPOCHS, LR, data_args, load_split, train_args, train_config
 
 __all__ = ["register"]
-
-EPOCHS = whole(1, 10000, "an epoch count")
-LR = number(above=0, hi=1, what="a learning rate")
-
-
-def _data_args(p, test_default: int = 1) -> None:
-    p.add_argument("--data", nargs="+", required=True, help="recordings (HDF5) from `telefmg record` or `sim-dataset`")
-    p.add_argument(
-        "--test-sessions",
-        type=whole(0, 10000, "a session count"),
-        default=test_default,
-        help="last N sessions held out",
-    )
-    p.add_argument(
-        "--label",
-        default="angles",
-        choices=["angles", "true_angles"],
-        help="glove angles (default) or, for emulator data, the virtual hand's exact angles",
-    )
-
-
-def _train_args(p) -> None:
-    p.add_argument("--epochs", type=EPOCHS, default=30, help="training epochs (early stopping may end sooner)")
-    p.add_argument("--lr", type=LR, default=1e-3, help="learning rate")
-    p.add_argument(
-        "--max-steps", type=whole(0, None, "a step count"), default=0, help="cap steps per epoch (0: full passes)"
-    )
-    p.add_argument("--seed", type=SEED, default=0, help="seeds weights and batches")
-    p.add_argument("--device", default="auto", choices=["auto", "cpu", "cuda"], help="where to train")
-    p.add_argument("--no-progress", action="store_true", help="no progress bars")
 
 
 def register(sub) -> None:
     p = sub.add_parser("train", help="train a model on recordings")
-    _data_args(p)
-    _train_args(p)
+    data_args(p)
+    train_args(p)
     p.add_argument(
         "--model", default="tcn", choices=["tcn", "fcnn", "fcnn5", "cnn", "lstm", "transformer"], help="architecture"
     )
@@ -58,7 +30,7 @@ def register(sub) -> None:
     p.set_defaults(func=cmd_train)
 
     p = sub.add_parser("evaluate", help="error of a checkpoint on held-out sessions (Table II)")
-    _data_args(p)
+    data_args(p)
     p.add_argument("--checkpoint", required=True, help="a .pt from train")
     p.add_argument("--all-sessions", action="store_true", help="evaluate on every session (e.g. another user)")
     p.add_argument("--json", action="store_true", help="the result as JSON")
@@ -67,8 +39,8 @@ def register(sub) -> None:
     p = sub.add_parser(
         "benchmark", help="train the six models and four classical baselines; Table I, Table II, ANOVA and Tukey"
     )
-    _data_args(p, test_default=5)
-    _train_args(p)
+    data_args(p, test_default=5)
+    train_args(p)
     p.add_argument(
         "--models",
         default="tcn,fcnn,fcnn5,cnn,lstm,transformer,mean,ridge,rf,gbm",
@@ -98,7 +70,7 @@ def register(sub) -> None:
     p.set_defaults(func=cmd_finetune)
 
     p = sub.add_parser("importance", help="permutation feature importance per sensor (table + heatmap PNG)")
-    _data_args(p)
+    data_args(p)
     p.add_argument("--checkpoint", required=True, help="a .pt from train")
     p.add_argument("--out", required=True, help="directory")
     p.set_defaults(func=cmd_importance)
@@ -114,7 +86,7 @@ def register(sub) -> None:
     )
     p.add_argument("--dir", required=True, help="a folder of OpenMuscle FlexGrid CSVs")
     p.add_argument("--out", required=True, help="directory for the JSON and the table")
-    _train_args(p)
+    train_args(p)
     p.set_defaults(func=cmd_external)
 
     p = sub.add_parser(
@@ -129,25 +101,10 @@ def register(sub) -> None:
     p.add_argument("--epochs", type=EPOCHS, default=8, help="FC-NN training epochs per try (default 8)")
     p.add_argument("--jobs", type=whole(1, 64, "a job count"), default=2, help="sessions generated in parallel")
     p.set_defaults(func=cmd_sim_calibrate)
-    from .cli_new_users import register as register_new_users
+    from . import cli_new_users, cli_study
 
-    register_new_users(sub)
-
-
-def _load(args):
-    from .data import Normalizer, load_recordings, split_sessions
-
-    sessions = load_recordings(args.data, label=args.label)
-    train, test = split_sessions(sessions, args.test_sessions)
-    return train, test, Normalizer.fit(train)
-
-
-def _tcfg(args):
-    from .config import TrainConfig
-
-    return TrainConfig(
-        epochs=args.epochs, lr=args.lr, max_steps_per_epoch=args.max_steps, seed=args.seed, device=args.device
-    )
+    for extra in (cli_new_users, cli_study):
+        extra.register(sub)
 
 
 def cmd_train(args) -> int:
@@ -158,16 +115,16 @@ def cmd_train(args) -> int:
     from .registry import build_model, default_config, save_checkpoint
     from .train import train_model
 
-    train, test, norm = _load(args)
+    train, test, norm = load_split(args)
     rows, cols = train[0].x.shape[1:]
     cfg = default_config(args.model, rows, cols, train[0].y.shape[1])
     model = build_model(cfg, args.seed)
     if args.nproc > 1 or under_torchrun():
-        result = train_parallel(args.nproc, model, cfg, _tcfg(args), train, test, norm, not args.no_progress)
+        result = train_parallel(args.nproc, model, cfg, train_config(args), train, test, norm, not args.no_progress)
         if int(os.environ.get("RANK", "0")) != 0:
             return 0  # under torchrun, rank 0 writes the checkpoint
     else:
-        result = train_model(model, cfg, _tcfg(args), train, test, norm, progress=not args.no_progress)
+        result = train_model(model, cfg, train_config(args), train, test, norm, progress=not args.no_progress)
     meta = {
         "rate_hz": train[0].rate_hz,
         "data_hash": data_hash(train),
@@ -214,8 +171,8 @@ def cmd_benchmark(args) -> int:
         raise TeleFMGError(
             ErrorCode.BAD_ARGUMENT, f"unknown model(s) {', '.join(unknown)} in --models; choose from {','.join(NAMES)}"
         )
-    train, test, norm = _load(args)
-    md = run_benchmark(args, train, test, norm, tcfg=_tcfg(args))
+    train, test, norm = load_split(args)
+    md = run_benchmark(args, train, test, norm, tcfg=train_config(args))
     print(md)
     return 0
 
@@ -280,13 +237,11 @@ def cmd_export(args) -> int:
 def cmd_external(args) -> int:
     from .external_check import run_external_check
 
-    print(run_external_check(args.dir, args.out, _tcfg(args), progress=not args.no_progress))
+    print(run_external_check(args.dir, args.out, train_config(args), progress=not args.no_progress))
     return 0
 
 
 def cmd_sim_calibrate(args) -> int:
-    from pathlib import Path
-
     from .sim_calibration import PaperProtocol, calibrate, main_log
 
     calibrate(PaperProtocol(epochs=args.epochs, jobs=args.jobs), Path(args.out), args.iterations, log=main_log)

@@ -75,6 +75,8 @@ class TrainConfig:
     max_steps_per_epoch: int = 0  # 0: a full pass over the data
     threads: int = 0  # 0: torch default
     freeze_batchnorm: bool = False  # batch-norm layers keep their running statistics (fine-tuning)
+    augment: dict = field(default_factory=dict)  # augment.Augment's fields: the band's physics per donning
+    label_lead_s: float = 0.0  # learn the label this much later: undoes the glove's delay (model_export/README.md)
     extra: dict = field(default_factory=dict)
 
     def as_dict(self) -> dict:

@@ -19,11 +19,12 @@ from .data import Normalizer, Session
 from .external import INPUT_NORMS, Skipped, load_flexgrid_dir
 from .registry import build_model, default_config
 from .train import predict, train_model
+from .tuned import fit_predict_tuned
 
 __all__ = ["run_external_check", "r2_score"]
 
-NEURAL = ("tcn", "fcnn", "cnn")
-PER_FOLD_NEURAL = ("tcn", "fcnn")  # the per-session and leave-one-out splits train many models: two kinds
+NEURAL = ("tcn", "fcnn", "cnn", "fcnn_tuned")
+PER_FOLD_NEURAL = ("tcn", "fcnn", "fcnn_tuned")  # the per-session and leave-one-out splits train many models
 
 
 def r2_score(y: np.ndarray, p: np.ndarray) -> float:
@@ -53,6 +54,8 @@ def _neural(kind: str, train: list[Session], test: list[Session], tcfg, progress
 def _predict(kind: str, train, test, tcfg, progress) -> list[np.ndarray]:
     if kind in CLASSICAL:
         return fit_predict(kind, train, test, tcfg.seed)
+    if kind == "fcnn_tuned":  # tuned.py: quantile inputs, size and epochs by validation, five seeds
+        return fit_predict_tuned(train, test, tcfg.seed, progress)
     return _neural(kind, train, test, tcfg, progress)
 
 
@@ -109,6 +112,24 @@ def _compare_input_norms(directory: str, splits: dict, tcfg, progress: bool) -> 
     return out
 
 
+ALIGN_LAGS = range(-3, 4)  # frames; at ~9 Hz, +-0.33 s
+
+
+def _alignment(sessions: list[Session], tcfg) -> list[dict]:
+    """Label-to-grid alignment: the random forest's within-session R^2 with each grid frame paired with
+    the label `lag` frames later (> 0: the labels trail the grid); the peak says how they line up."""
+    out, rate = [], float(np.median([s.rate_hz for s in sessions]))
+    for lag in ALIGN_LAGS:
+        shifted = []
+        for s in sessions:
+            x, y = (s.x[: len(s) - lag], s.y[lag:]) if lag >= 0 else (s.x[-lag:], s.y[: len(s) + lag])
+            shifted.append(Session(s.name, s.user, x, y, s.rate_hz))
+        cuts = [_cut(s, 0.7) for s in shifted]
+        r = _pooled(("rf",), [a for a, _ in cuts], [b for _, b in cuts], tcfg, False)[0]
+        out.append({"lag_frames": lag, "lag_ms": 1e3 * lag / rate, "rf_r2": r["r2"]})
+    return out
+
+
 def run_external_check(directory: str, out: str, tcfg, progress: bool = False) -> str:
     skipped: list[Skipped] = []
     sessions = load_flexgrid_dir(directory, skipped)
@@ -131,6 +152,7 @@ def run_external_check(directory: str, out: str, tcfg, progress: bool = False) -
         },
     }
     result["input_normalisation"] = _compare_input_norms(directory, result["splits"], tcfg, progress)
+    result["label_alignment"] = _alignment(sessions, tcfg)
     Path(out).mkdir(parents=True, exist_ok=True)
     (Path(out) / "external_check.json").write_text(json.dumps(result, indent=1))
     lines = [
@@ -149,6 +171,17 @@ def run_external_check(directory: str, out: str, tcfg, progress: bool = False) -
     lines.append("|---|---|---|---|")
     for r in result["input_normalisation"]:
         lines.append(f"| {r['input_norm']} | {r['model']} | {r['within_pooled']:.3f} | {r['leave_one_out']:.3f} |")
+    best = max(result["label_alignment"], key=lambda r: r["rf_r2"])
+    lines += [
+        "",
+        f"Label-to-grid alignment (random forest, within session, pooled): peak at {best['lag_frames']:+d} frames",
+    ]
+    lines += [
+        "",
+        "| label lag (frames) | " + " | ".join(f"{r['lag_frames']:+d}" for r in result["label_alignment"]) + " |",
+    ]
+    lines += ["|---" * (len(result["label_alignment"]) + 1) + "|"]
+    lines += ["| R^2 | " + " | ".join(f"{r['rf_r2']:.3f}" for r in result["label_alignment"]) + " |"]
     md = "\n".join(lines) + "\n"
     (Path(out) / "external_check.md").write_text(md)
     return md

@@ -13,11 +13,12 @@ import numpy as np
 import torch
 from torch import nn
 
+from .augment import Augment, augment_batch
 from .config import ModelConfig, TrainConfig
 from .data import Normalizer, Session
 from .registry import MODE
 
-__all__ = ["train_model", "predict", "frame_windows", "pick_device", "seed_everything", "Prepared"]
+__all__ = ["train_model", "predict", "frame_windows", "pick_device", "seed_everything", "Prepared", "lead_labels"]
 
 
 def pick_device(name: str = "auto") -> torch.device:
@@ -40,6 +41,17 @@ class Prepared:
         self.y = [torch.from_numpy(norm.y(s.y)).to(device) for s in sessions]
         self.lengths = np.array([len(s) for s in sessions])
         self.device = device
+        self.x_mean = torch.from_numpy(np.asarray(norm.x_mean, np.float32)).to(device)
+        self.x_std = torch.from_numpy(np.asarray(norm.x_std, np.float32)).to(device)
+
+    def augmented(self, xb: torch.Tensor, aug: Augment, gen: torch.Generator) -> torch.Tensor:
+        """A normalised batch as other donnings would have given it (augment.py), normalised again."""
+        if not aug.active:
+            return xb
+        shape = xb.shape
+        raw = (xb.reshape(*shape[:-2], -1) * self.x_std + self.x_mean).reshape(shape)
+        raw = augment_batch(raw, aug, self.x_std, gen)
+        return ((raw.reshape(*shape[:-2], -1) - self.x_mean) / self.x_std).reshape(shape)
 
     @property
     def frames(self) -> int:
@@ -61,14 +73,16 @@ class Prepared:
         return xb, yb
 
 
-def _step_loss(model, cfg: ModelConfig, tcfg: TrainConfig, data: Prepared, rng, loss_fn) -> torch.Tensor:
+def _step_loss(model, cfg: ModelConfig, tcfg: TrainConfig, data: Prepared, rng, loss_fn, aug, gen) -> torch.Tensor:
     if MODE[cfg.kind] == "sequence":
         xb, yb = data.chunks(rng, tcfg.batch_chunks, tcfg.chunk)
+        xb = data.augmented(xb, aug, gen)
         warm = cfg.receptive_field - 1
         if tcfg.noise_std:
             xb = xb + tcfg.noise_std * torch.randn_like(xb)
         return loss_fn(model(xb)[:, warm:], yb[:, warm:])
     xb, yb = data.windows(rng, tcfg.batch_windows, cfg.window)
+    xb = data.augmented(xb, aug, gen)
     if tcfg.noise_std:
         xb = xb + tcfg.noise_std * torch.randn_like(xb)
     return loss_fn(model(xb)[:, -1], yb)
@@ -107,11 +121,21 @@ def predict(model: nn.Module, cfg: ModelConfig, x_norm: np.ndarray, device=None,
     return torch.cat(outs).cpu().numpy()
 
 
+def lead_labels(sessions: list[Session], lead_s: float) -> list[Session]:
+    """Each frame paired with the label lead_s later: a model trained so answers for the hand's pose now
+    where the glove reports it late (its sensors' filter and play)."""
+    out = []
+    for s in sessions:
+        k = int(round(lead_s * s.rate_hz))
+        out.append(dataclasses.replace(s, x=s.x[:-k], y=s.y[k:], t_s=None if s.t_s is None else s.t_s[:-k]) if k else s)
+    return out
+
+
 def _val_loss(model, cfg, sessions: list[Session], norm: Normalizer, device) -> float:
     errs = []
-    skip = 64
     for s in sessions:
         p = predict(model, cfg, norm.x(s.x), device)
+        skip = min(64, len(s) // 4)  # the warm-up; a short session (real data at 9 Hz) keeps 3/4 of itself
         errs.append(np.mean((p[skip:] - norm.y(s.y)[skip:]) ** 2))
     return float(np.mean(errs))
 
@@ -135,11 +159,13 @@ def train_model(
     if parallel and device.type == "cuda":
         device = torch.device("cuda", rank % torch.cuda.device_count())
     model.to(device)
+    train, val_sessions = lead_labels(train, tcfg.label_lead_s), lead_labels(val_sessions, tcfg.label_lead_s)
     data = Prepared(train[rank::world], norm, device)  # under DDP each worker has its shard of sessions
     net = nn.parallel.DistributedDataParallel(model) if parallel else model
     opt = torch.optim.AdamW(model.parameters(), lr=lr or tcfg.lr, weight_decay=tcfg.weight_decay)
     loss_fn = nn.MSELoss()
     rng = np.random.default_rng(tcfg.seed + rank)
+    aug, gen = Augment.from_dict(tcfg.augment), torch.Generator().manual_seed(tcfg.seed + rank)
     steps = steps_per_epoch(cfg, tcfg, sum(len(s) for s in train))
     if parallel:  # the global batch and the steps of one process: each worker takes its share of a batch
         tcfg = dataclasses.replace(
@@ -161,7 +187,7 @@ def train_model(
                     layer.eval()
         t0, total = time.perf_counter(), 0.0
         for _ in range(steps):
-            loss = _step_loss(net, cfg, tcfg, data, rng, loss_fn)
+            loss = _step_loss(net, cfg, tcfg, data, rng, loss_fn, aug, gen)
             opt.zero_grad(set_to_none=True)
             loss.backward()
             opt.step()
