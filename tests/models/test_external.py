@@ -109,3 +109,25 @@ def test_the_three_per_session_input_normalisations(tmp_path):
     assert np.allclose(flat.mean(0), 0, atol=1e-3) and np.allclose(flat.std(0), 1, atol=1e-2)
     with pytest.raises(ValueError, match="input_norm"):
         load_flexgrid_csv(path, "zscore")
+
+
+def test_the_validated_network_learns_a_nonlinear_map_and_shrugs_off_a_wild_cell(monkeypatch):
+    """tuned.py on a nonlinear map where one cell is dead in training and wild at test time: its
+    quantile inputs keep that cell bounded, and its choices come from validation, not the test."""
+    from model_export import tuned
+    from model_export.tuned import fit_predict_tuned
+
+    monkeypatch.setattr(tuned, "SEEDS", 2)  # the averaging is not what this checks
+
+    rng = np.random.default_rng(4)
+
+    def session(name, n, wild=False):
+        x = rng.normal(0, 1, (n, 4, 7)).astype(np.float32)
+        y = np.stack([np.sin(2 * x[:, 0, 0]) + 0.5 * x[:, 1, 3], x[:, 2, 2] * (x[:, 3, 5] > 0)], 1)
+        x[:, 3, 6] = rng.normal(0, 1e4, n) if wild else 0.0
+        return Session(name, "u", x, (y + rng.normal(0, 0.1, y.shape)).astype(np.float32), 9.0)
+
+    train, test = [session("a", 800), session("b", 800)], [session("c", 400, wild=True)]
+    p = fit_predict_tuned(train, test)[0]
+    assert p.shape == test[0].y.shape and np.isfinite(p).all()
+    assert r2_score(test[0].y, p) > 0.5

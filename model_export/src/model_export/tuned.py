@@ -33,9 +33,11 @@ def _quantiles(train: list[Session]):
 
     x = np.concatenate([s.x.reshape(len(s), -1) for s in train])
     qt = QuantileTransformer(n_quantiles=min(200, len(x)), output_distribution="normal", random_state=0).fit(x)
+    seen = qt.transform(x)
+    lo, hi = seen.min(0), seen.max(0)  # a cell constant in training stays constant, however wild later
 
     def apply(s: Session) -> Session:
-        z = qt.transform(s.x.reshape(len(s), -1)).reshape(s.x.shape).astype(np.float32)
+        z = np.clip(qt.transform(s.x.reshape(len(s), -1)), lo, hi).reshape(s.x.shape).astype(np.float32)
         return dataclasses.replace(s, x=z)
 
     return apply
