@@ -221,8 +221,10 @@ def bench_training() -> None:
 
 def bench_pose_lag() -> None:
     """How far the predicted pose trails the true one on the emulator's natural motion: the shipped TCN
-    at 40 Hz, and a TCN trained here at 100 Hz (4 sessions of 3 min, glove labels) on the same kind of
-    data, each scored on a held-out session against the virtual hand's true angles."""
+    at 40 Hz, and TCNs trained here at 100 Hz (4 sessions of 3 min, glove labels) on the same kind of
+    data, each scored on a held-out session against the virtual hand's true angles. The 100 Hz TCN is
+    trained with the glove's own delay as label lead (measured on the training sessions against the
+    true angles, as one would measure a glove on a bench) and without it, two seeds each, medians."""
     import tempfile
 
     from model_export.config import TrainConfig
@@ -248,12 +250,22 @@ def bench_pose_lag() -> None:
         glove = load_recordings([f"{tmp}/100/train.h5"])
         truth = load_recordings([f"{tmp}/100/train.h5"], label="true_angles")
         train, val, test = glove[:4], glove[4:5], truth[5]
+        glove_lag_ms = float(np.median([pose_lag_ms(g.y, t.y, 100) for g, t in zip(train, truth[:4])]))
+        report("glove_lag_ms", glove_lag_ms, "ms (the glove's labels behind the true angles, training sessions)")
         norm = Normalizer.fit(train)
         cfg = default_config("tcn")
-        model = build_model(cfg, 0)
-        train_model(model, cfg, TrainConfig(epochs=8, max_steps_per_epoch=150), train, val, norm, progress=False)
-        pred = norm.y_inverse(predict(model, cfg, norm.x(test.x)))
-        report("pose_lag_ms", pose_lag_ms(pred[64:], test.y[64:], 100), "ms (TCN trained at 100 Hz, true angles)")
+        for lead_ms, suffix in ((round(glove_lag_ms / 10) * 10, ""), (0, "_no_lead")):
+            lags, errors = [], []
+            for seed in (0, 1):
+                model = build_model(cfg, seed)
+                tcfg = TrainConfig(epochs=8, max_steps_per_epoch=150, seed=seed, label_lead_s=lead_ms / 1e3)
+                train_model(model, cfg, tcfg, train, val, norm, progress=False)
+                pred = norm.y_inverse(predict(model, cfg, norm.x(test.x)))
+                lags.append(pose_lag_ms(pred[64:], test.y[64:], 100))
+                errors.append(float(np.abs(pred[64:] - test.y[64:]).mean()))
+            what = f"TCN at 100 Hz, label lead {lead_ms} ms, median of 2 seeds"
+            report(f"pose_lag_ms{suffix}", float(np.median(lags)), f"ms ({what}, true angles)")
+            report(f"pose_lag_mae_deg{suffix}", float(np.median(errors)), f"deg ({what}, true angles)")
 
 
 def bench_latency() -> None:

@@ -90,12 +90,13 @@ def _folds(kinds, folds, tcfg, progress) -> list[dict]:
     return out
 
 
-COMPARED = ("rf", "fcnn")
+COMPARED = ("rf", "fcnn", "fcnn_tuned")
 
 
 def _compare_input_norms(directory: str, splits: dict, tcfg, progress: bool) -> list[dict]:
-    """The random forest and FC-NN on the same sessions under each per-session input normalisation;
-    the default ("baseline") is the one `splits` already scored, so its rows are taken from there."""
+    """The random forest and the FC-NNs (the paper's and tuned.py's) on the same sessions under each
+    per-session input normalisation; the default ("baseline") is the one `splits` already scored, so
+    its rows are taken from there."""
     out = []
     for norm in INPUT_NORMS:
         if norm == "baseline":
