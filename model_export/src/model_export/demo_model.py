@@ -1,6 +1,8 @@
 """`make model`: the shipped demo model from recordings (the Makefile records them on the emulator:
 the train user's protocol sessions plus gestures and grasps) -> TCN -> ONNX window and step models
-(each under 5 MB) with a JSON report beside them, and the checkpoint that Table III fine-tunes."""
+(each under 5 MB) with a JSON report beside them, and the checkpoint that Table III fine-tunes.
+Trained with the band's physics as augmentation (augment.py): it cut the TCN's error on new donnings
+by 7.5 % in `telefmg study --study augment` (docs/RESULTS.md)."""
 
 from __future__ import annotations
 
@@ -9,6 +11,7 @@ import json
 import time
 from pathlib import Path
 
+from .augment import parse_augment
 from .config import TrainConfig
 from .data import Normalizer, data_hash, load_recordings
 from .evaluate import angle_errors
@@ -22,6 +25,7 @@ def main(argv=None) -> int:
     ap.add_argument("--data", nargs="+", required=True, help="recordings (HDF5); sessions in file order")
     ap.add_argument("--val-session", type=int, required=True, help="index of the session held out for validation")
     ap.add_argument("--epochs", type=int, default=15)
+    ap.add_argument("--augment", default="physics", help="augment.py: 'physics' (default), 'none' or key=value pairs")
     ap.add_argument("--onnx-out", required=True, help="directory for tcn_demo.{window,step}.onnx and tcn_demo.json")
     ap.add_argument("--checkpoint-out", required=True, help="tcn_demo.pt to write")
     args = ap.parse_args(argv)
@@ -32,7 +36,8 @@ def main(argv=None) -> int:
     norm = Normalizer.fit(train)
     cfg = default_config("tcn")
     model = build_model(cfg, 0)
-    res = train_model(model, cfg, TrainConfig(epochs=args.epochs, seed=0), train, val, norm, progress=True)
+    augment = parse_augment(args.augment).as_dict()
+    res = train_model(model, cfg, TrainConfig(epochs=args.epochs, seed=0, augment=augment), train, val, norm)
     val_err = float(angle_errors(model, cfg, val, norm).mean())
     out = Path(args.onnx_out)
     out.mkdir(parents=True, exist_ok=True)
@@ -51,11 +56,12 @@ def main(argv=None) -> int:
         40.0,
         data_hash(train),
         "tcn_demo",
-        {"trained_on": "hil_sim train user, protocol + tasks scenarios"},
+        {"trained_on": "hil_sim train user, protocol + tasks scenarios", "augment": args.augment},
     )
     report = {
         "validation_error_deg": val_err,
         "epochs": len(res["history"]),
+        "augment": augment,
         "train_sessions": len(train),
         "train_frames": sum(len(s) for s in train),
         "seconds": time.time() - t0,
