@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from .augment import PHYSICS, Augment
-from .classical import fit_predict
+from .classical import CLASSICAL, fit_predict
 from .config import TrainConfig
 from .evaluate import WARMUP, angle_errors, prediction_errors
 from .registry import build_model, default_config
@@ -72,7 +72,7 @@ def run_study(name: str, train, test, norm, tcfg: TrainConfig, out: str, progres
     results: dict[str, dict] = {}
     for label, (kind, model_over, train_over) in STUDIES[name].items():
         t0 = time.perf_counter()
-        if kind == "rf":
+        if kind in CLASSICAL:
             err = prediction_errors(fit_predict(kind, fit, test, tcfg.seed), test)
             epochs = 0
         else:
