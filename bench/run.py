@@ -221,10 +221,11 @@ def bench_training() -> None:
 
 def bench_pose_lag() -> None:
     """How far the predicted pose trails the true one on the emulator's natural motion: the shipped TCN
-    at 40 Hz, and TCNs trained here at 100 Hz (4 sessions of 3 min, glove labels) on the same kind of
-    data, each scored on a held-out session against the virtual hand's true angles. The 100 Hz TCN is
-    trained with the glove's own delay as label lead (measured on the training sessions against the
-    true angles, as one would measure a glove on a bench) and without it, two seeds each, medians."""
+    at 40 Hz, and TCNs trained here at 100 Hz (4 sessions of 3 min, glove labels, one for validation,
+    two held out), scored against the virtual hand's true angles. The 100 Hz TCN is trained first
+    without label lead; its lag on the validation session becomes the lead of the second training
+    (the glove's delay and the model's own, measured where a user would measure them: on data that is
+    not the test); two seeds each, medians."""
     import tempfile
 
     from model_export.config import TrainConfig
@@ -235,7 +236,7 @@ def bench_pose_lag() -> None:
 
     cli = str(Path(sys.executable).with_name("telefmg"))
     with tempfile.TemporaryDirectory() as tmp:
-        for rate, sessions in ((40, 1), (100, 6)):
+        for rate, sessions in ((40, 1), (100, 7)):
             subprocess.run(
                 [cli, "sim-dataset", "--out", f"{tmp}/{rate}", "--rate", str(rate), "--sessions", str(sessions)]
                 + ["--minutes", "3", "--seed", "900", "--jobs", "2"],
@@ -249,23 +250,36 @@ def bench_pose_lag() -> None:
         report("pose_lag_ms_40hz", pose_lag_ms(pred[64:], test40.y[64:], 40), "ms (shipped TCN, true angles)")
         glove = load_recordings([f"{tmp}/100/train.h5"])
         truth = load_recordings([f"{tmp}/100/train.h5"], label="true_angles")
-        train, val, test = glove[:4], glove[4:5], truth[5]
-        glove_lag_ms = float(np.median([pose_lag_ms(g.y, t.y, 100) for g, t in zip(train, truth[:4])]))
-        report("glove_lag_ms", glove_lag_ms, "ms (the glove's labels behind the true angles, training sessions)")
+        train, val = glove[:4], glove[4:5]
+        glove_lag = np.median([pose_lag_ms(g.y, t.y, 100) for g, t in zip(train, truth[:4])])
+        report("glove_lag_ms", float(glove_lag), "ms (the glove's labels behind the true angles, training sessions)")
         norm = Normalizer.fit(train)
         cfg = default_config("tcn")
-        for lead_ms, suffix in ((round(glove_lag_ms / 10) * 10, ""), (0, "_no_lead")):
-            lags, errors = [], []
+
+        def trained(lead_ms: float) -> tuple[float, float, float]:
+            """(test lag, test error, validation lag), medians over two seeds."""
+            runs = []
             for seed in (0, 1):
                 model = build_model(cfg, seed)
                 tcfg = TrainConfig(epochs=8, max_steps_per_epoch=150, seed=seed, label_lead_s=lead_ms / 1e3)
                 train_model(model, cfg, tcfg, train, val, norm, progress=False)
-                pred = norm.y_inverse(predict(model, cfg, norm.x(test.x)))
-                lags.append(pose_lag_ms(pred[64:], test.y[64:], 100))
-                errors.append(float(np.abs(pred[64:] - test.y[64:]).mean()))
-            what = f"TCN at 100 Hz, label lead {lead_ms} ms, median of 2 seeds"
-            report(f"pose_lag_ms{suffix}", float(np.median(lags)), f"ms ({what}, true angles)")
-            report(f"pose_lag_mae_deg{suffix}", float(np.median(errors)), f"deg ({what}, true angles)")
+                scored = []
+                for s in (truth[4], truth[5], truth[6]):
+                    pred = norm.y_inverse(predict(model, cfg, norm.x(s.x)))
+                    scored.append((pose_lag_ms(pred[64:], s.y[64:], 100), float(np.abs(pred[64:] - s.y[64:]).mean())))
+                test = np.mean(scored[1:], axis=0)
+                runs.append((test[0], test[1], scored[0][0]))
+            return tuple(float(v) for v in np.median(runs, axis=0))
+
+        lag0, err0, val_lag0 = trained(0.0)
+        what = "TCN at 100 Hz, median of 2 seeds, true angles of 2 held-out sessions"
+        report("pose_lag_ms_no_lead", lag0, f"ms ({what}, no label lead)")
+        report("pose_lag_mae_deg_no_lead", err0, f"deg ({what}, no label lead)")
+        lead = float(max(0.0, round(val_lag0 / 10) * 10))
+        lag, err, _ = trained(lead)
+        report("pose_lag_lead_ms", lead, "ms (label lead: the first model's lag on the validation session)")
+        report("pose_lag_ms", lag, f"ms ({what}, label lead {lead:.0f} ms)")
+        report("pose_lag_mae_deg", err, f"deg ({what}, label lead {lead:.0f} ms)")
 
 
 def bench_latency() -> None:
