@@ -2,7 +2,8 @@
 the train user's protocol sessions plus gestures and grasps) -> TCN -> ONNX window and step models
 (each under 5 MB) with a JSON report beside them, and the checkpoint that Table III fine-tunes.
 Trained with the band's physics as augmentation (augment.py): it cut the TCN's error on new donnings
-by 7.5 % in `telefmg study --study augment` (docs/RESULTS.md)."""
+by 7.5 % in `telefmg study --study augment` (docs/RESULTS.md); and with one frame (25 ms) of label
+lead, the glove's measured delay behind the hand (32 ms), so it answers for the hand's pose now."""
 
 from __future__ import annotations
 
@@ -26,6 +27,7 @@ def main(argv=None) -> int:
     ap.add_argument("--val-session", type=int, required=True, help="index of the session held out for validation")
     ap.add_argument("--epochs", type=int, default=15)
     ap.add_argument("--augment", default="physics", help="augment.py: 'physics' (default), 'none' or key=value pairs")
+    ap.add_argument("--label-lead-ms", type=float, default=25.0, help="label lead (the glove's delay, one frame)")
     ap.add_argument("--onnx-out", required=True, help="directory for tcn_demo.{window,step}.onnx and tcn_demo.json")
     ap.add_argument("--checkpoint-out", required=True, help="tcn_demo.pt to write")
     args = ap.parse_args(argv)
@@ -37,7 +39,8 @@ def main(argv=None) -> int:
     cfg = default_config("tcn")
     model = build_model(cfg, 0)
     augment = parse_augment(args.augment).as_dict()
-    res = train_model(model, cfg, TrainConfig(epochs=args.epochs, seed=0, augment=augment), train, val, norm)
+    tcfg = TrainConfig(epochs=args.epochs, seed=0, augment=augment, label_lead_s=args.label_lead_ms / 1e3)
+    res = train_model(model, cfg, tcfg, train, val, norm)
     val_err = float(angle_errors(model, cfg, val, norm).mean())
     out = Path(args.onnx_out)
     out.mkdir(parents=True, exist_ok=True)
@@ -56,12 +59,17 @@ def main(argv=None) -> int:
         40.0,
         data_hash(train),
         "tcn_demo",
-        {"trained_on": "hil_sim train user, protocol + tasks scenarios", "augment": args.augment},
+        {
+            "trained_on": "hil_sim train user, protocol + tasks scenarios",
+            "augment": args.augment,
+            "label_lead_ms": f"{args.label_lead_ms:g}",
+        },
     )
     report = {
         "validation_error_deg": val_err,
         "epochs": len(res["history"]),
         "augment": augment,
+        "label_lead_ms": args.label_lead_ms,
         "train_sessions": len(train),
         "train_frames": sum(len(s) for s in train),
         "seconds": time.time() - t0,
