@@ -2,7 +2,8 @@
 - `augment`: the TCN and the FC-NN without augmentation, with each physical transform alone
   (augment.py) and with all of them;
 - `tcn`: what the TCN's result depends on: receptive field (kernel, dilations), dilation itself,
-  the window of the window models, one frame only, normalisation statistics, and augmentation.
+  one frame only, input noise, and augmentation;
+- `combined`: the two that helped the TCN most, together, beside the best of the others.
 Each variant's error is its mean over the held-out frames; the paired figure is the change against
 the study's first variant per held-out session (mean and s.d. over sessions), so a donning that is
 hard for every model does not hide a difference."""
@@ -47,6 +48,12 @@ STUDIES: dict[str, dict[str, tuple[str, dict, dict]]] = {
         "no noise augmentation": ("tcn", {}, {"noise_std": 0.0}),
         "physics augmentation": ("tcn", {}, {"augment": _PHYS}),
         "FC-NN": ("fcnn", {}, {}),
+        "FC-NN, physics augmentation": ("fcnn", {}, {"augment": _PHYS}),
+        "random forest": ("rf", {}, {}),
+    },
+    "combined": {
+        "TCN (paper)": ("tcn", {}, {}),
+        "TCN, long field + physics augmentation": ("tcn", {"dilations": (1, 2, 4, 8)}, {"augment": _PHYS}),
         "FC-NN, physics augmentation": ("fcnn", {}, {"augment": _PHYS}),
         "random forest": ("rf", {}, {}),
     },
