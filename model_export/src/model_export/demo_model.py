@@ -1,9 +1,10 @@
 """`make model`: the shipped demo model from recordings (the Makefile records them on the emulator:
 the train user's protocol sessions plus gestures and grasps) -> TCN -> ONNX window and step models
 (each under 5 MB) with a JSON report beside them, and the checkpoint that Table III fine-tunes.
-Trained with the band's physics as augmentation (augment.py): it cut the TCN's error on new donnings
-by 7.5 % in `telefmg study --study augment` (docs/RESULTS.md); and with one frame (25 ms) of label
-lead, the glove's measured delay behind the hand (32 ms), so it answers for the hand's pose now."""
+Trained without augmentation and without label lead: with the band's physics as augmentation and
+one frame of lead the protocol error fell (validation 11.2 deg from 12.2) but Table III's new users held
+fewer tasks before fine-tuning (docs/RESULTS.md, "Augmentation and the tasks"), so the shipped model
+is the one the tasks prefer; `--augment physics --label-lead-ms 25` makes the other."""
 
 from __future__ import annotations
 
@@ -26,8 +27,8 @@ def main(argv=None) -> int:
     ap.add_argument("--data", nargs="+", required=True, help="recordings (HDF5); sessions in file order")
     ap.add_argument("--val-session", type=int, required=True, help="index of the session held out for validation")
     ap.add_argument("--epochs", type=int, default=15)
-    ap.add_argument("--augment", default="physics", help="augment.py: 'physics' (default), 'none' or key=value pairs")
-    ap.add_argument("--label-lead-ms", type=float, default=25.0, help="label lead (the glove's delay, one frame)")
+    ap.add_argument("--augment", default="none", help="augment.py: 'none' (default; see above), 'physics' or key=value")
+    ap.add_argument("--label-lead-ms", type=float, default=0.0, help="label lead (train.lead_labels); default 0")
     ap.add_argument("--onnx-out", required=True, help="directory for tcn_demo.{window,step}.onnx and tcn_demo.json")
     ap.add_argument("--checkpoint-out", required=True, help="tcn_demo.pt to write")
     args = ap.parse_args(argv)
