@@ -25,7 +25,7 @@ CANDIDATES = ({"fc_layers": 2, "fc_hidden": 128}, {"fc_layers": 3, "fc_hidden": 
 SEEDS = 5
 VAL_SHARE = 0.2
 MAX_EPOCHS, PATIENCE = 60, 8
-_TRAIN = {"batch_windows": 128, "weight_decay": 1e-2, "noise_std": 0.3}
+BATCH, WEIGHT_DECAY, INPUT_NOISE = 128, 1e-2, 0.3
 
 
 def _quantiles(train: list[Session]):
@@ -56,7 +56,14 @@ def _train(over: dict, sessions, val, norm, epochs: int, seed: int, progress: bo
     cfg = dataclasses.replace(default_config("fcnn", rows, cols, sessions[0].y.shape[1]), **over)
     model = build_model(cfg, seed)
     patience = PATIENCE if val else epochs + 1
-    tcfg = TrainConfig(epochs=epochs, patience=patience, seed=seed, **_TRAIN)
+    tcfg = TrainConfig(
+        epochs=epochs,
+        patience=patience,
+        seed=seed,
+        batch_windows=BATCH,
+        weight_decay=WEIGHT_DECAY,
+        noise_std=INPUT_NOISE,
+    )
     res = train_model(model, cfg, tcfg, sessions, val, norm, progress=progress)
     return model, cfg, res
 
@@ -69,13 +76,14 @@ def fit_predict_tuned(
     train_q, test_q = [quantile(s) for s in train], [quantile(s) for s in test]
     fit, val = _validation_split(train_q, test_q)
     norm = Normalizer.fit(fit)
-    best = None
+    best: tuple[float, dict, int] | None = None
     for over in CANDIDATES:
         _, _, res = _train(over, fit, val, norm, MAX_EPOCHS, seed, progress)
         losses = [h["val_loss"] for h in res["history"]]
         epochs = int(np.argmin(losses)) + 1
         if best is None or min(losses) < best[0]:
             best = (min(losses), over, epochs)
+    assert best is not None
     _, over, epochs = best
     norm = Normalizer.fit(train_q)
     preds = []
