@@ -101,7 +101,7 @@ def augment_batch(x: torch.Tensor, aug: Augment, spread: torch.Tensor, gen: torc
     if not aug.active:
         return x
     b, _, rows, cols = x.shape
-    bands = aug.bands if rows % max(aug.bands, 1) == 0 else 1
+    bands = max(aug.bands, 1) if rows % max(aug.bands, 1) == 0 else 1
     per_band = rows // bands
 
     def normal(*shape):
