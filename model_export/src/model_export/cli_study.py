@@ -14,7 +14,8 @@ def register(sub) -> None:
         help="train variants side by side on one split: augmentation effects, or what the TCN's result depends on",
         description="Trains every variant of the study on the same sessions (the last training session for "
         "early stopping) and scores it on the held-out ones; writes study_NAME.json and .md into --out. "
-        "The paper's recipe: --epochs 10 --max-steps 300 (docs/RESULTS.md).",
+        "The paper's recipe: --epochs 10 --max-steps 300 (docs/RESULTS.md). --augment applies to the variants "
+        "that set no augmentation of their own.",
     )
     data_args(p, test_default=5)
     train_args(p)
