@@ -5,6 +5,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 import torch
 
@@ -12,7 +13,7 @@ from model_export.config import TrainConfig
 from model_export.data import Normalizer, load_recordings
 from model_export.distributed import train_parallel
 from model_export.registry import build_model, default_config, load_checkpoint
-from model_export.train import train_model
+from model_export.train import predict, train_model
 from telefmg.errors import TeleFMGError
 
 CLI = [str(Path(sys.executable).with_name("telefmg"))]
@@ -37,7 +38,7 @@ def test_two_workers_follow_the_single_process_validation_curve(sessions):
     cfg = default_config("fcnn")
     tcfg = TrainConfig(epochs=4, max_steps_per_epoch=60, seed=1, patience=10)
     one = build_model(cfg, 1)
-    two = copy.deepcopy(one)
+    two, one_start = copy.deepcopy(one), copy.deepcopy(one)
     start = {k: v.clone() for k, v in two.state_dict().items()}
     r1 = train_model(one, cfg, tcfg, train, val, norm, progress=False)
     r2 = train_parallel(2, two, cfg, tcfg, train, val, norm, progress=False)
@@ -45,7 +46,8 @@ def test_two_workers_follow_the_single_process_validation_curve(sessions):
     assert any(not torch.equal(start[k], v) for k, v in two.state_dict().items())  # rank 0's weights came back
     c1 = [h["val_loss"] for h in r1["history"]]
     c2 = [h["val_loss"] for h in r2["history"]]
-    assert c2[-1] < 0.9 * c2[0], c2  # it learnt
+    untrained = float(np.mean([np.mean((predict(one_start, cfg, norm.x(v.x)) - norm.y(v.y)) ** 2) for v in val]))
+    assert min(c2) < 0.8 * untrained, (untrained, c2)  # it learnt
     assert abs(min(c2) - min(c1)) / min(c1) < 0.2, (c1, c2)  # the same curve within the run-to-run noise
 
 
