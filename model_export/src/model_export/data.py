@@ -10,7 +10,7 @@ import numpy as np
 
 from telefmg.errors import ErrorCode, TeleFMGError
 
-__all__ = ["Session", "load_recordings", "Normalizer", "data_hash", "split_sessions", "spread_floor"]
+__all__ = ["Session", "load_recordings", "Normalizer", "data_hash", "split_sessions", "spread_floor", "cut_session"]
 
 SPREAD_FLOOR_SHARE = 0.1  # no channel's spread counts as less than a tenth of the typical channel's
 
@@ -81,6 +81,12 @@ def split_sessions(sessions: list[Session], n_test: int) -> tuple[list[Session],
     if n_test >= len(sessions):
         raise TeleFMGError(ErrorCode.BAD_ARGUMENT, f"{len(sessions)} sessions cannot hold out {n_test} for testing")
     return sessions[:-n_test] if n_test else sessions, sessions[-n_test:] if n_test else []
+
+
+def cut_session(s: Session, share: float) -> tuple[Session, Session]:
+    """The session's first `share` of frames and the rest, each under the session's name."""
+    k = int(len(s) * share)
+    return Session(s.name, s.user, s.x[:k], s.y[:k], s.rate_hz), Session(s.name, s.user, s.x[k:], s.y[k:], s.rate_hz)
 
 
 @dataclass

@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from .classical import CLASSICAL, fit_predict
-from .data import Normalizer, Session
+from .data import Normalizer, Session, cut_session
 from .external import INPUT_NORMS, Skipped, load_flexgrid_dir
 from .registry import build_model, default_config
 from .train import predict, train_model
@@ -31,11 +31,6 @@ def r2_score(y: np.ndarray, p: np.ndarray) -> float:
     """R^2 averaged over the label columns."""
     ss = ((y - y.mean(0)) ** 2).sum(0)
     return float(np.mean(1 - ((y - p) ** 2).sum(0) / np.maximum(ss, 1e-9)))
-
-
-def _cut(s: Session, frac: float) -> tuple[Session, Session]:
-    k = int(len(s) * frac)
-    return Session(s.name, s.user, s.x[:k], s.y[:k], s.rate_hz), Session(s.name, s.user, s.x[k:], s.y[k:], s.rate_hz)
 
 
 def _neural(kind: str, train: list[Session], test: list[Session], tcfg, progress: bool) -> list[np.ndarray]:
@@ -104,7 +99,7 @@ def _compare_input_norms(directory: str, splits: dict, tcfg, progress: bool) -> 
             loso = [r for r in splits["leave one session out"] if r["model"] in COMPARED]
         else:
             sessions = load_flexgrid_dir(directory, input_norm=norm)
-            cuts = [_cut(s, 0.7) for s in sessions]
+            cuts = [cut_session(s, 0.7) for s in sessions]
             folds = [(sessions[:i] + sessions[i + 1 :], s) for i, s in enumerate(sessions)]
             within = _pooled(COMPARED, [a for a, _ in cuts], [b for _, b in cuts], tcfg, progress)
             loso = _folds(COMPARED, folds, tcfg, progress)
@@ -125,7 +120,7 @@ def _alignment(sessions: list[Session], tcfg) -> list[dict]:
         for s in sessions:
             x, y = (s.x[: len(s) - lag], s.y[lag:]) if lag >= 0 else (s.x[-lag:], s.y[: len(s) + lag])
             shifted.append(Session(s.name, s.user, x, y, s.rate_hz))
-        cuts = [_cut(s, 0.7) for s in shifted]
+        cuts = [cut_session(s, 0.7) for s in shifted]
         r = _pooled(("rf",), [a for a, _ in cuts], [b for _, b in cuts], tcfg, False)[0]
         out.append({"lag_frames": lag, "lag_ms": 1e3 * lag / rate, "rf_r2": r["r2"]})
     return out
@@ -134,7 +129,7 @@ def _alignment(sessions: list[Session], tcfg) -> list[dict]:
 def run_external_check(directory: str, out: str, tcfg, progress: bool = False) -> str:
     skipped: list[Skipped] = []
     sessions = load_flexgrid_dir(directory, skipped)
-    cuts = [_cut(s, 0.7) for s in sessions]
+    cuts = [cut_session(s, 0.7) for s in sessions]
     kinds = (*CLASSICAL, *NEURAL)
     fold_kinds = (*CLASSICAL, *PER_FOLD_NEURAL)
     result: dict = {

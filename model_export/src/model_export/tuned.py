@@ -15,7 +15,7 @@ import dataclasses
 import numpy as np
 
 from .config import TrainConfig
-from .data import Normalizer, Session
+from .data import Normalizer, Session, cut_session
 from .registry import build_model, default_config
 from .train import predict, train_model
 
@@ -45,9 +45,8 @@ def _quantiles(train: list[Session]):
 
 def _validation_split(train: list[Session], test: list[Session]) -> tuple[list[Session], list[Session]]:
     if {s.name for s in test} & {s.name for s in train} or len(train) < 2:
-        k = [int(len(s) * (1 - VAL_SHARE)) for s in train]
-        head = [dataclasses.replace(s, x=s.x[:n], y=s.y[:n], t_s=None) for s, n in zip(train, k)]
-        return head, [dataclasses.replace(s, x=s.x[n:], y=s.y[n:], t_s=None) for s, n in zip(train, k)]
+        cuts = [cut_session(s, 1 - VAL_SHARE) for s in train]
+        return [head for head, _ in cuts], [tail for _, tail in cuts]
     return train[:-1], train[-1:]
 
 
