@@ -17,10 +17,13 @@ def exported(tmp_path_factory):
     torch.manual_seed(0)
     cfg = default_config("tcn")
     model = build_model(cfg).eval()
-    for mod in model.modules():  # non-trivial batch-norm statistics, as after training
+    for mod in model.modules():  # non-trivial batch-norm statistics and scales, as after training
         if isinstance(mod, (torch.nn.BatchNorm1d, torch.nn.BatchNorm2d)):
             mod.running_mean.normal_(0, 0.5)
             mod.running_var.uniform_(0.5, 2.0)
+            with torch.no_grad():
+                mod.weight.uniform_(0.5, 1.5)
+                mod.bias.normal_(0, 0.2)
     rng = np.random.default_rng(1)
     norm = {
         "x_mean": rng.uniform(0, 300, 28),

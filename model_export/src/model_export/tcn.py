@@ -35,7 +35,10 @@ class FrameEncoder(nn.Module):
         if self.gap:
             half = g.shape[1] // 2
             g = torch.cat([g[:, :half], g.new_zeros(g.shape[0], self.gap, g.shape[2]), g[:, half:]], dim=1)
-        x = g.unsqueeze(1)
+        return self.maps(g.unsqueeze(1))
+
+    def maps(self, x: torch.Tensor) -> torch.Tensor:
+        """(N, 1, rows + gap, cols), the gap rows already in -> (N, features)."""
         x = F.relu(self.bn1(self.conv1(x)))
         x = x + F.relu(self.bn2(self.conv2(x)))
         x = x + F.relu(self.bn3(self.conv3(x)))
