@@ -29,7 +29,7 @@ def main(work: str = "build/new-users", users: str = "pop100,pop101,pop102") -> 
     norm = Normalizer.from_dict(norm_d)
     for user in users.split(","):
         (session,) = load_recordings([f"{work}/data/unseen/{user}.h5"])
-        _, pool, test = _split_unseen(session, 4.0)
+        _, pool, test, _ = _split_unseen(session, 4.0)
         zero_shot = _err(model, cfg, [test], norm)
         k = int(0.8 * len(pool))
         fit = Session("fit", user, pool.x[:k], pool.y[:k], pool.rate_hz)

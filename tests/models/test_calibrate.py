@@ -160,8 +160,15 @@ def test_new_users_runs_every_method_on_a_small_plan_and_reports_the_three_figur
     )
     res = run_new_users(tmp_path, plan, log=print)
     row = res["per_user"]["pop100"]
-    assert set(row) == {"single_user", "zero_shot", "calibrated", "finetune_0.05"}
+    assert set(row) == {
+        "single_user",
+        "zero_shot",
+        "calibrated",
+        "zero_shot_soon",
+        "calibrated_soon",
+        "finetune_0.05",
+    }
     assert all(0 < v < 90 for v in row.values())
-    for k in ("zero_shot_ratio", "calib60_cut_percent", "finetune5_cut_percent"):
+    for k in ("zero_shot_ratio", "calib60_cut_percent", "calib60_cut_percent_soon", "finetune5_cut_percent"):
         assert np.isfinite(res[k])
     assert json.loads((tmp_path / "new_users.json").read_text())["plan"]["train_users"] == 2

@@ -23,8 +23,9 @@ from .data import Normalizer, Session
 
 __all__ = ["prompted_labels", "calibration_session", "calibrate_model", "CALIBRATION", "prompts_end_s"]
 
-# how the model is adapted (recorded in the calibrated model's metadata)
-CALIBRATION = {"adapts": "per-sensor input gain and offset", "steps": 300, "lr": 0.02, "pull": 0.05}
+# how the model is adapted (recorded in the calibrated model's metadata); the pull toward no change
+# was chosen on development users never scored elsewhere (tools/calibration_dev.py, docs/RESULTS.md)
+CALIBRATION = {"adapts": "per-sensor input gain and offset", "steps": 300, "lr": 0.02, "pull": 0.5}
 GAIN_RANGE = (0.5, 2.0)
 
 

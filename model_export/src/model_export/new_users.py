@@ -44,6 +44,7 @@ class Plan:
     unseen: int = 10
     unseen_min: float = 18.0  # prompts, then the protocol: fine-tuning pool, then the test
     test_min: float = 4.0
+    soon_min: float = 12.0  # calibration is also scored on the minutes right after it (the pool's frames)
     fractions: tuple = (0.01, 0.02, 0.05, 0.1)
     curve_users: int = 3  # the 1-10 % curve on the first few unseen users; 5 % on all
     epochs: int = 10
@@ -82,8 +83,9 @@ def _train(name: str, train: list[Session], val: list[Session], plan: Plan, work
     return model, cfg, norm, frames
 
 
-def _split_unseen(s: Session, test_min: float) -> tuple[Session, Session, Session]:
-    """(prompted calibration, glove fine-tuning pool, test) of one prompted_protocol session."""
+def _split_unseen(s: Session, test_min: float, soon_min: float = 0.0) -> tuple[Session, Session, Session, Session]:
+    """(prompted calibration, glove fine-tuning pool, test, the pool's first soon_min minutes) of one
+    prompted_protocol session."""
     assert s.t_s is not None
     rate = s.rate_hz
     calib = calibration_session(s.x, s.t_s, 0.0, f"{s.name}/calibration", rate)
@@ -93,7 +95,9 @@ def _split_unseen(s: Session, test_min: float) -> tuple[Session, Session, Sessio
     pool_idx, test_idx = idx[:-test_n], idx[-test_n:]
     pool = Session(f"{s.name}/pool", s.user, s.x[pool_idx], s.y[pool_idx], rate)
     test = Session(f"{s.name}/test", s.user, s.x[test_idx], s.y[test_idx], rate)
-    return calib, pool, test
+    soon_idx = pool_idx[: int(soon_min * 60 * rate)]
+    soon = Session(f"{s.name}/soon", s.user, s.x[soon_idx], s.y[soon_idx], rate)
+    return calib, pool, test, soon
 
 
 def _err(model, cfg, sessions, norm) -> float:
@@ -132,10 +136,12 @@ def run_new_users(work: str | Path, plan: Plan = Plan(), log=print) -> dict:
     rows: dict = {}
     for j, u in enumerate(unseen):
         (sess,) = load_recordings([unseen_paths[u]])
-        calib, pool, test = _split_unseen(sess, plan.test_min)
+        calib, pool, test, soon = _split_unseen(sess, plan.test_min, plan.soon_min)
         row = {"single_user": _err(s_model, cfg, [test], s_norm), "zero_shot": _err(m_model, cfg, [test], m_norm)}
         c_model, c_norm = calibrate_model(m_model, cfg, m_norm, calib)
         row["calibrated"] = _err(c_model, cfg, [test], c_norm)
+        row["zero_shot_soon"] = _err(m_model, cfg, [soon], m_norm)
+        row["calibrated_soon"] = _err(c_model, cfg, [soon], c_norm)
         fractions = plan.fractions if j < plan.curve_users else (0.05,)
         for f in fractions:
             n = int(round(f * base_frames))
@@ -151,8 +157,8 @@ def run_new_users(work: str | Path, plan: Plan = Plan(), log=print) -> dict:
     def mean(key):
         return float(np.mean([r[key] for r in rows.values() if key in r]))
 
-    def cut(key):
-        return float(np.mean([100 * (1 - r[key] / r["zero_shot"]) for r in rows.values() if key in r]))
+    def cut(key, against="zero_shot"):
+        return float(np.mean([100 * (1 - r[key] / r[against]) for r in rows.values() if key in r]))
 
     result = {
         "plan": asdict(plan),
@@ -165,6 +171,7 @@ def run_new_users(work: str | Path, plan: Plan = Plan(), log=print) -> dict:
         "mean": {k: mean(k) for k in rows[unseen[0]]},
         "zero_shot_ratio": mean("zero_shot") / trained_err,
         "calib60_cut_percent": cut("calibrated"),
+        "calib60_cut_percent_soon": cut("calibrated_soon", "zero_shot_soon"),
         "finetune5_cut_percent": cut("finetune_0.05"),
         "finetune_curve_cut_percent": {f"{f:g}": cut(f"finetune_{f:g}") for f in plan.fractions},
         "seconds": time.perf_counter() - t_start,
