@@ -24,7 +24,7 @@ from telefmg.protocol import Flag
 __all__ = ["register", "checkpoint_for"]
 
 BAND_ON_MIN_COUNTS = 15.0  # the fist must move some sensor's mean this far from the rest (counts)
-# A followed calibration fits the prompted poses to 12-13 deg on the emulator (pop100..102); far above, the
+# A followed calibration fits the prompted poses to 11-14 deg on the emulator (pop100..109, pop200..205); far above, the
 # frames did not follow the prompts (late, skipped, another pose) and the adapted model would be worse.
 MAX_PROMPT_FIT_DEG = 16.0
 
