@@ -207,5 +207,6 @@ def cmd_calibrate(args) -> int:
     out.with_suffix(".json").write_text(json.dumps(summary, indent=1))
     use = paths.get("step", paths["window"])
     _say(f"prompted poses fit: {before:.1f} deg before, {after:.1f} deg after; use --model {use}")
+    _say("calibrate again after about 15 minutes on, or after re-donning: the band drifts (docs/RESULTS.md)")
     print(json.dumps(summary))
     return 0
