@@ -55,10 +55,10 @@ def state_shapes(cfg: ModelConfig) -> list[tuple[int, int, int]]:
 
 class TCNStep(nn.Module):
     """One frame in, one prediction out; each causal conv keeps its last (kernel-1)*dilation inputs.
-    At batch 1 the cost is per node and per conv call, so constants fold into few plain nodes: the
-    input normalisation and the band gap into one affine map; each dilated conv (one output) with its
-    batch norm into one linear map of its taps; the output scaling into the head (about 25 % more
-    steps/s than the unfolded graph, measured side by side)."""
+    At batch 1, ONNX Runtime's Conv on a dilated input with one output is slow, so each conv and its
+    batch norm become a strided slice of its taps and one linear map; the input normalisation and the
+    band gap fold into one affine map, the output scaling into the head (x 1.30 steps/s side by side,
+    docs/RESULTS.md)."""
 
     def __init__(self, tcn: TCN, norm: dict) -> None:
         super().__init__()
