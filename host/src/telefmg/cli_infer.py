@@ -40,9 +40,12 @@ def register(sub) -> None:
 def start_band(args):
     """Open the band, check the model fits it, start streaming, capture the baseline."""
     from .device import open as open_device
-    from .inference import check_against_device, make_runner
+    from .inference import check_against_device, make_runner, stale_calibration_note
 
     runner = make_runner(args.model)
+    note = stale_calibration_note(runner.meta)
+    if note:
+        print(note, file=sys.stderr)
     rate = args.rate or runner.meta["sample_rate_hz"]
     band = open_device(args.port, low_latency=True)
     try:

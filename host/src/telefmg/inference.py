@@ -10,7 +10,19 @@ import numpy as np
 
 from .errors import ErrorCode, TeleFMGError
 
-__all__ = ["load_model", "check_against_device", "StepRunner", "WindowRunner", "make_runner", "default_model_path"]
+__all__ = [
+    "load_model",
+    "check_against_device",
+    "StepRunner",
+    "WindowRunner",
+    "make_runner",
+    "default_model_path",
+    "stale_calibration_note",
+]
+
+# A glove-free calibration's gain is gone after about this long on the arm: the band drifts
+# (creep, warming, sweat; measured on the emulator, docs/RESULTS.md "A new user in a minute").
+CALIBRATION_FRESH_MIN = 15.0
 
 
 def default_model_path() -> Path:
@@ -199,6 +211,27 @@ def _check_input_shape(sess, meta: dict, path) -> None:
             f"{path}: input {inp.name!r} has shape {inp.shape}, but its "
             f"metadata (and the device) need {want}: re-export the model with `telefmg export`",
         )
+
+
+def stale_calibration_note(meta: dict, now_s: float | None = None) -> str | None:
+    """What to tell the person when the model's glove-free calibration (`telefmg calibrate`) is
+    older than CALIBRATION_FRESH_MIN; None for a fresh one, an uncalibrated model or no readable date."""
+    import time
+
+    cal = meta.get("calibration")
+    if not isinstance(cal, dict) or not isinstance(cal.get("date"), str):
+        return None
+    try:
+        made = time.mktime(time.strptime(cal["date"], "%Y-%m-%dT%H:%M:%S"))
+    except (ValueError, OverflowError):
+        return None
+    age_min = ((time.time() if now_s is None else now_s) - made) / 60.0
+    if age_min < CALIBRATION_FRESH_MIN:
+        return None
+    return (
+        f"note: this model was calibrated {age_min:.0f} min ago ({cal['date']}); a calibration lasts about "
+        f"{CALIBRATION_FRESH_MIN:.0f} minutes on the arm, as the band drifts: run `telefmg calibrate` again"
+    )
 
 
 def make_runner(path: str | Path):
