@@ -64,21 +64,17 @@ class TCNStep(nn.Module):
         super().__init__()
         cfg = tcn.cfg
         self.tcn = tcn
-        rows, cols, gap = cfg.grid_rows, cfg.grid_cols, tcn.encoder.gap
-        mean = np.asarray(norm["x_mean"], np.float64).reshape(-1)
-        std = np.asarray(norm["x_std"], np.float64).reshape(-1)
-        # channel i -> its place on the gapped map, normalised: map = frame @ A + b (gap rows stay 0)
-        a = np.zeros((rows * cols, (rows + gap) * cols))
-        b = np.zeros((rows + gap) * cols)
-        for i in range(rows * cols):
-            r, c = divmod(i, cols)
-            j = (r + (gap if r >= rows // 2 else 0)) * cols + c
-            a[i, j], b[j] = 1 / std[i], -mean[i] / std[i]
-        self.scatter = nn.Linear(rows * cols, a.shape[1])
+        rows, cols, n = cfg.grid_rows, cfg.grid_cols, cfg.grid_rows * cfg.grid_cols
+        mean = torch.as_tensor(norm["x_mean"], dtype=torch.float64).reshape(-1)
+        std = torch.as_tensor(norm["x_std"], dtype=torch.float64).reshape(-1)
+        # channel i -> its place on the gapped map (the encoder's own gap), normalised: map = frame @ A + b
+        place = tcn.encoder.with_gap(torch.eye(n, dtype=torch.float64).reshape(n, rows, cols))
+        self.map_shape = (1, 1, *place.shape[1:])
+        place = place.reshape(n, -1)
+        self.scatter = nn.Linear(n, place.shape[1])
         with torch.no_grad():
-            self.scatter.weight.copy_(torch.as_tensor(a.T, dtype=torch.float32))
-            self.scatter.bias.copy_(torch.as_tensor(b, dtype=torch.float32))
-        self.map_shape = (1, 1, rows + gap, cols)
+            self.scatter.weight.copy_((place / std[:, None]).T)
+            self.scatter.bias.copy_(-(mean / std) @ place)
         self.taps = nn.ModuleList(_taps_linear(blk) for blk in tcn.blocks)  # type: ignore[arg-type]
         self.head = nn.Linear(cfg.tcn_channels, cfg.n_outputs)
         y_mean, y_std = (torch.as_tensor(norm[k], dtype=torch.float32) for k in ("y_mean", "y_std"))
@@ -102,13 +98,17 @@ class TCNStep(nn.Module):
 
 def _taps_linear(blk: CausalBlock) -> nn.Linear:
     """The block's dilated conv and eval-mode batch norm at one output: a linear map of its k taps."""
+    from torch.nn.utils.fusion import fuse_conv_bn_weights
+
     conv, bn = blk.conv, blk.bn
-    assert bn.running_mean is not None and bn.running_var is not None and conv.bias is not None  # always tracked
-    scale = bn.weight / torch.sqrt(bn.running_var + float(bn.eps))
+    assert bn.running_mean is not None and bn.running_var is not None  # always tracked
+    weight, bias = fuse_conv_bn_weights(
+        conv.weight, conv.bias, bn.running_mean, bn.running_var, bn.eps, bn.weight, bn.bias
+    )
     lin = nn.Linear(conv.in_channels * conv.kernel_size[0], conv.out_channels)
     with torch.no_grad():
-        lin.weight.copy_((conv.weight * scale[:, None, None]).reshape(conv.out_channels, -1))
-        lin.bias.copy_((conv.bias - bn.running_mean) * scale + bn.bias)
+        lin.weight.copy_(weight.reshape(conv.out_channels, -1))
+        lin.bias.copy_(bias)
     return lin
 
 

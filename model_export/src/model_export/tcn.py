@@ -32,10 +32,14 @@ class FrameEncoder(nn.Module):
         self.out_features = c * (cfg.grid_rows + self.gap) * cfg.grid_cols
 
     def forward(self, g: torch.Tensor) -> torch.Tensor:
-        if self.gap:
-            half = g.shape[1] // 2
-            g = torch.cat([g[:, :half], g.new_zeros(g.shape[0], self.gap, g.shape[2]), g[:, half:]], dim=1)
-        return self.maps(g.unsqueeze(1))
+        return self.maps(self.with_gap(g).unsqueeze(1))
+
+    def with_gap(self, g: torch.Tensor) -> torch.Tensor:
+        """(N, rows, cols) -> (N, rows + gap, cols): zero rows between the two bands."""
+        if not self.gap:
+            return g
+        half = g.shape[1] // 2
+        return torch.cat([g[:, :half], g.new_zeros(g.shape[0], self.gap, g.shape[2]), g[:, half:]], dim=1)
 
     def maps(self, x: torch.Tensor) -> torch.Tensor:
         """(N, 1, rows + gap, cols), the gap rows already in -> (N, features)."""
