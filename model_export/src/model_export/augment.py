@@ -101,7 +101,8 @@ def augment_batch(x: torch.Tensor, aug: Augment, spread: torch.Tensor, gen: torc
     if not aug.active:
         return x
     b, _, rows, cols = x.shape
-    bands = max(aug.bands, 1) if rows % max(aug.bands, 1) == 0 else 1
+    asked = max(aug.bands, 1)  # a count below one is one band
+    bands = asked if rows % asked == 0 else 1
     per_band = rows // bands
 
     def normal(*shape):
