@@ -128,6 +128,23 @@ def test_streaming_calls_on_idle_only_when_frames_are_overdue(low_latency):
     assert len(idle) <= 3, f"on_idle fired {len(idle)} times during a healthy stream"
 
 
+def test_streaming_stops_at_the_frame_count_asked_even_mid_batch():
+    # the reader hands frames on in batches; `infer --count 5` must print 5 lines, not the whole batch
+    from telefmg.streaming import StreamingInference
+
+    class Echo:
+        warming_up = False
+
+        def step(self, frame):
+            return np.zeros(10, np.float32)
+
+    seen = []
+    with telefmg.open("sim://?seed=2&minutes=1") as band:
+        band.start(band.info.rate_max)
+        log = StreamingInference(band, Echo()).run(frames=7, on_frame=lambda f, i, a: seen.append(i))
+    assert len(seen) == 7 and len(log.seq) == 7
+
+
 def test_a_command_after_the_reader_stopped_says_why_at_once():
     import time
 

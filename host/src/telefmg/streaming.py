@@ -49,11 +49,14 @@ class StreamingInference:
         self.log = log if log is not None else InferenceLog()
         self.lock = threading.Lock()  # held while a frame is processed; on_idle runs under it too
         self.done = 0
+        self.limit: int | None = None  # frames to process in this run; the reader hands them in batches
         self.last_frame = time.monotonic()
 
     def _on_frames(self, part: Frames, on_frame: OnFrame | None) -> None:
         with self.lock:
             for i in range(len(part)):
+                if self.limit is not None and self.done >= self.limit:
+                    return  # a batch can hold more frames than were asked for
                 angles = self.runner.step(part.calibrated[i])
                 if on_frame is not None:
                     on_frame(part, i, angles)
@@ -79,7 +82,7 @@ class StreamingInference:
         rate = self.device.rate_hz or self.device.info.rate_default
         overdue_s = max(tick_s, 2.5 / rate + self.device.batching_s)
         t_end = None if duration_s is None else time.monotonic() + duration_s
-        self.done = 0
+        self.done, self.limit = 0, frames
         self.last_frame = time.monotonic()
         self.device.read_available()  # frames that waited in the buffer are stale: start from now
 
