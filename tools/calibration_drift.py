@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
-from hil_sim import dataset, realism
+from hil_sim import dataset
 from model_export.calibrate import calibrate_model, prompts_end_s
 from model_export.data import Normalizer, Session, load_recordings
 from model_export.new_users import Plan, _err, _split_unseen
@@ -27,16 +27,14 @@ SPAN_MIN = 4.0
 
 
 def _without_drifts(out: Path, user: str, plan: Plan) -> Path:
-    """The user's donning as new_users makes it, the drifts at 0 (in this process: jobs=1)."""
+    """The user's donning as new_users makes it, the drifts at 0."""
     path = out / f"{user}.h5"
     if path.exists():
         return path
-    at = realism.Realism.at.__func__  # type: ignore[attr-defined]  # the classmethod's function
-    realism.Realism.at = classmethod(lambda cls, s=None, **o: at(cls, s, **{**{d: 0.0 for d in DRIFTS}, **o}))
-    try:
-        dataset.generate_dataset(out, user, 1, plan.unseen_min, scenario="prompted_protocol", seed=plan.seed + 500)
-    finally:
-        realism.Realism.at = classmethod(at)
+    off = {d: 0.0 for d in DRIFTS}
+    dataset.generate_dataset(
+        out, user, 1, plan.unseen_min, scenario="prompted_protocol", seed=plan.seed + 500, effects=off
+    )
     return path
 
 

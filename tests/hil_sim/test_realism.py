@@ -2,6 +2,7 @@
 "Non-idealities"), and is gone when its strength is zero."""
 
 import dataclasses
+import json
 
 import numpy as np
 import pytest
@@ -190,3 +191,25 @@ def test_a_thicker_fat_layer_spreads_a_muscle_over_more_sensors():
 def _forearm_of(user) -> Forearm:
     r = Realism.ideal()
     return Forearm(user, SessionFit.random(np.random.default_rng(1), r), 1, noise_v=0.0, realism=r)
+
+
+def test_a_dataset_can_switch_one_effect_off_and_records_it(tmp_path):
+    from hil_sim.dataset import generate_dataset
+    from telefmg.errors import TeleFMGError
+    from telefmg.recording_reader import open_recording
+
+    kw = {"user": "train", "sessions": 1, "minutes": 0.3, "seed": 3}
+    on = generate_dataset(tmp_path / "on", **kw)
+    off = generate_dataset(tmp_path / "off", **kw, effects={"migration_cm_per_hour": 0.0, "sweat_drift_sd": 0.0})
+    with open_recording(on) as a, open_recording(off) as b:
+        realism_on, realism_off = (json.loads(f["session_000"].attrs["band_info"])["realism"] for f in (a, b))
+        raw_on, raw_off = a["session_000/band/raw"][()], b["session_000/band/raw"][()]
+    assert realism_off["migration_cm_per_hour"] == 0.0 and realism_off["sweat_drift_sd"] == 0.0
+    assert realism_on["migration_cm_per_hour"] == DEFAULT.migration_cm_per_hour > 0
+    assert {k: v for k, v in realism_off.items() if k not in ("migration_cm_per_hour", "sweat_drift_sd")} == {
+        k: v for k, v in realism_on.items() if k not in ("migration_cm_per_hour", "sweat_drift_sd")
+    }
+    assert raw_on.shape == raw_off.shape and not np.array_equal(raw_on, raw_off)
+    with pytest.raises(TeleFMGError, match="unknown effect.*sweat_drift_sd"):
+        generate_dataset(tmp_path / "bad", **kw, effects={"sweat": 0.0})
+    assert not (tmp_path / "bad").exists()  # refused before anything was written

@@ -167,6 +167,9 @@ CASES = {
     "sim disconnect -1": (["info", "--port", "sim://?faults=disconnect=-1:1"], "disconnect"),
     "sim unknown": (["info", "--port", "sim://?colour=red"], "unknown sim:// option"),
     "sim-dataset sessions 0": (["sim-dataset", "--out", "{dir}/ds", "--sessions", "0"], "sessions"),
+    "sim-dataset effect unknown": (["sim-dataset", "--out", "{dir}/ds", "--effect", "nope=0"], "sweat_drift_sd"),
+    "sim-dataset effect nan": (["sim-dataset", "--out", "{dir}/ds", "--effect", "sweat_drift_sd=nan"], "0..0.2"),
+    "sim effect 2x range": (["sim", "--effect", "skin_warming_k=13"], "skin_warming_k must be a number 0..12"),
     # ports
     "no such port": (["info", "--port", "/dev/ttyNOPE9"], "no such port"),
     "unknown scheme": (["info", "--port", "frob://x"], "frob"),

@@ -24,12 +24,38 @@ def _user(text: str) -> str:
     return text
 
 
+def _effect(text: str) -> tuple[str, float]:
+    """NAME=VALUE: one non-ideality's strength, from off (0) to twice its sourced range's top."""
+    from .realism import EFFECTS
+
+    name, sep, value = text.partition("=")
+    if not sep or name not in EFFECTS:
+        raise argparse.ArgumentTypeError(f"{text!r}: give NAME=VALUE, NAME one of {', '.join(EFFECTS)}")
+    e = EFFECTS[name]
+    try:
+        v = float(value)
+    except ValueError:
+        v = float("nan")
+    if not 0.0 <= v <= 2 * e.high:
+        raise argparse.ArgumentTypeError(f"{name} must be a number 0..{2 * e.high:g} ({e.unit}); got {value!r}")
+    return name, v
+
+
 def _severity(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--severity",
         type=SEVERITY,
         default=None,
         help="strength of the non-idealities, 0..1; left out: the fitted one in calibration.json",
+    )
+    p.add_argument(
+        "--effect",
+        type=_effect,
+        action="append",
+        default=None,
+        metavar="NAME=VALUE",
+        help="set one non-ideality's strength over the severity's, e.g. sweat_drift_sd=0 (repeatable; "
+        "names and sourced ranges in hil_sim/README.md)",
     )
 
 
@@ -118,6 +144,7 @@ def run_sim(args) -> int:
                 faults=args.faults,
                 glove=False,
                 severity=args.severity,
+                effects=dict(args.effect or ()),
             )
         )
     else:
@@ -133,6 +160,7 @@ def run_sim(args) -> int:
             tcp_port=args.tcp or 0,
             glove=not args.no_glove,
             severity=args.severity,
+            effects=dict(args.effect or ()),
         )
         sim = Simulator(cfg)
     for name in sim.devices:
@@ -175,6 +203,7 @@ def run_sim_dataset(args) -> int:
             progress=True,
             severity=args.severity,
             jobs=args.jobs,
+            effects=dict(args.effect or ()),
         )
         print(path)
     return 0

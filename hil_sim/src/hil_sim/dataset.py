@@ -57,11 +57,25 @@ class _HostSide:
 
 
 def run_session(
-    user: str, seed: int, minutes: float, rate_hz: int = 40, scenario: str = "protocol", severity: float | None = None
+    user: str,
+    seed: int,
+    minutes: float,
+    rate_hz: int = 40,
+    scenario: str = "protocol",
+    severity: float | None = None,
+    effects: dict[str, float] | None = None,
 ):
-    """One session in fast mode; returns (band Frames, glove Frames, true angles at band frames, baselines)."""
+    """One session in fast mode; returns (band Frames, glove Frames, true angles at band frames, baselines).
+    effects: strengths set by name over the severity's (realism.EFFECTS), e.g. a drift switched off."""
     cfg = SimConfig(
-        user=user, seed=seed, scenario=scenario, minutes=minutes, realtime=False, link="memory", severity=severity
+        user=user,
+        seed=seed,
+        scenario=scenario,
+        minutes=minutes,
+        realtime=False,
+        link="memory",
+        severity=severity,
+        effects=dict(effects or {}),
     )
     sim = Simulator(cfg)
     band, glove = sim.devices["band"], sim.devices["glove"]
@@ -100,11 +114,17 @@ def generate_dataset(
     progress: bool = False,
     severity: float | None = None,
     jobs: int = 1,
+    effects: dict[str, float] | None = None,
 ) -> Path:
     """One HDF5 file of `sessions` sessions of one user; `jobs` > 1 runs sessions in worker processes
-    (written in order as they finish in order)."""
+    (written in order as they finish in order); `effects` as run_session's, kept with the data."""
     if sessions < 1 or minutes <= 0:
         raise TeleFMGError(ErrorCode.BAD_ARGUMENT, "--sessions must be >= 1 and --minutes > 0")
+    effects = dict(effects or {})
+    try:  # the strengths behind this data, kept with it
+        realism = Realism.at(severity, **effects).as_dict()
+    except ValueError as e:
+        raise TeleFMGError(ErrorCode.BAD_ARGUMENT, str(e)) from None
     u = get_user(user)
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
@@ -112,14 +132,13 @@ def generate_dataset(
     if path.exists() and not force:
         raise TeleFMGError(ErrorCode.FILE_EXISTS, f"{path} exists; pass --force to overwrite")
     cal = nominal_calibration()
-    realism = Realism.at(severity).as_dict()  # the strengths behind this data, kept with it
     user_meta = {
         "name": u.name,
         "forearm_length_cm": u.forearm_length_cm,
         "lower_circumference_cm": u.lower_circumference_cm,
         "upper_circumference_cm": u.upper_circumference_cm,
     }
-    args = [(user, seed * 1000 + s, minutes, rate_hz, scenario, severity) for s in range(sessions)]
+    args = [(user, seed * 1000 + s, minutes, rate_hz, scenario, severity, effects) for s in range(sessions)]
     pool = ProcessPoolExecutor(min(jobs, sessions), mp_context=get_context("spawn")) if jobs > 1 else None
     try:
         results = pool.map(_session, args) if pool else map(_session, args)

@@ -86,7 +86,7 @@ class QemuSimulator:
         self.devices = {"band": _Dev(self.pty)}
         user = get_user(self.cfg.user)
         self.scenario = make_scenario(self.cfg.scenario, self.cfg.minutes, self.cfg.seed, user=user)
-        realism = Realism.at(self.cfg.severity)
+        realism = Realism.at(self.cfg.severity, **self.cfg.effects)
         fit = SessionFit.random(np.random.default_rng(self.cfg.seed), realism)
         self.forearm = Forearm(user, fit, self.cfg.seed, realism=realism)
         self._stop = threading.Event()

@@ -103,7 +103,7 @@ class Realism:
             raise ValueError(f"severity {s} is outside 0..1")
         unknown = set(overrides) - set(EFFECTS)
         if unknown:
-            raise ValueError(f"unknown effect(s) {', '.join(sorted(unknown))}")
+            raise ValueError(f"unknown effect(s) {', '.join(sorted(unknown))}; the effects: {', '.join(EFFECTS)}")
         values = {n: e.low + s * (e.high - e.low) for n, e in EFFECTS.items()}
         values.update(overrides)
         return cls(severity=s, **values)

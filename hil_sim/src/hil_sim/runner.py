@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import threading
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -35,6 +35,7 @@ class SimConfig:
     band: bool = True
     glove: bool = True
     severity: float | None = None  # strength of the non-idealities (realism.py); None: the calibrated one
+    effects: dict[str, float] = field(default_factory=dict)  # effect strengths set by name over the severity's
 
 
 class Simulator:
@@ -42,7 +43,7 @@ class Simulator:
         self.cfg = cfg
         user = get_user(cfg.user)
         rng = np.random.default_rng(cfg.seed)
-        self.realism = Realism.at(cfg.severity)
+        self.realism = Realism.at(cfg.severity, **cfg.effects)
         self.fit = SessionFit.random(rng, self.realism)
         self.scenario = make_scenario(cfg.scenario, cfg.minutes, cfg.seed, user=user)
         self.devices: dict[str, VirtualDevice] = {}
