@@ -1,7 +1,8 @@
 """`telefmg view` in a real headless browser against the emulator, checked from the page itself (the
 DOM): the grid follows the virtual arm, the frame counter keeps the stream's rate, a baseline shows
-its new id, a recording started from the page is a readable file, the model's angles move, an unplug
-shows as a reconnect, and two tabs watch at once."""
+its new id, a model calibrated long ago says to calibrate again, a recording started from the page
+is a readable file, the model's angles move, an unplug shows as a reconnect, and two tabs watch at
+once."""
 
 import shutil
 import socket
@@ -44,14 +45,33 @@ def serve(args, http_port):
             time.sleep(0.05)
 
 
+def model_calibrated_long_ago(folder: Path, minutes_ago: float) -> Path:
+    """The shipped model, stamped as calibrated `minutes_ago` (what `telefmg calibrate` writes)."""
+    import json
+
+    import onnx
+
+    from telefmg.inference import default_model_path
+
+    m = onnx.load(str(default_model_path()))
+    prop = m.metadata_props.add()
+    made = time.strftime("%Y-%m-%dT%H:%M:%S", time.localtime(time.time() - 60 * minutes_ago))
+    prop.key, prop.value = "calibration", json.dumps({"date": made})
+    path = folder / "old.step.onnx"
+    onnx.save(m, str(path))
+    return path
+
+
 @pytest.fixture(scope="module")
-def page():
+def page(tmp_path_factory):
     from selenium import webdriver
     from selenium.webdriver.chrome.options import Options
     from selenium.webdriver.chrome.service import Service
 
     port = free_port()
-    server = serve(["--port", f"sim://?seed=2&scenario=gestures&minutes=10&faults=disconnect={UNPLUG_AT_S}:0.6"], port)
+    model = model_calibrated_long_ago(tmp_path_factory.mktemp("model"), 90)
+    sim = f"sim://?seed=2&scenario=gestures&minutes=10&faults=disconnect={UNPLUG_AT_S}:0.6"
+    server = serve(["--port", sim, "--model", str(model)], port)
     opts = Options()
     for a in (
         "--headless=new",
@@ -87,6 +107,13 @@ def wait_for(predicate, timeout: float = 10.0, every: float = 0.1):
 
 def cells(driver) -> list[str]:
     return [c.get_attribute("data-v") for c in driver.find_elements("css selector", "#heatmap .cell")]
+
+
+@needs_browser
+def test_a_model_calibrated_long_ago_shows_the_note_to_calibrate_again(page):
+    driver, _, _ = page
+    note = wait_for(lambda: text(driver, "model-note"))
+    assert "calibrated 90 min ago" in note and "telefmg calibrate" in note
 
 
 @needs_browser

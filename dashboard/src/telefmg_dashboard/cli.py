@@ -51,7 +51,7 @@ def cmd_view(args) -> int:
     from aiohttp import web
 
     from telefmg import open as open_device
-    from telefmg.inference import check_against_device, default_model_path, make_runner
+    from telefmg.inference import check_against_device, default_model_path, make_runner, stale_calibration_note
 
     from .monitor import Monitor
     from .server import make_app
@@ -64,6 +64,9 @@ def cmd_view(args) -> int:
         rate = args.rate or (int(runner.meta["sample_rate_hz"]) if runner else band.info.rate_default)
         if runner is not None:
             check_against_device(runner.meta, band.info, rate)
+            note = stale_calibration_note(runner.meta)
+            if note:
+                print(note, file=sys.stderr)
         if args.glove:
             glove = open_device(args.glove)
             glove.start(min(rate, glove.info.rate_max))

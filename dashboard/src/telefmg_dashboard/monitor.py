@@ -12,6 +12,7 @@ from dataclasses import dataclass
 
 from telefmg import Device, Frames, TeleFMGError
 from telefmg.glove import nominal_calibration
+from telefmg.inference import stale_calibration_note
 from telefmg.joints import JOINT_NAMES
 from telefmg.protocol import ADC_MAX, Flag
 from telefmg.recording import RecordingWriter
@@ -134,6 +135,8 @@ class Monitor:
             "joints": list(JOINT_NAMES),
             "angles": angles,
             "warming_up": warming,
+            # re-read each time: a calibration fresh when the page opened goes stale while it is watched
+            "model_note": None if self.runner is None else stale_calibration_note(self.runner.meta),
             "glove_angles": glove,
             "recording": None if rec is None else {"path": rec.path, "frames": rec.frames},
             "error": self.last_error,

@@ -95,6 +95,7 @@ function drawAngles(s) {
     }
   }
   setText("warming", s.angles === null ? "(no model)" : s.warming_up ? "(warming up: history not full yet)" : "");
+  setText("model-note", s.model_note || "");
   [...box.children].forEach((row, i) => {
     const a = s.angles ? s.angles[i] : null, g = s.glove_angles ? s.glove_angles[i] : null;
     row.querySelector(".pred").style.width = a === null ? "0" : `${Math.max(0, Math.min(100, a)) }%`;
