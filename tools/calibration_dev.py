@@ -16,17 +16,15 @@ from pathlib import Path
 import numpy as np
 
 from model_export.calibrate import calibrate_model
-from model_export.data import Normalizer, load_recordings
-from model_export.new_users import _err, _split_unseen
-from model_export.registry import load_checkpoint
+from model_export.data import load_recordings
+from model_export.new_users import load_trained, mean_error_deg, split_unseen
 from model_export.sim_command import sim_dataset
 
 DEV_USERS = [f"pop{k}" for k in range(200, 206)]
 
 
 def main(work: str = "build/new-users", pulls: str = "0.05,0.5,2") -> None:
-    model, cfg, norm_d, _ = load_checkpoint(f"{work}/multi_user.pt")
-    norm = Normalizer.from_dict(norm_d)
+    model, cfg, norm, _ = load_trained(work)
     out = Path(work) / "data" / "dev"
     cuts: dict[str, list[float]] = {p: [] for p in pulls.split(",")}
     for user in DEV_USERS:
@@ -37,11 +35,11 @@ def main(work: str = "build/new-users", pulls: str = "0.05,0.5,2") -> None:
                 *("--seed", "700", "--scenario", "prompted_protocol", "--jobs", "2"),
             )
         (session,) = load_recordings([path])
-        calib, _, test, _ = _split_unseen(session, 4.0)
-        errors = {"none": _err(model, cfg, [test], norm)}
+        calib, _, test, _ = split_unseen(session, 4.0)
+        errors = {"none": mean_error_deg(model, cfg, [test], norm)}
         for p in cuts:
             _, c_norm = calibrate_model(model, cfg, norm, calib, {"pull": float(p)})
-            errors[f"pull {p}"] = _err(model, cfg, [test], c_norm)
+            errors[f"pull {p}"] = mean_error_deg(model, cfg, [test], c_norm)
             cuts[p].append(100 * (1 - errors[f"pull {p}"] / errors["none"]))
         print(json.dumps({"user": user, **errors}), flush=True)
     print(json.dumps({f"pull {p}": {"mean_cut_percent": float(np.mean(v))} for p, v in cuts.items()}))

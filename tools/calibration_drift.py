@@ -18,9 +18,8 @@ import numpy as np
 
 from hil_sim import dataset
 from model_export.calibrate import calibrate_model, prompts_end_s
-from model_export.data import Normalizer, Session, load_recordings
-from model_export.new_users import Plan, _err, _split_unseen
-from model_export.registry import load_checkpoint
+from model_export.data import Session, load_recordings
+from model_export.new_users import Plan, load_trained, mean_error_deg, split_unseen
 
 DRIFTS = ("fsr_creep_per_decade", "skin_warming_k", "sweat_drift_sd", "migration_cm_per_hour")
 SPAN_MIN = 4.0
@@ -47,8 +46,7 @@ def _spans(s: Session) -> list[Session]:
 
 
 def main(work: str = "build/new-users", users: str = ",".join(f"pop{k}" for k in range(100, 110))) -> None:
-    model, cfg, norm_d, _ = load_checkpoint(f"{work}/multi_user.pt")
-    norm, plan = Normalizer.from_dict(norm_d), Plan()
+    (model, cfg, norm, _), plan = load_trained(work), Plan()
     cuts: dict[str, list[list[float]]] = {"drifts on": [], "drifts off": []}
     for user in users.split(","):
         paths = {
@@ -57,9 +55,12 @@ def main(work: str = "build/new-users", users: str = ",".join(f"pop{k}" for k in
         }
         for label, path in paths.items():
             (session,) = load_recordings([path])
-            calib = _split_unseen(session, plan.test_min)[0]
+            calib = split_unseen(session, plan.test_min)[0]
             _, c_norm = calibrate_model(model, cfg, norm, calib)
-            errs = [(_err(model, cfg, [sp], norm), _err(model, cfg, [sp], c_norm)) for sp in _spans(session)]
+            errs = [
+                (mean_error_deg(model, cfg, [sp], norm), mean_error_deg(model, cfg, [sp], c_norm))
+                for sp in _spans(session)
+            ]
             cuts[label].append([100 * (1 - c / z) for z, c in errs])
             print(json.dumps({"user": user, label: [[round(z, 2), round(c, 2)] for z, c in errs]}), flush=True)
     summary = {k: [round(float(np.mean(col)), 1) for col in zip(*v)] for k, v in cuts.items()}

@@ -17,20 +17,19 @@ import sys
 from model_export.config import TrainConfig
 from model_export.data import Normalizer, Session, load_recordings
 from model_export.finetune import finetune, take_fraction
-from model_export.new_users import _err, _split_unseen
-from model_export.registry import build_model, default_config, load_checkpoint
+from model_export.new_users import load_trained, mean_error_deg, split_unseen
+from model_export.registry import build_model, default_config
 from model_export.train import train_model
 
 STRONG = {"lr": 1e-4, "epochs": 8, "paper_epochs": True, "freeze_batchnorm": True}
 
 
 def main(work: str = "build/new-users", users: str = "pop100,pop101,pop102") -> None:
-    model, cfg, norm_d, meta = load_checkpoint(f"{work}/multi_user.pt")
-    norm = Normalizer.from_dict(norm_d)
+    model, cfg, norm, base_frames = load_trained(work)
     for user in users.split(","):
         (session,) = load_recordings([f"{work}/data/unseen/{user}.h5"])
-        _, pool, test, _ = _split_unseen(session, 4.0)
-        zero_shot = _err(model, cfg, [test], norm)
+        _, pool, test, _ = split_unseen(session, 4.0)
+        zero_shot = mean_error_deg(model, cfg, [test], norm)
         k = int(0.8 * len(pool))
         fit = Session("fit", user, pool.x[:k], pool.y[:k], pool.rate_hz)
         val = Session("val", user, pool.x[k:], pool.y[k:], pool.rate_hz)
@@ -39,10 +38,10 @@ def main(work: str = "build/new-users", users: str = "pop100,pop101,pop102") -> 
         train_model(own, own_cfg, TrainConfig(epochs=10, max_steps_per_epoch=300), [fit], [val], own_norm, False)
         errors = {
             "zero_shot": zero_shot,
-            "scratch_on_donning": _err(own, own_cfg, [test], own_norm),
-            "finetune_pool_lr1e-4": _err(finetune(model, cfg, [pool], norm, **STRONG), cfg, [test], norm),
-            "finetune5_lr1e-4": _err(
-                finetune(model, cfg, take_fraction([pool], int(0.05 * meta["train_frames"])), norm, **STRONG),
+            "scratch_on_donning": mean_error_deg(own, own_cfg, [test], own_norm),
+            "finetune_pool_lr1e-4": mean_error_deg(finetune(model, cfg, [pool], norm, **STRONG), cfg, [test], norm),
+            "finetune5_lr1e-4": mean_error_deg(
+                finetune(model, cfg, take_fraction([pool], int(0.05 * base_frames)), norm, **STRONG),
                 cfg,
                 [test],
                 norm,

@@ -30,7 +30,7 @@ from .evaluate import angle_errors
 from .finetune import finetune, take_fraction
 from .sim_command import sim_dataset
 
-__all__ = ["Plan", "run_new_users"]
+__all__ = ["Plan", "load_trained", "mean_error_deg", "run_new_users", "split_unseen"]
 
 RECIPE: dict = {"lr": 1e-5, "epochs": 8, "paper_epochs": True, "freeze_batchnorm": True}  # the paper's, made to work
 
@@ -64,14 +64,21 @@ def _sim(out: Path, user: str, sessions: int, minutes: float, seed: int, scenari
     return path
 
 
+def load_trained(work: str | Path, name: str = "multi_user"):
+    """A model this run trained (`multi_user` or `single_user`): (model, cfg, normaliser, train frames)."""
+    from .registry import load_checkpoint
+
+    model, cfg, norm_d, meta = load_checkpoint(Path(work) / f"{name}.pt")
+    return model, cfg, Normalizer.from_dict(norm_d), meta["train_frames"]
+
+
 def _train(name: str, train: list[Session], val: list[Session], plan: Plan, work: Path, log):
-    from .registry import build_model, default_config, load_checkpoint, save_checkpoint
+    from .registry import build_model, default_config, save_checkpoint
     from .train import train_model
 
     path = work / f"{name}.pt"
     if path.exists():
-        model, cfg, norm_d, meta = load_checkpoint(path)
-        return model, cfg, Normalizer.from_dict(norm_d), meta["train_frames"]
+        return load_trained(work, name)
     cfg = default_config("tcn", 4, 7, 10)
     model, norm = build_model(cfg, plan.seed), Normalizer.fit(train)
     t0 = time.perf_counter()
@@ -83,7 +90,7 @@ def _train(name: str, train: list[Session], val: list[Session], plan: Plan, work
     return model, cfg, norm, frames
 
 
-def _split_unseen(s: Session, test_min: float, soon_min: float = 0.0) -> tuple[Session, Session, Session, Session]:
+def split_unseen(s: Session, test_min: float, soon_min: float = 0.0) -> tuple[Session, Session, Session, Session]:
     """(prompted calibration, glove fine-tuning pool, test, the pool's first soon_min minutes) of one
     prompted_protocol session."""
     assert s.t_s is not None
@@ -100,7 +107,7 @@ def _split_unseen(s: Session, test_min: float, soon_min: float = 0.0) -> tuple[S
     return calib, pool, test, soon
 
 
-def _err(model, cfg, sessions, norm) -> float:
+def mean_error_deg(model, cfg, sessions, norm) -> float:
     return float(angle_errors(model, cfg, sessions, norm).mean())
 
 
@@ -136,23 +143,26 @@ def run_new_users(work: str | Path, plan: Plan = Plan(), log=print) -> dict:
     rows: dict = {}
     for j, u in enumerate(unseen):
         (sess,) = load_recordings([unseen_paths[u]])
-        calib, pool, test, soon = _split_unseen(sess, plan.test_min, plan.soon_min)
-        row = {"single_user": _err(s_model, cfg, [test], s_norm), "zero_shot": _err(m_model, cfg, [test], m_norm)}
+        calib, pool, test, soon = split_unseen(sess, plan.test_min, plan.soon_min)
+        row = {
+            "single_user": mean_error_deg(s_model, cfg, [test], s_norm),
+            "zero_shot": mean_error_deg(m_model, cfg, [test], m_norm),
+        }
         c_model, c_norm = calibrate_model(m_model, cfg, m_norm, calib)
-        row["calibrated"] = _err(c_model, cfg, [test], c_norm)
-        row["zero_shot_soon"] = _err(m_model, cfg, [soon], m_norm)
-        row["calibrated_soon"] = _err(c_model, cfg, [soon], c_norm)
+        row["calibrated"] = mean_error_deg(c_model, cfg, [test], c_norm)
+        row["zero_shot_soon"] = mean_error_deg(m_model, cfg, [soon], m_norm)
+        row["calibrated_soon"] = mean_error_deg(c_model, cfg, [soon], c_norm)
         fractions = plan.fractions if j < plan.curve_users else (0.05,)
         for f in fractions:
             n = int(round(f * base_frames))
             if n > len(pool):
                 continue  # the donning holds too little for this share
             tuned = finetune(m_model, cfg, take_fraction([pool], n), m_norm, seed=plan.seed, **RECIPE)
-            row[f"finetune_{f:g}"] = _err(tuned, cfg, [test], m_norm)
+            row[f"finetune_{f:g}"] = mean_error_deg(tuned, cfg, [test], m_norm)
         rows[u] = row
         log(f"new-users: {u}: " + ", ".join(f"{k} {v:.2f}" for k, v in row.items()))
-    trained_err = _err(m_model, cfg, trained_test, m_norm)
-    single_own = _err(s_model, cfg, single[-4:], s_norm)
+    trained_err = mean_error_deg(m_model, cfg, trained_test, m_norm)
+    single_own = mean_error_deg(s_model, cfg, single[-4:], s_norm)
 
     def mean(key):
         return float(np.mean([r[key] for r in rows.values() if key in r]))
