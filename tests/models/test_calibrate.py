@@ -87,6 +87,26 @@ def test_the_paper_epoch_is_every_window_of_the_new_data_once(monkeypatch):
     assert seen["steps"] <= 2  # the trainer's own epoch: a couple of big batches
 
 
+def test_a_spread_share_holds_every_part_of_the_recording_and_in_order_the_first_frames():
+    from model_export.finetune import take_fraction
+
+    def session(name, start, n):  # frame k's value is its index in the whole recording
+        x = np.arange(start, start + n, dtype=np.float32)[:, None, None] * np.ones((1, 4, 7), np.float32)
+        return Session(name, "u", x, np.zeros((n, 10), np.float32))
+
+    sessions = [session("a", 0, 3000), session("b", 3000, 1000)]
+    first = take_fraction(sessions, 400)
+    assert [len(s) for s in first] == [400] and first[0].x[-1, 0, 0] == 399
+    spread = take_fraction(sessions, 400, pieces=8)
+    assert sum(len(s) for s in spread) == 400 and all(len(s) == 50 for s in spread)
+    starts = [int(s.x[0, 0, 0]) for s in spread]
+    assert starts == sorted(starts) and starts[0] == 0 and starts[-1] == 4000 - 50  # each end reached
+    assert sum(s.name.startswith("a/") for s in spread) == 6  # runs in proportion to each session's length
+    for s in spread:  # each run is contiguous and inside one session
+        v = s.x[:, 0, 0]
+        assert np.all(np.diff(v) == 1) and (v[-1] < 3000 or v[0] >= 3000)
+
+
 def test_band_on_check_refuses_a_band_that_reads_nothing():
     t = np.arange(0.0, prompts_end_s(), 0.025)
     flat = np.random.default_rng(0).normal(0, 2, (len(t), 28))
@@ -167,8 +187,15 @@ def test_new_users_runs_every_method_on_a_small_plan_and_reports_the_three_figur
         "zero_shot_soon",
         "calibrated_soon",
         "finetune_0.05",
+        "finetune_0.05_in_order",
     }
     assert all(0 < v < 90 for v in row.values())
-    for k in ("zero_shot_ratio", "calib60_cut_percent", "calib60_cut_percent_soon", "finetune5_cut_percent"):
+    for k in (
+        "zero_shot_ratio",
+        "calib60_cut_percent",
+        "calib60_cut_percent_soon",
+        "finetune5_cut_percent",
+        "finetune5_in_order_cut_percent",
+    ):
         assert np.isfinite(res[k])
     assert json.loads((tmp_path / "new_users.json").read_text())["plan"]["train_users"] == 2

@@ -66,6 +66,14 @@ def register(sub) -> None:
         help="count epochs as the trainer does (a few big batches) and let batch norm follow the new data, "
         "as before issue 17; default: the paper's epoch (every window once, 32 a step), batch norm frozen",
     )
+    p.add_argument(
+        "--spread",
+        type=whole(1, 1000, "a run count"),
+        default=1,
+        metavar="RUNS",
+        help="take each share as RUNS equal runs spread over the recordings, so that it holds every phase "
+        "of the protocol (default 1: the first frames, in order)",
+    )
     p.add_argument("--out", required=True, help="directory for the JSON and the PNG")
     p.set_defaults(func=cmd_finetune)
 
@@ -196,6 +204,7 @@ def cmd_finetune(args) -> int:
         args.epochs,
         args.lr,
         paper_recipe=not args.trainer_epochs,
+        pieces=args.spread,
     )
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)

@@ -18,8 +18,9 @@ def register(sub) -> None:
         description="Generates the emulator's population data, trains a multi-user and a single-user TCN, "
         "and scores both, calibration and fine-tuning on users never seen (docs/RESULTS.md). Writes "
         "zero_shot_ratio, calib60_cut_percent (on the test frames every method shares, the donning's last "
-        "minutes), calib60_cut_percent_soon (the 12 minutes right after the calibration) and "
-        "finetune5_cut_percent into bench/results.json. "
+        "minutes), calib60_cut_percent_soon (the 12 minutes right after the calibration), "
+        "finetune5_cut_percent (5 % of the base data, spread over the donning) and "
+        "finetune5_in_order_cut_percent (its first minutes) into bench/results.json. "
         "Reuses what WORK already holds; about 30 minutes on 2 cores from nothing.",
     )
     p.add_argument("--work", default="build/new-users", help="data, checkpoints and new_users.json")
@@ -37,7 +38,13 @@ def cmd_new_users(args) -> int:
     res = run_new_users(args.work, Plan(unseen=args.unseen), log=lambda s: print(s, file=sys.stderr, flush=True))
     path = Path(args.results)
     figures = json.loads(path.read_text()) if path.exists() else {}
-    for k in ("zero_shot_ratio", "calib60_cut_percent", "calib60_cut_percent_soon", "finetune5_cut_percent"):
+    for k in (
+        "zero_shot_ratio",
+        "calib60_cut_percent",
+        "calib60_cut_percent_soon",
+        "finetune5_cut_percent",
+        "finetune5_in_order_cut_percent",
+    ):
         figures[k] = round(res[k], 3)
         print(f"{k}: {res[k]:.3f}")
     path.parent.mkdir(parents=True, exist_ok=True)

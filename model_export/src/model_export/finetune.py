@@ -7,6 +7,8 @@ from __future__ import annotations
 
 import copy
 
+import numpy as np
+
 from .config import TrainConfig
 from .data import Normalizer, Session
 from .evaluate import angle_errors
@@ -15,15 +17,28 @@ from .train import train_model
 __all__ = ["take_fraction", "finetune", "finetune_curve", "plot_curve"]
 
 
-def take_fraction(sessions: list[Session], n_frames: int) -> list[Session]:
-    """The first n_frames of the new user's sessions, in order (as a person would record them)."""
-    out, left = [], n_frames
+def take_fraction(sessions: list[Session], n_frames: int, pieces: int = 1) -> list[Session]:
+    """n_frames of the new user's sessions. pieces=1: the first ones, in order. pieces > 1: that many
+    equal runs spread evenly over the sessions (each session's share of runs and frames in proportion
+    to its length), so the share holds every phase of a long protocol recording, as a shorter
+    recording of the same protocol would (the protocol ends with its hardest poses)."""
+    if pieces <= 1:
+        out, left = [], n_frames
+        for s in sessions:
+            if left <= 0:
+                break
+            k = min(left, len(s))
+            out.append(Session(s.name, s.user, s.x[:k], s.y[:k], s.rate_hz))
+            left -= k
+        return out
+    total = sum(len(s) for s in sessions)
+    size = max(1, min(n_frames, total) // pieces)
+    out = []
     for s in sessions:
-        if left <= 0:
-            break
-        k = min(left, len(s))
-        out.append(Session(s.name, s.user, s.x[:k], s.y[:k], s.rate_hz))
-        left -= k
+        runs = min(max(1, round(pieces * len(s) / total)), len(s) // size)
+        starts = np.linspace(0, len(s) - size, runs).astype(int) if runs > 1 else [0]
+        for k, a in enumerate(starts[:runs]):
+            out.append(Session(f"{s.name}/part{k}", s.user, s.x[a : a + size], s.y[a : a + size], s.rate_hz))
     return out
 
 
@@ -81,9 +96,11 @@ def finetune_curve(
     epochs: int = 8,
     lr: float = 1e-5,
     paper_recipe: bool = True,
+    pieces: int = 1,
 ) -> dict:
     """Error on new_test before and after fine-tuning on each share; paper_recipe: the paper's epoch
-    and frozen batch norm (what makes lr 1e-5 work, docs/RESULTS.md), else the trainer's epoch."""
+    and frozen batch norm (what makes lr 1e-5 work, docs/RESULTS.md), else the trainer's epoch;
+    pieces: each share as take_fraction takes it (1: the first frames)."""
     before = float(angle_errors(model, cfg, new_test, norm).mean())
     rows: list[dict] = [{"fraction": 0.0, "frames": 0, "error_deg": before}]
     available = sum(len(s) for s in new_train)
@@ -93,7 +110,7 @@ def finetune_curve(
             rows.append({"fraction": f, "frames": n, "error_deg": None, "note": f"only {available} frames available"})
             continue
         opts = {"paper_epochs": paper_recipe, "freeze_batchnorm": paper_recipe}
-        m = finetune(model, cfg, take_fraction(new_train, n), norm, epochs, lr, **opts)
+        m = finetune(model, cfg, take_fraction(new_train, n, pieces), norm, epochs, lr, **opts)
         rows.append({"fraction": f, "frames": n, "error_deg": float(angle_errors(m, cfg, new_test, norm).mean())})
     return {
         "before_deg": before,
@@ -102,6 +119,7 @@ def finetune_curve(
         "lr": lr,
         "base_frames": base_frames,
         "paper_recipe": paper_recipe,
+        "pieces": pieces,
     }
 
 

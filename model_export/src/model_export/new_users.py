@@ -6,9 +6,9 @@ by side in one run:
   trained on as many frames of one user (`train`);
 - glove-free calibration: each unseen user's session starts with `telefmg calibrate`'s prompts (the
   emulator's `prompted_protocol` scenario); the model is adapted on them (model_export.calibrate);
-- glove fine-tuning, the paper's recipe: lr 1e-5, 8 epochs, 1-10 % of the base training frames, the
-  first frames of the same donning after the prompts (as the paper fine-tuned on part of a new
-  user's recording).
+- glove fine-tuning, the paper's recipe: lr 1e-5, 8 epochs, 1-10 % of the base training frames from
+  the same donning after the prompts, in runs spread over it so that a share holds every phase of
+  the protocol as a shorter recording of it would; beside it at 5 %, the pool's first frames in order.
 
 Every method is scored on the same frames: the last TEST_MIN minutes of each unseen user's session
 (glove labels, as in the paper). The emulator runs through its command, never imported.
@@ -47,6 +47,7 @@ class Plan:
     soon_min: float = 12.0  # calibration is also scored on the minutes right after it (the pool's frames)
     fractions: tuple = (0.01, 0.02, 0.05, 0.1)
     curve_users: int = 3  # the 1-10 % curve on the first few unseen users; 5 % on all
+    share_pieces: int = 8  # a share: runs spread over the pool (every protocol phase), finetune.take_fraction
     epochs: int = 10
     max_steps: int = 300
     seed: int = 0
@@ -157,8 +158,13 @@ def run_new_users(work: str | Path, plan: Plan = Plan(), log=print) -> dict:
             n = int(round(f * base_frames))
             if n > len(pool):
                 continue  # the donning holds too little for this share
-            tuned = finetune(m_model, cfg, take_fraction([pool], n), m_norm, seed=plan.seed, **RECIPE)
+            tuned = finetune(
+                m_model, cfg, take_fraction([pool], n, plan.share_pieces), m_norm, seed=plan.seed, **RECIPE
+            )
             row[f"finetune_{f:g}"] = mean_error_deg(tuned, cfg, [test], m_norm)
+            if f == 0.05:  # beside it, the share as the pool's first minutes (the protocol's easier phases)
+                tuned = finetune(m_model, cfg, take_fraction([pool], n), m_norm, seed=plan.seed, **RECIPE)
+                row["finetune_0.05_in_order"] = mean_error_deg(tuned, cfg, [test], m_norm)
         rows[u] = row
         log(f"new-users: {u}: " + ", ".join(f"{k} {v:.2f}" for k, v in row.items()))
     trained_err = mean_error_deg(m_model, cfg, trained_test, m_norm)
@@ -183,6 +189,7 @@ def run_new_users(work: str | Path, plan: Plan = Plan(), log=print) -> dict:
         "calib60_cut_percent": cut("calibrated"),
         "calib60_cut_percent_soon": cut("calibrated_soon", "zero_shot_soon"),
         "finetune5_cut_percent": cut("finetune_0.05"),
+        "finetune5_in_order_cut_percent": cut("finetune_0.05_in_order"),
         "finetune_curve_cut_percent": {f"{f:g}": cut(f"finetune_{f:g}") for f in plan.fractions},
         "seconds": time.perf_counter() - t_start,
     }
