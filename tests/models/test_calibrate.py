@@ -199,3 +199,20 @@ def test_new_users_runs_every_method_on_a_small_plan_and_reports_the_three_figur
     ):
         assert np.isfinite(res[k])
     assert json.loads((tmp_path / "new_users.json").read_text())["plan"]["train_users"] == 2
+
+
+@pytest.mark.emulator
+def test_calibrate_from_a_recording_of_the_prompts_writes_a_model_and_refuses_a_wrong_rate(tmp_path):
+    from hil_sim.dataset import generate_dataset
+
+    # the emulator's `prompts` scenario is the timeline from its rest on, as `telefmg view` records it
+    rec = generate_dataset(tmp_path / "rec", "pop101", 1, 1.1, scenario="prompts", seed=5)
+    r = _run("calibrate", "--from", str(rec), "--out", str(tmp_path / "m"))
+    assert r.returncode == 0, r.stderr[-2000:]
+    summary = json.loads(r.stdout.strip().splitlines()[-1])
+    fit = summary["calibration"]["prompt_fit_deg"]
+    assert fit["after"] < fit["before"] and Path(summary["step"]).exists()
+    fast = generate_dataset(tmp_path / "rec100", "pop101", 1, 1.1, rate_hz=100, scenario="prompts", seed=5)
+    r = _run("calibrate", "--from", str(fast), "--out", str(tmp_path / "m100"))
+    assert r.returncode != 0 and "recorded at 100 Hz, the model runs at 40 Hz" in r.stderr, r.stderr
+    assert not list(tmp_path.glob("m100*"))

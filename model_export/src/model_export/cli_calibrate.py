@@ -3,9 +3,10 @@
 The person rests (the band's baseline is captured; the firmware refuses it if the arm moves), then
 follows ten prompted poses; the prompted poses are the labels (model_export.calibrate). Writes the
 adapted checkpoint and its ONNX pair, the calibration recorded in the metadata; use them with
-`telefmg infer | teleop | demo --model OUT.step.onnx`. Measured on the emulator's unseen users it does
-not yet cut the error (-4.5 % on average: it helps the worst-served users and hurts the best;
-docs/RESULTS.md, "A new user in a minute").
+`telefmg infer | teleop | view | demo --model OUT.step.onnx`. `--from FILE.h5` fits a recording of
+the same timeline made elsewhere instead (`telefmg view` records it while it shows the prompts).
+Measured on the emulator's unseen users it cuts the error by 13.5 % over the next 12 minutes and by
+0.3 % after a quarter of an hour, when the band has drifted (docs/RESULTS.md, "A new user in a minute").
 """
 
 from __future__ import annotations
@@ -35,7 +36,14 @@ def register(sub) -> None:
         help="glove-free calibration for a new user: about 60 s of prompted poses adapt a model",
         description=__doc__,
     )
-    p.add_argument("--port", required=True, help="the band: serial device, pyserial URL, or sim://")
+    source = p.add_mutually_exclusive_group(required=True)
+    source.add_argument("--port", help="the band: serial device, pyserial URL, or sim://")
+    source.add_argument(
+        "--from",
+        dest="recording",
+        metavar="FILE.h5",
+        help="a recording of the prompts' timeline from its rest on (its first session), instead of --port",
+    )
     p.add_argument(
         "--model",
         default=None,
@@ -121,6 +129,34 @@ def _wait_until(band, parts: list, deadline: float) -> None:
         parts.append(band.read_available())
 
 
+def prompts_from_recording(path: str, rate: float, cells: int):
+    """(calibrated frames, device times s, rest start s) of a recording that began at the rest prompt."""
+    from telefmg.recording_reader import list_sessions, load_session, open_recording
+
+    with open_recording(path) as f:
+        names = list_sessions(f)
+        if not names:
+            raise TeleFMGError(ErrorCode.BAD_FILE, f"{path} holds no session")
+        s = load_session(f, names[0])
+    if abs(s["rate_hz"] - rate) > 0.5:
+        raise TeleFMGError(
+            ErrorCode.BAD_ARGUMENT,
+            f"{path} was recorded at {s['rate_hz']:g} Hz, the model runs at {rate:g} Hz: "
+            "record the prompts at the model's rate",
+        )
+    x, t_dev = np.asarray(s["calibrated"], np.float32), np.asarray(s["t_device_us"], np.float64) / 1e6
+    if x.ndim != 2 or x.shape[1] != cells or len(x) == 0:
+        raise TeleFMGError(
+            ErrorCode.MODEL_MISMATCH, f"{path} holds {x.shape} band frames, the model needs {cells} cells"
+        )
+    keep = (np.asarray(s["flags"]) & Flag.BASELINE_APPLIED) != 0
+    if not keep.any():
+        raise TeleFMGError(
+            ErrorCode.BAD_ARGUMENT, f"{path} has no frame on a baseline: capture one during the rest prompt"
+        )
+    return x[keep], t_dev[keep], float(t_dev[0]) - 1.0 / rate
+
+
 def _check_band_on(x: np.ndarray, t_rel: np.ndarray) -> None:
     from telefmg.poses import PROMPT_REST_S, prompt_windows
 
@@ -140,9 +176,22 @@ def _check_band_on(x: np.ndarray, t_rel: np.ndarray) -> None:
         )
 
 
-def cmd_calibrate(args) -> int:
+def _prompts_from_band(port: str, source: Path, cfg, rate: float, max_spread: int):
     from telefmg.device import open as open_device
 
+    with open_device(port) as band:
+        if band.info.kind != "band":
+            raise TeleFMGError(ErrorCode.DEVICE_KIND, f"{port} is a {band.info.kind}, not the FMG band")
+        if tuple(band.info.grid_shape) != (cfg.grid_rows, cfg.grid_cols):
+            raise TeleFMGError(
+                ErrorCode.MODEL_MISMATCH,
+                f"{source} is for a {cfg.grid_rows}x{cfg.grid_cols} grid, the band has {band.info.grid_shape}",
+            )
+        band.start(int(rate))
+        return _run_prompts(band, rate, max_spread)
+
+
+def cmd_calibrate(args) -> int:
     from .calibrate import CALIBRATION, calibrate_model, calibration_session
     from .data import Normalizer, data_hash
     from .evaluate import angle_errors
@@ -152,16 +201,10 @@ def cmd_calibrate(args) -> int:
     source = checkpoint_for(args.model)
     model, cfg, norm_d, meta = load_checkpoint(source)
     rate = float(meta.get("rate_hz", 40.0))
-    with open_device(args.port) as band:
-        if band.info.kind != "band":
-            raise TeleFMGError(ErrorCode.DEVICE_KIND, f"{args.port} is a {band.info.kind}, not the FMG band")
-        if tuple(band.info.grid_shape) != (cfg.grid_rows, cfg.grid_cols):
-            raise TeleFMGError(
-                ErrorCode.MODEL_MISMATCH,
-                f"{source} is for a {cfg.grid_rows}x{cfg.grid_cols} grid, the band has {band.info.grid_shape}",
-            )
-        band.start(int(rate))
-        x, t_dev, rest_start = _run_prompts(band, rate, args.max_spread)
+    if args.recording:
+        x, t_dev, rest_start = prompts_from_recording(args.recording, rate, cfg.grid_rows * cfg.grid_cols)
+    else:
+        x, t_dev, rest_start = _prompts_from_band(args.port, source, cfg, rate, args.max_spread)
     grid = x.reshape(len(x), cfg.grid_rows, cfg.grid_cols)
     _check_band_on(x, t_dev - rest_start)
     session = calibration_session(grid, t_dev, rest_start, rate_hz=rate)
