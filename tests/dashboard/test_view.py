@@ -1,8 +1,8 @@
 """`telefmg view` in a real headless browser against the emulator, checked from the page itself (the
 DOM): the grid follows the virtual arm, the frame counter keeps the stream's rate, a baseline shows
-its new id, a model calibrated long ago says to calibrate again, a recording started from the page
-is a readable file, the model's angles move, an unplug shows as a reconnect, and two tabs watch at
-once."""
+its new id, a model calibrated long ago says to calibrate again, the calibration's rest prompt shows
+with its countdown, a recording started from the page is a readable file, the model's angles move,
+an unplug shows as a reconnect, and two tabs watch at once."""
 
 import shutil
 import socket
@@ -195,6 +195,19 @@ def test_an_unplug_shows_as_a_reconnect_and_two_tabs_watch(page):
     wait_for(lambda: text(driver, "reconnects") == "1", timeout=UNPLUG_AT_S + 15 - (time.monotonic() - t0))
     after = int(text(driver, "frames"))
     wait_for(lambda: int(text(driver, "frames")) > after + 20, timeout=5)
+
+
+@needs_browser
+def test_calibrate_shows_the_rest_prompt_with_its_countdown(page, tmp_path):
+    # the whole timeline and the fit are checked over the WebSocket (test_guided.py); here, the page
+    driver, _, _ = page
+    field = driver.find_element("id", "calib-out")
+    field.clear()
+    field.send_keys(str(tmp_path / "me"))
+    driver.find_element("id", "btn-calibrate").click()
+    shown = wait_for(lambda: text(driver, "calib-text") if text(driver, "calib-text").startswith("REST") else "")
+    assert "forearm still" in shown and text(driver, "calib-left").endswith(" s")
+    assert driver.find_element("id", "calib").is_displayed()
 
 
 def test_view_refuses_a_busy_http_port_a_busy_band_and_a_model_for_another_grid(tmp_path):

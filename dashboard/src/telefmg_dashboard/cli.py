@@ -57,7 +57,8 @@ def cmd_view(args) -> int:
     from .server import make_app
 
     _check_http_port(args.host, args.http_port)
-    runner = None if args.model == "none" else make_runner(args.model or default_model_path())
+    model_path = None if args.model == "none" else str(args.model or default_model_path())
+    runner = None if model_path is None else make_runner(model_path)
     band = open_device(args.port)  # batched reads: the page redraws at 30 Hz, whatever the stream rate
     glove = None
     try:
@@ -70,7 +71,7 @@ def cmd_view(args) -> int:
         if args.glove:
             glove = open_device(args.glove)
             glove.start(min(rate, glove.info.rate_max))
-        monitor = Monitor(band, runner, glove)
+        monitor = Monitor(band, runner, glove, model_path)
         band.start(rate)
         print(f"telefmg view: http://{args.host}:{args.http_port}/ (Ctrl-C to stop)", flush=True)
         web.run_app(

@@ -17,6 +17,8 @@ from telefmg.joints import JOINT_NAMES
 from telefmg.protocol import ADC_MAX, Flag
 from telefmg.recording import RecordingWriter
 
+from .guided import GuidedCalibration
+
 __all__ = ["Monitor", "Recording"]
 
 STRIP_S = 10.0  # seconds of the strip chart
@@ -34,7 +36,7 @@ class Recording:
 
 
 class Monitor:
-    def __init__(self, band: Device, runner=None, glove: Device | None = None) -> None:
+    def __init__(self, band: Device, runner=None, glove: Device | None = None, model_path: str | None = None) -> None:
         self.band, self.runner, self.glove = band, runner, glove
         self.lock = threading.Lock()
         self.latest: Frames | None = None
@@ -49,16 +51,17 @@ class Monitor:
         self.baseline_t = time.time()
         self.last_error = ""
         self._cal = nominal_calibration()
+        self.guided = GuidedCalibration(self, model_path)  # always from the model given at start: no compounding
         band.add_listener(self._on_band)
         if glove is not None:
             glove.add_listener(self._on_glove)
 
     # ---- in the reader threads: keep them short ----
     def _on_band(self, frames: Frames) -> None:
-        angles = None
-        if self.runner is not None:
+        angles, runner = None, self.runner  # one runner per batch: a calibration may swap it
+        if runner is not None:
             for row in frames.calibrated:  # the model needs every frame; the page only the newest
-                angles = self.runner.step(row)
+                angles = runner.step(row)
         now = time.time()
         with self.lock:
             self.latest = frames
@@ -68,7 +71,7 @@ class Monitor:
                 self.strip.append((self._strip_n, float(frames.t_host[-1]), frames.calibrated[-1].copy()))
                 self._strip_n += 1
             if angles is not None:
-                self.angles, self.warming_up = [float(a) for a in angles], bool(self.runner.warming_up)
+                self.angles, self.warming_up = [float(a) for a in angles], bool(runner.warming_up)
             rec = self.recording
         if rec is not None and rec.queue is not None:
             rec.queue.put(frames)  # written by the recording's own thread, not here
@@ -140,6 +143,7 @@ class Monitor:
             "glove_angles": glove,
             "recording": None if rec is None else {"path": rec.path, "frames": rec.frames},
             "error": self.last_error,
+            "calibration": self.guided.state(),
         }
 
     # ---- commands from the page (a worker thread runs them; they wait for the device) ----
@@ -161,17 +165,23 @@ class Monitor:
             self.band.stop()
             return {"ok": True}
         if action == "baseline":
-            base = self.band.capture_baseline(int(cmd.get("frames", 60)), int(cmd.get("max_spread", 150)))
-            self.baseline_t = time.time()
+            base = self.capture_baseline(int(cmd.get("frames", 60)), int(cmd.get("max_spread", 150)))
             self.last_error = ""
             return {"ok": True, "id": base.id}
         if action == "record_start":
-            return self._record_start(str(cmd.get("path") or ""))
+            return self.record_start(str(cmd.get("path") or ""))
         if action == "record_stop":
-            return self._record_stop()
+            return self.record_stop()
+        if action == "calibrate":
+            return self.guided.start(str(cmd.get("out") or ""))
         return {"ok": False, "error": f"unknown action {action!r}"}
 
-    def _record_start(self, path: str) -> dict:
+    def capture_baseline(self, frames: int, max_spread: int):
+        base = self.band.capture_baseline(frames, max_spread)
+        self.baseline_t = time.time()
+        return base
+
+    def record_start(self, path: str) -> dict:
         if self.recording is not None:
             return {"ok": False, "error": f"already recording to {self.recording.path}"}
         if not path.endswith(".h5"):
@@ -197,7 +207,7 @@ class Monitor:
             rec.writer.write_frames("band", frames)
             rec.frames += len(frames)
 
-    def _record_stop(self) -> dict:
+    def record_stop(self) -> dict:
         with self.lock:
             rec, self.recording = self.recording, None
         if rec is None:
@@ -210,4 +220,4 @@ class Monitor:
 
     def close(self) -> None:
         if self.recording is not None:
-            self._record_stop()
+            self.record_stop()

@@ -127,13 +127,13 @@ def _stream(g, stream: str) -> dict[str, np.ndarray]:
 
 
 def load_session(f, name: str) -> dict:
-    """Arrays of one session: band raw/calibrated/t_host/t_device_us/seq/flags, labels (N, 10) where
-    present, metadata."""
+    """Arrays of one session: band raw/calibrated/t_host/t_device_us/seq/flags/baseline_id, labels
+    (N, 10) where present, metadata."""
     with _damage_reported(f):
         return _load_session(f, name)
 
 
-_BAND_KEYS = ("raw", "calibrated", "t_host", "t_device_us", "seq", "flags")  # what load_session returns
+_BAND_KEYS = ("raw", "calibrated", "t_host", "t_device_us", "seq", "flags", "baseline_id")  # what load_session returns
 
 
 def _load_session(f, name: str) -> dict:

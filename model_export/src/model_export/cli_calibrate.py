@@ -149,7 +149,9 @@ def prompts_from_recording(path: str, rate: float, cells: int):
         raise TeleFMGError(
             ErrorCode.MODEL_MISMATCH, f"{path} holds {x.shape} band frames, the model needs {cells} cells"
         )
-    keep = (np.asarray(s["flags"]) & Flag.BASELINE_APPLIED) != 0
+    ids = np.asarray(s["baseline_id"])
+    # on the baseline captured in the rest (the last one): frames before it were on an older one, or raw
+    keep = ((np.asarray(s["flags"]) & Flag.BASELINE_APPLIED) != 0) & (ids == ids[-1])
     if not keep.any():
         raise TeleFMGError(
             ErrorCode.BAD_ARGUMENT, f"{path} has no frame on a baseline: capture one during the rest prompt"

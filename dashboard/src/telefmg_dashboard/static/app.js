@@ -132,9 +132,16 @@ function drawHand(s) {
   });
 }
 
+function drawCalibration(s) {
+  const c = s.calibration || { phase: "idle" };
+  $("calib").className = `calib ${c.phase}`;
+  setText("calib-text", c.text || "");
+  setText("calib-left", c.left_s === undefined ? "" : `${Math.ceil(c.left_s)} s`);
+}
+
 function draw() {
   if (!state) return;
-  drawHeatmap(state); drawStrip(state); drawLink(state); drawAngles(state); drawHand(state);
+  drawHeatmap(state); drawStrip(state); drawLink(state); drawAngles(state); drawHand(state); drawCalibration(state);
 }
 
 function send(cmd) { if (ws && ws.readyState === 1) ws.send(JSON.stringify(cmd)); }
@@ -169,5 +176,6 @@ $("btn-stop").onclick = () => send({ action: "stop" });
 $("btn-baseline").onclick = () => send({ action: "baseline" });
 $("btn-rec-start").onclick = () => { $("rec-status").dataset.last = ""; send({ action: "record_start", path: $("rec-path").value }); };
 $("btn-rec-stop").onclick = () => send({ action: "record_stop" });
+$("btn-calibrate").onclick = () => send({ action: "calibrate", out: $("calib-out").value });
 $("mode-raw").onchange = draw;
 connect();

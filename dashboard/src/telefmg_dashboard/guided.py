@@ -1,0 +1,123 @@
+"""Glove-free calibration from the page: `telefmg calibrate`'s timeline (rest, then ten prompted
+poses) shown live, the band recorded over it, the fit made by `telefmg calibrate --from` in its own
+process (the models layer is never imported here), and the live model swapped for the adapted one."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+import threading
+import time
+from pathlib import Path
+
+from telefmg import TeleFMGError
+from telefmg.errors import ErrorCode
+from telefmg.inference import make_runner
+from telefmg.poses import PROMPT_HOLD_S, PROMPT_MOVE_S, PROMPT_REST_S, PROMPTS
+
+__all__ = ["GuidedCalibration"]
+
+BASELINE_S = 2.5  # of the rest prompt, as `telefmg calibrate` captures it
+MAX_SPREAD = 150  # counts: the firmware refuses a baseline while the arm moves more
+FIT_TIMEOUT_S = 600
+
+
+class GuidedCalibration:
+    """One calibration at a time; `state` is what the page shows (phase, text, seconds left)."""
+
+    def __init__(self, monitor, model_path: str | None) -> None:
+        self.monitor, self.model_path = monitor, model_path
+        self.lock = threading.Lock()
+        self._state: dict = {"phase": "idle"}
+        self._ends_at = 0.0
+        self.thread: threading.Thread | None = None
+
+    def state(self) -> dict:
+        with self.lock:
+            s = dict(self._state)
+        if s["phase"] in ("rest", "prompt"):
+            s["left_s"] = round(max(0.0, self._ends_at - time.monotonic()), 1)
+        return s
+
+    def _set(self, ends_at: float = 0.0, **state) -> None:
+        with self.lock:
+            self._state, self._ends_at = state, ends_at
+
+    def start(self, out: str) -> dict:
+        if self.monitor.runner is None or self.model_path is None:
+            return {"ok": False, "error": "no model to calibrate: start `telefmg view` with --model (not none)"}
+        if not out or out.endswith((".h5", ".onnx", ".pt")):
+            return {"ok": False, "error": "name the calibrated model OUT (OUT.step.onnx and OUT.pt are written)"}
+        rate = float(self.monitor.runner.meta["sample_rate_hz"])
+        if self.monitor.band.rate_hz != int(rate):
+            return {"ok": False, "error": f"stream at the model's {rate:g} Hz first (start at {rate:g} Hz)"}
+        if self.thread is not None and self.thread.is_alive():
+            return {"ok": False, "error": "a calibration is already running"}
+        self.thread = threading.Thread(target=self._run, args=(out, rate), daemon=True, name="dashboard-calibrate")
+        self.thread.start()
+        return {"ok": True, "out": out}
+
+    def _run(self, out: str, rate: float) -> None:
+        recording = out + ".prompts.h5"
+        Path(recording).parent.mkdir(parents=True, exist_ok=True)
+        try:
+            self._prompts(recording, rate)
+            self._set(phase="fitting", text="adapting the model to the prompted poses ...")
+            summary = self._fit(recording, out)
+            runner = make_runner(summary["step"])
+            with self.monitor.lock:
+                self.monitor.runner = runner
+            fit = summary["calibration"]["prompt_fit_deg"]
+            self._set(
+                phase="done",
+                text=f"calibrated: the prompted poses fit {fit['before']:.1f} deg before, {fit['after']:.1f} after; "
+                f"the view now runs {summary['step']} (calibrate again after about 15 minutes)",
+                model=summary["step"],
+            )
+        except TeleFMGError as e:
+            self._set(phase="failed", text=str(e))
+
+    def _prompts(self, recording: str, rate: float) -> None:
+        m = self.monitor
+        t0 = time.monotonic()
+        self._set(t0 + PROMPT_REST_S, phase="rest", text="REST: lay the forearm still on your lap, hand loose")
+        started = m.record_start(recording)
+        if not started["ok"]:
+            raise TeleFMGError(ErrorCode.BAD_ARGUMENT, started["error"])
+        try:
+            try:
+                m.capture_baseline(int(BASELINE_S * rate), MAX_SPREAD)
+            except TeleFMGError as e:
+                raise TeleFMGError(
+                    ErrorCode.BASELINE_REFUSED,
+                    f"the arm moved during the rest prompt ({e.message}); rest the forearm still and calibrate again",
+                ) from None
+            start = PROMPT_REST_S
+            for k, prompt in enumerate(PROMPTS, 1):
+                _sleep_until(t0 + start)
+                end = start + PROMPT_MOVE_S + PROMPT_HOLD_S
+                text = f"[{k}/{len(PROMPTS)}] {prompt.upper()}: move now, then hold still"
+                self._set(t0 + end, phase="prompt", text=text, index=k, of=len(PROMPTS))
+                start = end
+            _sleep_until(t0 + start)
+        finally:
+            m.record_stop()
+
+    def _fit(self, recording: str, out: str) -> dict:
+        cmd = [sys.executable, "-m", "telefmg.cli", "calibrate", "--from", recording, "--out", out]
+        r = subprocess.run(
+            [*cmd, "--model", str(self.model_path)], capture_output=True, text=True, timeout=FIT_TIMEOUT_S
+        )
+        lines = r.stdout.strip().splitlines()
+        if r.returncode != 0 or not lines:
+            why = (r.stderr.strip().splitlines() or ["no output"])[-1]
+            raise TeleFMGError(
+                ErrorCode.BAD_ARGUMENT, f"calibration failed: {why} (the prompts are kept in {recording})"
+            )
+        return json.loads(lines[-1])
+
+
+def _sleep_until(deadline: float) -> None:
+    while (left := deadline - time.monotonic()) > 0:
+        time.sleep(min(left, 0.1))

@@ -1,0 +1,76 @@
+"""Glove-free calibration from `telefmg view`, over its WebSocket against the emulator's `prompts`
+scenario (the virtual arm follows `telefmg calibrate`'s timeline): the page is told each prompt with
+its countdown, the fit runs, and the live model becomes the calibrated one."""
+
+import asyncio
+import json
+import socket
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+pytestmark = [pytest.mark.emulator, pytest.mark.slow]
+CLI = [str(Path(sys.executable).with_name("telefmg"))]
+
+
+def free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+async def _calibrate(port: int, out: Path) -> tuple[list[dict], dict, list[dict]]:
+    import aiohttp
+
+    async with aiohttp.ClientSession() as session:
+        for _ in range(200):
+            try:
+                ws = await session.ws_connect(f"http://127.0.0.1:{port}/ws")
+                break
+            except aiohttp.ClientError:
+                await asyncio.sleep(0.05)
+        replies = []
+        for bad in ("me.onnx", ""):  # refused at once, nothing started
+            await ws.send_json({"action": "calibrate", "out": bad})
+        await ws.send_json({"action": "calibrate", "out": str(out)})
+        seen: list[dict] = []
+        while True:
+            msg = json.loads((await ws.receive(timeout=120)).data)
+            if "reply" in msg:
+                replies.append(msg["reply"])
+                continue
+            c = msg["state"]["calibration"]
+            if not seen or (c["phase"], c.get("text")) != (seen[-1]["phase"], seen[-1].get("text")):
+                seen.append(c)
+            if c["phase"] in ("done", "failed"):
+                return seen, msg["state"], replies
+
+
+def test_the_page_prompts_each_pose_and_then_runs_the_calibrated_model(tmp_path):
+    from telefmg.poses import PROMPTS
+
+    port = free_port()
+    p = subprocess.Popen(
+        CLI + ["view", "--http-port", str(port), "--port", "sim://?scenario=prompts&user=pop101&seed=5"],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    try:
+        assert "http://127.0.0.1" in p.stdout.readline(), p.stderr.read()
+        seen, state, replies = asyncio.run(asyncio.wait_for(_calibrate(port, tmp_path / "me"), 200))
+    finally:
+        p.terminate()
+        p.wait(timeout=10)
+    assert [r["ok"] for r in replies] == [False, False, True] and "name the calibrated model" in replies[0]["error"]
+    phases = [c["phase"] for c in seen]
+    assert phases[0] == "rest" and phases[-2:] == ["fitting", "done"], seen
+    prompts = [c for c in seen if c["phase"] == "prompt"]
+    assert [c["index"] for c in prompts] == list(range(1, len(PROMPTS) + 1))
+    assert all(0 < c["left_s"] <= 5.0 for c in prompts) and prompts[1]["text"].startswith("[2/10] FIST")
+    step = tmp_path / "me.step.onnx"
+    assert state["calibration"]["model"] == str(step) and step.exists() and (tmp_path / "me.pt").exists()
+    assert (tmp_path / "me.prompts.h5").exists()  # the prompts as recorded, kept
+    assert "fit" in state["calibration"]["text"] and state["angles"] is not None
