@@ -163,7 +163,7 @@ def test_calibrate_guides_the_user_to_a_model_that_infer_runs(tmp_path):
 @pytest.mark.emulator
 @pytest.mark.slow
 def test_new_users_runs_every_method_on_a_small_plan_and_reports_the_three_figures(tmp_path):
-    from model_export.new_users import Plan, run_new_users
+    from model_export.new_users import FIGURES, Plan, run_new_users
 
     plan = Plan(
         train_users=2,
@@ -190,13 +190,8 @@ def test_new_users_runs_every_method_on_a_small_plan_and_reports_the_three_figur
         "finetune_0.05_in_order",
     }
     assert all(0 < v < 90 for v in row.values())
-    for k in (
-        "zero_shot_ratio",
-        "calib60_cut_percent",
-        "calib60_cut_percent_soon",
-        "finetune5_cut_percent",
-        "finetune5_in_order_cut_percent",
-    ):
+    assert set(FIGURES) <= set(res) and len(FIGURES) == 5
+    for k in FIGURES:
         assert np.isfinite(res[k])
     assert json.loads((tmp_path / "new_users.json").read_text())["plan"]["train_users"] == 2
 

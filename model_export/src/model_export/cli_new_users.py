@@ -33,18 +33,12 @@ def register(sub) -> None:
 
 
 def cmd_new_users(args) -> int:
-    from .new_users import Plan, run_new_users
+    from .new_users import FIGURES, Plan, run_new_users
 
     res = run_new_users(args.work, Plan(unseen=args.unseen), log=lambda s: print(s, file=sys.stderr, flush=True))
     path = Path(args.results)
     figures = json.loads(path.read_text()) if path.exists() else {}
-    for k in (
-        "zero_shot_ratio",
-        "calib60_cut_percent",
-        "calib60_cut_percent_soon",
-        "finetune5_cut_percent",
-        "finetune5_in_order_cut_percent",
-    ):
+    for k in FIGURES:
         figures[k] = round(res[k], 3)
         print(f"{k}: {res[k]:.3f}")
     path.parent.mkdir(parents=True, exist_ok=True)

@@ -30,8 +30,16 @@ from .evaluate import angle_errors
 from .finetune import finetune, take_fraction
 from .sim_command import sim_dataset
 
-__all__ = ["Plan", "load_trained", "mean_error_deg", "run_new_users", "split_unseen"]
+__all__ = ["FIGURES", "Plan", "load_trained", "mean_error_deg", "run_new_users", "split_unseen"]
 
+# what `telefmg new-users` writes into bench/results.json
+FIGURES = (
+    "zero_shot_ratio",
+    "calib60_cut_percent",
+    "calib60_cut_percent_soon",
+    "finetune5_cut_percent",
+    "finetune5_in_order_cut_percent",
+)
 RECIPE: dict = {"lr": 1e-5, "epochs": 8, "paper_epochs": True, "freeze_batchnorm": True}  # the paper's, made to work
 
 
