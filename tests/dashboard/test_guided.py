@@ -72,5 +72,5 @@ def test_the_page_prompts_each_pose_and_then_runs_the_calibrated_model(tmp_path)
     assert all(0 < c["left_s"] <= 5.0 for c in prompts) and prompts[1]["text"].startswith("[2/10] FIST")
     step = tmp_path / "me.step.onnx"
     assert state["calibration"]["model"] == str(step) and step.exists() and (tmp_path / "me.pt").exists()
-    assert (tmp_path / "me.prompts.h5").exists()  # the prompts as recorded, kept
+    assert len(list(tmp_path.glob("me.prompts-*.h5"))) == 1  # the prompts as recorded, kept
     assert "fit" in state["calibration"]["text"] and state["angles"] is not None

@@ -59,7 +59,7 @@ class GuidedCalibration:
         return {"ok": True, "out": out}
 
     def _run(self, out: str, rate: float) -> None:
-        recording = out + ".prompts.h5"
+        recording = f"{out}.prompts-{time.strftime('%Y%m%d-%H%M%S')}.h5"  # each calibration's prompts kept
         Path(recording).parent.mkdir(parents=True, exist_ok=True)
         try:
             self._prompts(recording, rate)
@@ -77,6 +77,8 @@ class GuidedCalibration:
             )
         except TeleFMGError as e:
             self._set(phase="failed", text=str(e))
+        except Exception as e:  # this thread's end: the page must not wait on "fitting" forever
+            self._set(phase="failed", text=f"calibration failed: {type(e).__name__}: {e}")
 
     def _prompts(self, recording: str, rate: float) -> None:
         m = self.monitor
