@@ -107,6 +107,17 @@ def test_a_spread_share_holds_every_part_of_the_recording_and_in_order_the_first
         assert np.all(np.diff(v) == 1) and (v[-1] < 3000 or v[0] >= 3000)
 
 
+def test_fine_tuning_on_runs_shorter_than_the_receptive_field_is_refused_not_a_silent_no_op():
+    cfg = default_config("tcn", 4, 7, 10)
+    model = build_model(cfg, 0)
+    short = Session(
+        "s", "u", np.ones((cfg.receptive_field, 4, 7), np.float32), np.zeros((cfg.receptive_field, 10), np.float32)
+    )
+    norm = Normalizer.fit([short])
+    with pytest.raises(TeleFMGError, match="receptive field"):
+        finetune(model, cfg, [short], norm, epochs=1)
+
+
 def test_band_on_check_refuses_a_band_that_reads_nothing():
     t = np.arange(0.0, prompts_end_s(), 0.025)
     flat = np.random.default_rng(0).normal(0, 2, (len(t), 28))

@@ -9,6 +9,8 @@ import copy
 
 import numpy as np
 
+from telefmg.errors import ErrorCode, TeleFMGError
+
 from .config import TrainConfig
 from .data import Normalizer, Session
 from .evaluate import angle_errors
@@ -62,8 +64,14 @@ def finetune(
     trainer's own epoch (every frame once as a target, about 3,600 targets a step for the TCN, so
     8 epochs over 1 % of the data are a handful of steps). freeze_batchnorm: the batch-norm layers
     keep the base model's running statistics instead of drifting to each small batch."""
+    longest = max((len(s) for s in sessions), default=0)
+    if longest <= cfg.receptive_field:  # no full window to train on: it would return the model unchanged
+        raise TeleFMGError(
+            ErrorCode.BAD_ARGUMENT,
+            f"the fine-tuning data's longest run is {longest} frames, no longer than the model's receptive field "
+            f"({cfg.receptive_field}): give a larger share or take it in fewer runs (--spread)",
+        )
     m = copy.deepcopy(model)
-    longest = max(len(s) for s in sessions)
     if paper_epochs:
         # one chunk of RF + PAPER_BATCH - 1 frames is PAPER_BATCH overlapping windows, scored together
         chunk, batch_chunks, batch_windows = min(cfg.receptive_field + PAPER_BATCH - 1, longest), 1, PAPER_BATCH

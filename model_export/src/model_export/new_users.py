@@ -166,9 +166,8 @@ def run_new_users(work: str | Path, plan: Plan = Plan(), log=print) -> dict:
             n = int(round(f * base_frames))
             if n > len(pool):
                 continue  # the donning holds too little for this share
-            tuned = finetune(
-                m_model, cfg, take_fraction([pool], n, plan.share_pieces), m_norm, seed=plan.seed, **RECIPE
-            )
+            runs = max(1, min(plan.share_pieces, n // (2 * cfg.receptive_field)))  # runs of 2 receptive fields or more
+            tuned = finetune(m_model, cfg, take_fraction([pool], n, runs), m_norm, seed=plan.seed, **RECIPE)
             row[f"finetune_{f:g}"] = mean_error_deg(tuned, cfg, [test], m_norm)
             if f == 0.05:  # beside it, the share as the pool's first minutes (the protocol's easier phases)
                 tuned = finetune(m_model, cfg, take_fraction([pool], n), m_norm, seed=plan.seed, **RECIPE)
