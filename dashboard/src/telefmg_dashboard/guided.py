@@ -14,11 +14,10 @@ from pathlib import Path
 from telefmg import TeleFMGError
 from telefmg.errors import ErrorCode
 from telefmg.inference import make_runner
-from telefmg.poses import PROMPT_HOLD_S, PROMPT_MOVE_S, PROMPT_REST_S, PROMPTS
+from telefmg.poses import PROMPT_BASELINE_S, prompt_steps
 
 __all__ = ["GuidedCalibration"]
 
-BASELINE_S = 2.5  # of the rest prompt, as `telefmg calibrate` captures it
 MAX_SPREAD = 150  # counts: the firmware refuses a baseline while the arm moves more
 FIT_TIMEOUT_S = 600
 
@@ -83,26 +82,23 @@ class GuidedCalibration:
     def _prompts(self, recording: str, rate: float) -> None:
         m = self.monitor
         t0 = time.monotonic()
-        self._set(t0 + PROMPT_REST_S, phase="rest", text="REST: lay the forearm still on your lap, hand loose")
+        (rest_text, _, rest_end), *prompts = prompt_steps()
+        self._set(t0 + rest_end, phase="rest", text=rest_text)
         started = m.record_start(recording)
         if not started["ok"]:
             raise TeleFMGError(ErrorCode.BAD_ARGUMENT, started["error"])
         try:
             try:
-                m.capture_baseline(int(BASELINE_S * rate), MAX_SPREAD)
+                m.capture_baseline(int(PROMPT_BASELINE_S * rate), MAX_SPREAD)
             except TeleFMGError as e:
                 raise TeleFMGError(
                     ErrorCode.BASELINE_REFUSED,
                     f"the arm moved during the rest prompt ({e.message}); rest the forearm still and calibrate again",
                 ) from None
-            start = PROMPT_REST_S
-            for k, prompt in enumerate(PROMPTS, 1):
+            for k, (text, start, end) in enumerate(prompts, 1):
                 _sleep_until(t0 + start)
-                end = start + PROMPT_MOVE_S + PROMPT_HOLD_S
-                text = f"[{k}/{len(PROMPTS)}] {prompt.upper()}: move now, then hold still"
-                self._set(t0 + end, phase="prompt", text=text, index=k, of=len(PROMPTS))
-                start = end
-            _sleep_until(t0 + start)
+                self._set(t0 + end, phase="prompt", text=text, index=k, of=len(prompts))
+            _sleep_until(t0 + prompts[-1][2])
         finally:
             m.record_stop()
 

@@ -19,6 +19,9 @@ __all__ = [
     "PROMPT_REST_S",
     "PROMPT_MOVE_S",
     "PROMPT_HOLD_S",
+    "PROMPT_BASELINE_S",
+    "REST_PROMPT",
+    "prompt_steps",
     "prompt_windows",
 ]
 
@@ -65,6 +68,8 @@ def _one_finger(k: int) -> np.ndarray:
 # PROMPT_REST_S (the baseline is captured in it); each prompt is PROMPT_MOVE_S to get there, then
 # PROMPT_HOLD_S held. The prompted pose is the label. The emulator's `prompts` scenario follows them.
 PROMPT_REST_S, PROMPT_MOVE_S, PROMPT_HOLD_S = 6.0, 1.5, 3.5
+PROMPT_BASELINE_S = 2.5  # the baseline is captured over the rest's first seconds
+REST_PROMPT = "REST: lay the forearm still on your lap, hand loose"
 PROMPTS = {
     "open hand: fingers straight and together": np.zeros(10),
     "fist: close your hand firmly": FIST,
@@ -77,6 +82,17 @@ PROMPTS = {
     "hand half closed, as round a ball": GRASPS["ball"][0],
     "relax: hand loose": REST_POSE.copy(),
 }
+
+
+def prompt_steps() -> list[tuple[str, float, float]]:
+    """What the person is shown, in order: (text, start s, end s) from the start of the rest; the
+    rest first, then each prompt (moving to it, then holding it)."""
+    out, t = [(REST_PROMPT, 0.0, PROMPT_REST_S)], PROMPT_REST_S
+    for k, name in enumerate(PROMPTS, 1):
+        end = t + PROMPT_MOVE_S + PROMPT_HOLD_S
+        out.append((f"[{k}/{len(PROMPTS)}] {name.upper()}: move now, then hold still", t, end))
+        t = end
+    return out
 
 
 def prompt_windows(hold_fraction=(0.3, 0.95)) -> list[tuple[str, float, float]]:

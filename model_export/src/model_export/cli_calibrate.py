@@ -81,13 +81,14 @@ def _say(line: str) -> None:
 
 def _run_prompts(band, rate: float, max_spread: int):
     """Prompts the person through the timeline; returns (calibrated frames, device times s, rest start s)."""
-    from telefmg.poses import PROMPT_HOLD_S, PROMPT_MOVE_S, PROMPT_REST_S, PROMPTS
+    from telefmg.poses import PROMPT_BASELINE_S, PROMPT_HOLD_S, prompt_steps
 
     parts = []
     t0 = time.monotonic()
-    _say(f"REST: lay the forearm still on your lap, hand loose ({PROMPT_REST_S:.0f} s; capturing the baseline)")
+    (rest_text, _, rest_end), *prompts = prompt_steps()
+    _say(f"{rest_text} ({rest_end:.0f} s; capturing the baseline)")
     try:
-        band.capture_baseline(int(2.5 * rate), max_spread)
+        band.capture_baseline(int(PROMPT_BASELINE_S * rate), max_spread)
     except TeleFMGError as e:
         if e.code == ErrorCode.BASELINE_REFUSED:
             raise TeleFMGError(
@@ -97,19 +98,16 @@ def _run_prompts(band, rate: float, max_spread: int):
             ) from None
         raise
     parts.append(band.read_available())
-    start = PROMPT_REST_S
     live = sys.stderr.isatty()  # a countdown on one line at a terminal; one line per prompt in a log
-    for k, prompt in enumerate(PROMPTS, 1):
+    for text, start, end in prompts:
         _wait_until(band, parts, t0 + start)
-        _say(f"[{k}/{len(PROMPTS)}] {prompt.upper()}: move now, then hold still ({PROMPT_HOLD_S:g} s)")
-        end = start + PROMPT_MOVE_S + PROMPT_HOLD_S
+        _say(f"{text} ({PROMPT_HOLD_S:g} s)")
         while live and (left := t0 + end - time.monotonic()) > 0.05:
             print(f"\r    next in {left:3.0f} s ", end="", file=sys.stderr, flush=True)
             _wait_until(band, parts, min(t0 + end, time.monotonic() + 1.0))
         if live:
             print("\r" + " " * 20 + "\r", end="", file=sys.stderr, flush=True)
-        start = end
-    _wait_until(band, parts, t0 + start)
+    _wait_until(band, parts, t0 + prompts[-1][2])
     parts.append(band.read_available())
     frames = [p for p in parts if len(p)]
     if not frames:
