@@ -1,8 +1,9 @@
 # The real Teensy 4.1 images (band and glove) with Debian's arm-none-eabi-gcc and the Teensy core,
 # no PlatformIO. Included by the top-level Makefile; `make teensy`.
-TEENSY_CORE_DEFAULT := $(firstword $(wildcard ../shared/third_party/teensy4-core \
-  $(HOME)/.platformio/packages/framework-arduinoteensy/cores/teensy4))
-TEENSY_CORE ?= $(TEENSY_CORE_DEFAULT)
+# The core is vendored (firmware/third_party/teensy4, pinned); TEENSY_CORE=DIR builds against another copy.
+TEENSY_CORE_DEFAULT := $(firstword $(wildcard firmware/third_party/teensy4/imxrt1062_t41.ld \
+  $(HOME)/.platformio/packages/framework-arduinoteensy/cores/teensy4/imxrt1062_t41.ld))
+TEENSY_CORE ?= $(patsubst %/,%,$(dir $(TEENSY_CORE_DEFAULT)))
 T41 := $(BUILD)/teensy41
 # The core's own flags for a Teensy 4.1, as its upstream Makefile has them.
 T41_CPU := -mcpu=cortex-m7 -mfloat-abi=hard -mfpu=fpv5-d16 -mthumb
@@ -35,12 +36,17 @@ $(T41)/core/%.S.o: $(TEENSY_CORE)/%.S
 	@mkdir -p $(dir $@)
 	@arm-none-eabi-gcc $(T41_CPPFLAGS) -x assembler-with-cpp -c $< -o $@
 
+# The core as an archive, linked as Teensyduino links it: only the members the images need are pulled in.
+$(T41)/core.a: $(T41_CORE_OBJ)
+	@rm -f $@
+	@arm-none-eabi-ar rcs $@ $^
+
 # $(1): band or glove, $(2): its define
 define T41_IMAGE
 $(T41)/$(1)/%.o: firmware/%.cpp $(T41_HDR) firmware/ports/teensy41/build_flags.txt
 	@mkdir -p $$(dir $$@)
 	arm-none-eabi-g++ $(T41_OWN_CPPFLAGS) $(T41_CXXFLAGS) $(T41_OWN_FLAGS) $(2) -c $$< -o $$@
-$(T41)/$(1).elf: $(patsubst firmware/%.cpp,$(T41)/$(1)/%.o,$(T41_OWN_SRC)) $(T41_CORE_OBJ)
+$(T41)/$(1).elf: $(patsubst firmware/%.cpp,$(T41)/$(1)/%.o,$(T41_OWN_SRC)) $(T41)/core.a
 	arm-none-eabi-gcc $(T41_LDFLAGS) -o $$@ $$^ -lm -lstdc++
 $(T41)/$(1).hex: $(T41)/$(1).elf
 	arm-none-eabi-objcopy -O ihex -R .eeprom $$< $$@
@@ -50,8 +56,8 @@ $(eval $(call T41_IMAGE,glove,-DTELEFMG_GLOVE))
 
 teensy-core-check:
 	@if [ -z "$(TEENSY_CORE)" ] || [ ! -f "$(TEENSY_CORE)/imxrt1062_t41.ld" ]; then \
-	  echo "no Teensy 4.x core found: set TEENSY_CORE=DIR (the teensy4/ folder of PaulStoffregen/cores, or"; \
-	  echo "PlatformIO's ~/.platformio/packages/framework-arduinoteensy/cores/teensy4 after one 'pio run')"; exit 1; fi
+	  echo "no Teensy 4.x core at '$(TEENSY_CORE)': set TEENSY_CORE=DIR (the vendored firmware/third_party/teensy4,"; \
+	  echo "the teensy4/ folder of PaulStoffregen/cores, or PlatformIO's framework-arduinoteensy/cores/teensy4)"; exit 1; fi
 
 teensy: teensy-core-check $(T41)/band.hex $(T41)/glove.hex  ## the real Teensy 4.1 images (band, glove) from core/ + ports/teensy41 + the Teensy core
 	@for img in band glove; do \

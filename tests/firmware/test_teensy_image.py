@@ -13,7 +13,7 @@ from intelhex import IntelHex
 
 REPO = Path(__file__).resolve().parents[2]
 BUILD = REPO / "build" / "teensy41"
-CORE = Path(os.environ.get("TEENSY_CORE", REPO.parent / "shared" / "third_party" / "teensy4-core"))
+CORE = Path(os.environ.get("TEENSY_CORE", REPO / "firmware" / "third_party" / "teensy4"))
 FLASH_START, FLASH_END = 0x60000000, 0x607C0000  # the Teensy 4.1's 7936 KB of program flash
 
 pytestmark = pytest.mark.skipif(not (BUILD / "band.hex").exists(), reason="run `make teensy` first")
@@ -74,7 +74,6 @@ def _core(path: str) -> str:
     return (CORE / path).read_text(errors="replace")
 
 
-@pytest.mark.skipif(not CORE.exists(), reason="the Teensy core is not here")
 def test_what_the_port_relies_on_is_what_the_core_defines():
     pins = (REPO / "firmware/ports/teensy41/pins.hpp").read_text()
     core_tx = int(re.search(r"constexpr size_t kSerial1CoreTxBytes = (\d+);", pins).group(1))
