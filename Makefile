@@ -9,19 +9,22 @@ CORE_SRC := $(wildcard firmware/core/*.cpp)
 CXXFLAGS_COMMON := -std=c++17 -Wall -Wextra -Werror -Wshadow -Wconversion -fno-exceptions -fno-rtti
 SAN := -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all
 
-PHONY_EXTRA := fuzz-host lint format teensy teensy-core-check system-deps-test system-deps-demo
+PHONY_EXTRA := demo-banner fuzz-host lint format teensy teensy-core-check system-deps-test system-deps-demo
 .PHONY: $(PHONY_EXTRA) help setup test test-firmware test-python native firmware-check bench fuzz demo model qemu-test flash clean vectors table3 calibrate-sim new-users
 
 help:  ## list targets
 	@grep -hE '^[a-z0-9-]+:.*## ' $(MAKEFILE_LIST) | sed 's/:.*## /\t/'
 
 PACKAGES := host hil_sim model_export teleop dashboard
+# pip quiet: a machine's pip.conf may name index folders that are absent; their warnings say nothing here
+PIP_QUIET := 2> >(grep -v '^WARNING: Location .* is ignored' >&2)
 $(VENV)/.done: $(addsuffix /pyproject.toml,$(PACKAGES))
-	$(PY) -m venv $(VENV)
-	$(VPY) -m pip install -q --upgrade pip
-	$(VPY) -m pip install -q torch==2.13.0
-	$(VPY) -m pip install -q -e 'host[dev,record,lsl]' -e hil_sim -e model_export -e 'teleop[table3,lsl]' -e 'dashboard[test]'
-	touch $@
+	@echo "setting up $(VENV): PyPI packages, PyTorch CPU 2.13.0 and the five packages (about 2 minutes)"
+	@$(PY) -m venv $(VENV)
+	@$(VPY) -m pip install -q --upgrade pip $(PIP_QUIET)
+	@$(VPY) -m pip install -q torch==2.13.0 $(PIP_QUIET)
+	@$(VPY) -m pip install -q -e 'host[dev,record,lsl]' -e hil_sim -e model_export -e 'teleop[table3,lsl]' -e 'dashboard[test]' $(PIP_QUIET)
+	@touch $@
 
 setup: $(VENV)/.done  ## create .venv with the driver, emulator, models and test tools
 
@@ -95,8 +98,11 @@ $(NATIVE_LIB): $(CORE_SRC) $(NATIVE_SRC) $(wildcard firmware/core/*.hpp firmware
 
 native: $(NATIVE_LIB)  ## build the firmware core for the emulator (shared library for hil_sim)
 
-demo: system-deps-demo setup native  ## emulator band -> baseline -> shipped streaming TCN -> Allegro hand in MuJoCo; GIF, strip, summary
+demo: demo-banner system-deps-demo setup native  ## emulator band -> baseline -> shipped streaming TCN -> Allegro hand in MuJoCo; GIF, strip, summary
 	MUJOCO_GL=$${MUJOCO_GL:-osmesa} $(VENV)/bin/telefmg demo --out telefmg-demo
+
+demo-banner:
+	@echo "make demo: the emulated band drives the Allegro hand through 5 gestures and 5 grasps; about 2 minutes, plus about 3 to install on a fresh machine"
 
 MODEL_DATA := $(BUILD)/model-data
 model: setup native  ## regenerate the shipped demo model (ONNX in host/src/telefmg/assets, checkpoint in model_export) from emulator data

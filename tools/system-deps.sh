@@ -20,10 +20,16 @@ for p in "${optional[@]}"; do dpkg -s "$p" >/dev/null 2>&1 || missing_optional+=
 want=("${missing[@]}" "${missing_optional[@]}")
 [ ${#want[@]} -eq 0 ] && exit 0
 if [ "$(id -u)" -eq 0 ] && command -v apt-get >/dev/null; then
-  echo "installing system packages: ${want[*]}" >&2
+  # one line per package set; apt's and dpkg's progress go to a log, shown only when they fail
+  echo "installing system packages for make $1 (about a minute): ${want[*]}" >&2
   export DEBIAN_FRONTEND=noninteractive
-  apt-get update -q >&2
-  apt-get install -y -q "${want[@]}" >&2
+  log=$(mktemp /tmp/telefmg-apt.XXXXXX.log)
+  if ! { apt-get update -qq && apt-get install -y -qq -o Dpkg::Use-Pty=0 "${want[@]}"; } >"$log" 2>&1; then
+    tail -n 30 "$log" >&2
+    echo "apt-get failed (full log: $log)" >&2
+    exit 1
+  fi
+  rm -f "$log"
   exit 0
 fi
 if [ ${#missing[@]} -gt 0 ]; then

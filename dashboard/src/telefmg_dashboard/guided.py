@@ -14,11 +14,11 @@ from pathlib import Path
 from telefmg import TeleFMGError
 from telefmg.errors import ErrorCode
 from telefmg.inference import make_runner
+from telefmg.info import RELAXED_MAX_SPREAD
 from telefmg.poses import PROMPT_BASELINE_S, prompt_steps
 
 __all__ = ["GuidedCalibration"]
 
-MAX_SPREAD = 150  # counts: the firmware refuses a baseline while the arm moves more
 FIT_TIMEOUT_S = 600
 
 
@@ -89,7 +89,7 @@ class GuidedCalibration:
             raise TeleFMGError(ErrorCode.BAD_ARGUMENT, started["error"])
         try:
             try:
-                m.capture_baseline(int(PROMPT_BASELINE_S * rate), MAX_SPREAD)
+                m.capture_baseline(int(PROMPT_BASELINE_S * rate), RELAXED_MAX_SPREAD)
             except TeleFMGError as e:
                 raise TeleFMGError(
                     ErrorCode.BASELINE_REFUSED,

@@ -38,6 +38,7 @@ BAND_MASS_KG = 0.55  # both bands with the controller (the paper's band)
 GRAVITY = np.array([0.0, 0.0, -9.81])
 FAT_SPREAD = 1.5  # pressure under an elastic layer spreads over about its thickness (x1.5)
 EFFORT_TAU_S, SWEAT_TAU_S = 3.0, 600.0
+DRIFT_SMOOTH_S = 20.0  # sweat and band migration change over tens of seconds, not from frame to frame
 
 
 @dataclass(frozen=True)
@@ -136,22 +137,29 @@ def _drive_terms(angles, vel, wrist, rotation, grip) -> np.ndarray:
 
 
 class _OrnsteinUhlenbeck:
-    """Unit-variance noise with time constant tau, advanced sample by sample (state across chunks)."""
+    """Unit-variance noise with time constant tau, advanced sample by sample (state across chunks).
+    With smooth_s, the path also passes a first-order low-pass: a slow physical drift (sweat, a band
+    sliding) has no frame-to-frame jitter, whereas a bare OU path's increments grow as sqrt(dt) and put
+    20-27 counts of spread into a 2.5 s rest. The long-run variance is kept at 1."""
 
-    def __init__(self, n: int, tau_s: float, rng: np.random.Generator) -> None:
-        self.tau, self.rng = tau_s, rng
+    def __init__(self, n: int, tau_s: float, rng: np.random.Generator, smooth_s: float = 0.0) -> None:
+        self.tau, self.rng, self.smooth = tau_s, rng, smooth_s
         self.x = rng.normal(0, 1, n)
+        self.y = self.x.copy()  # the low-passed path
+        self.gain = np.sqrt((tau_s + smooth_s) / tau_s)  # a low-pass of an OU keeps tau / (tau + smooth) of it
 
     def run(self, dts: np.ndarray) -> np.ndarray:
         out = np.empty((len(dts), len(self.x)))
         a = np.exp(-dts / self.tau)
+        b = 1 - np.exp(-dts / self.smooth) if self.smooth else np.ones_like(dts)
         noise = self.rng.normal(0, 1, out.shape) * np.sqrt(1 - a**2)[:, None]
-        x = self.x
+        x, y = self.x, self.y
         for i in range(len(dts)):
             x = a[i] * x + noise[i]
-            out[i] = x
-        self.x = x
-        return out
+            y = y + b[i] * (x - y)
+            out[i] = y
+        self.x, self.y = x, y
+        return out * self.gain if self.smooth else out
 
 
 class Forearm:
@@ -182,11 +190,13 @@ class Forearm:
         self.phi_s0, self.z_s0 = sensor_layout(user, fit.rot_deg, fit.shift_cm)
         self.fsr = FsrArray(28, r, part_seed=1234, session_rng=self._rng)
         self._effort = _OrnsteinUhlenbeck(len(m), EFFORT_TAU_S, self._rng)
-        self._sweat = _OrnsteinUhlenbeck(28, SWEAT_TAU_S, self._rng)
-        self._migration = np.zeros(2)  # (phi deg, z cm) the band has crept since donning
+        self._sweat = _OrnsteinUhlenbeck(28, SWEAT_TAU_S, self._rng, smooth_s=DRIFT_SMOOTH_S)
+        self._walk = np.zeros(2)  # the band's random walk since donning (phi deg, z cm) ...
+        self._migration = np.zeros(2)  # ... and where it is: the walk low-passed (a band slides smoothly)
         self.activation = np.zeros(len(m))
         rest = REST_POSE[None, :].astype(float)
         self._tone = _drive_terms(rest, np.zeros((1, 10)), np.zeros((1, 2)), np.zeros(1), np.zeros(1))[0]
+        self._tone_set = False  # replaced by the session's first state: every scenario starts relaxed
         self._prev: np.ndarray | None = None
         self._prev_t: float | None = None
         self._lags: list | None = None
@@ -202,6 +212,8 @@ class Forearm:
         vel = np.diff(np.concatenate([prev, x]), axis=0) / dts[:, None]
         self._prev = x[-1].copy()
         u = _drive_terms(h.angles, vel[:, :10], h.wrist, h.rotation, h.grip)
+        if not self._tone_set:  # the person's own relaxed hand (slightly flexed or not) is rest tone, not effort
+            self._tone, self._tone_set = u[0].copy(), True
         sd = self.r.effort_sd
         if sd:  # a pose is made with more or less co-contraction from moment to moment; rest tone is steady
             u = self._tone + (u - self._tone) * np.exp(sd * self._effort.run(dts) - sd**2 / 2)
@@ -237,8 +249,13 @@ class Forearm:
         and the whole band creeps slowly over the session."""
         r = self.r
         step = self._rng.normal(0, 1, (len(dts), 2)) * np.sqrt(dts / 3600.0)[:, None] * r.migration_cm_per_hour
-        walk = self._migration + np.cumsum(step, axis=0)
-        self._migration = walk[-1]
+        target = self._walk + np.cumsum(step, axis=0)
+        self._walk = target[-1]
+        walk, k, m = np.empty_like(target), 1 - np.exp(-dts / DRIFT_SMOOTH_S), self._migration
+        for i in range(len(dts)):
+            m = m + k[i] * (target[i] - m)
+            walk[i] = m
+        self._migration = m
         phi = self.phi_s0[None, :] + r.skin_slip_per_rotation * h.rotation[:, None]
         phi = phi + walk[:, :1] / self.circ_cm[None, :] * 360.0
         lower = np.arange(28) >= 14  # the tendons slide under the lower band, less under the upper

@@ -6,6 +6,7 @@ import json
 import sys
 
 from .cliargs import COUNT, FRAMES, RATE_HZ, SPREAD
+from .info import RELAXED_FRAMES, RELAXED_MAX_SPREAD
 
 __all__ = ["register"]
 
@@ -26,8 +27,10 @@ def register(sub) -> None:
     p.add_argument(
         "--port", required=True, help="the band or glove: a device path, any pyserial URL, or sim:// for the emulator"
     )
-    p.add_argument("--frames", type=FRAMES, default=100, help="relaxed-arm scans to average, 1..4096")
-    p.add_argument("--max-spread", type=SPREAD, default=80, help="largest peak-to-peak counts allowed per channel")
+    p.add_argument("--frames", type=FRAMES, default=RELAXED_FRAMES, help="relaxed-arm scans to average, 1..4096")
+    p.add_argument(
+        "--max-spread", type=SPREAD, default=RELAXED_MAX_SPREAD, help="largest peak-to-peak counts allowed per channel"
+    )
     p.add_argument("--rate", type=RATE_HZ, default=None, help="Hz to scan at while capturing (default: the device's)")
     p.add_argument("--json", action="store_true", help="the baseline as JSON (id, frames, mean, spread)")
     p.set_defaults(func=cmd_baseline)

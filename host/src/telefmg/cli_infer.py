@@ -7,6 +7,7 @@ import sys
 
 from .cliargs import BASELINE_FRAMES, COUNT, RATE_HZ, SECONDS, SPREAD
 from .errors import ErrorCode, TeleFMGError
+from .info import RELAXED_FRAMES, RELAXED_MAX_SPREAD
 
 __all__ = ["register", "add_model_args", "start_band"]
 
@@ -22,10 +23,15 @@ def add_model_args(p) -> None:
     p.add_argument(
         "--baseline-frames",
         type=BASELINE_FRAMES,
-        default=60,
+        default=RELAXED_FRAMES,
         help="capture a baseline first (0: use the stored one)",
     )
-    p.add_argument("--max-spread", type=SPREAD, default=150, help="baseline refused if a channel moves more (counts)")
+    p.add_argument(
+        "--max-spread",
+        type=SPREAD,
+        default=RELAXED_MAX_SPREAD,
+        help="baseline refused if a channel moves more (counts)",
+    )
     p.add_argument("--duration", type=SECONDS, default=None, help="seconds (default: until Ctrl-C)")
 
 

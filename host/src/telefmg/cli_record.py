@@ -8,6 +8,7 @@ import time
 
 from .cliargs import BASELINE_FRAMES, RATE_HZ, SECONDS, SPREAD, number
 from .errors import ErrorCode, TeleFMGError
+from .info import RELAXED_FRAMES, RELAXED_MAX_SPREAD
 
 __all__ = ["register"]
 
@@ -39,10 +40,15 @@ def _recording_args(p) -> None:
     p.add_argument(
         "--baseline-frames",
         type=BASELINE_FRAMES,
-        default=100,
+        default=RELAXED_FRAMES,
         help="relaxed frames for the baseline (0: skip)",
     )
-    p.add_argument("--max-spread", type=SPREAD, default=80, help="baseline refused if a channel moves more (counts)")
+    p.add_argument(
+        "--max-spread",
+        type=SPREAD,
+        default=RELAXED_MAX_SPREAD,
+        help="baseline refused if a channel moves more (counts)",
+    )
     g = p.add_mutually_exclusive_group()
     g.add_argument("--append", action="store_true", help="add a session to an existing recording")
     g.add_argument("--force", action="store_true", help="overwrite an existing file")
@@ -158,15 +164,17 @@ def cmd_collect(args) -> int:
     state = {"phase": -1}
     total = args.phase_s * len(PROTOCOL_PHASES)
 
+    live = sys.stderr.isatty()  # a bar redrawn in place at a terminal; in a log, the phase lines only
+
     def on_tick(elapsed: float) -> None:
         k = min(int(elapsed // args.phase_s), len(PROTOCOL_PHASES) - 1)
         if k != state["phase"]:
             state["phase"] = k
-            print(f"\n[{k + 1}/{len(PROTOCOL_PHASES)}] {PROTOCOL_PHASES[k][1]}", file=sys.stderr)
-        done = int(30 * elapsed / total)
-        print(
-            f"\r  [{'#' * done}{'.' * (30 - done)}] {elapsed:5.0f}/{total:.0f} s", end="", file=sys.stderr, flush=True
-        )
+            print(f"\n[{k + 1}/{len(PROTOCOL_PHASES)}] {PROTOCOL_PHASES[k][1]}", file=sys.stderr, flush=True)
+        if live:
+            done = int(30 * elapsed / total)
+            bar = f"\r  [{'#' * done}{'.' * (30 - done)}] {elapsed:5.0f}/{total:.0f} s"
+            print(bar, end="", file=sys.stderr, flush=True)
 
     counts = _run_recording(args, total, on_tick)
     print(file=sys.stderr)

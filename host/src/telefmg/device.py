@@ -12,7 +12,7 @@ from collections.abc import Iterator
 from .channel import CommandChannel
 from .errors import ErrorCode, TeleFMGError
 from .frames import Frames
-from .info import Baseline, DeviceInfo, HostStats
+from .info import RELAXED_FRAMES, RELAXED_MAX_SPREAD, Baseline, DeviceInfo, HostStats
 from .link import Link, PortLost
 from .protocol import SUPPORTED_PROTOCOL_VERSIONS, DeviceKind, MsgType
 from .reader import Listener, StreamReader
@@ -120,7 +120,9 @@ class Device:
         self.channel.request(MsgType.STOP)
         self.rate_hz = self._reader.streaming_rate = None
 
-    def capture_baseline(self, frames: int = 100, max_spread: int = 80, timeout: float | None = None) -> Baseline:
+    def capture_baseline(
+        self, frames: int = RELAXED_FRAMES, max_spread: int = RELAXED_MAX_SPREAD, timeout: float | None = None
+    ) -> Baseline:
         """Relaxed-arm baseline over `frames` scans; TeleFMGError(BASELINE_REFUSED) if the arm moved."""
         rate = self.rate_hz or self.info.rate_default
         timeout = timeout or (frames / rate + 3.0)

@@ -8,7 +8,15 @@ import numpy as np
 
 from .protocol import DeviceKind, LinkKind, Message
 
-__all__ = ["Baseline", "DeviceInfo", "HostStats", "SensorPosition"]
+__all__ = ["Baseline", "DeviceInfo", "HostStats", "SensorPosition", "RELAXED_FRAMES", "RELAXED_MAX_SPREAD"]
+
+# The relaxed-arm baseline every command captures: 100 scans (2.5 s at 40 Hz), refused when a channel
+# moves more than 80 counts peak to peak. A relaxed arm on an FSR-400 behind the 4.7 kOhm divider moves
+# about 10 counts (12-bit ADC noise, sd ~2) plus pulse and breathing, a few % of the contact force, i.e.
+# about 20 counts at mid-scale (~700 counts per unit of log force there); 80 counts is an 11 % change of
+# force, and a finger's flexion moves the cells over it by hundreds.
+RELAXED_FRAMES = 100
+RELAXED_MAX_SPREAD = 80
 
 
 @dataclass(frozen=True)

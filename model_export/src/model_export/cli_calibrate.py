@@ -20,6 +20,7 @@ import numpy as np
 
 from telefmg.cliargs import SPREAD
 from telefmg.errors import ErrorCode, TeleFMGError
+from telefmg.info import RELAXED_MAX_SPREAD
 from telefmg.protocol import Flag
 
 __all__ = ["register", "checkpoint_for"]
@@ -50,7 +51,12 @@ def register(sub) -> None:
         help="a checkpoint (.pt), or an ONNX model beside its .pt; the shipped model if left out",
     )
     p.add_argument("--out", required=True, help="OUT.pt, OUT.window.onnx, OUT.step.onnx and OUT.json are written")
-    p.add_argument("--max-spread", type=SPREAD, default=150, help="baseline refused if a channel moves more (counts)")
+    p.add_argument(
+        "--max-spread",
+        type=SPREAD,
+        default=RELAXED_MAX_SPREAD,
+        help="baseline refused if a channel moves more (counts)",
+    )
     p.set_defaults(func=cmd_calibrate)
 
 

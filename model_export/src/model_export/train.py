@@ -175,10 +175,11 @@ def train_model(
         )
     best, best_state, bad, history = math.inf, copy.deepcopy(model.state_dict()), 0, []
     bar = None
-    if progress:
-        from tqdm import tqdm
+    done_steps = 0
+    if progress:  # a bar on a terminal, a plain line every few seconds in a log or a pipe
+        from telefmg.progress import Progress
 
-        bar = tqdm(total=tcfg.epochs * steps, desc=f"train {cfg.kind}", unit="step", leave=False)
+        bar = Progress(tcfg.epochs * steps, f"train {cfg.kind}", unit="step")
     for epoch in range(tcfg.epochs):
         model.train()
         if tcfg.freeze_batchnorm:
@@ -192,8 +193,9 @@ def train_model(
             loss.backward()
             opt.step()
             total += loss.item()
+            done_steps += 1
             if bar is not None:
-                bar.update(1)
+                bar.update_to(done_steps)
         val = _val_loss(model, cfg, val_sessions, norm, device) if val_sessions else total / steps
         if parallel:  # rank 0's figure decides for every worker, so all stop at the same epoch
             shared = torch.tensor([val], dtype=torch.float64, device=device)
@@ -202,8 +204,6 @@ def train_model(
         history.append(
             {"epoch": epoch, "train_loss": total / steps, "val_loss": val, "seconds": time.perf_counter() - t0}
         )
-        if bar is not None:
-            bar.set_postfix(val=f"{val:.3f}")
         if val < best - 1e-5:
             best, best_state, bad = val, copy.deepcopy(model.state_dict()), 0
         else:

@@ -50,7 +50,7 @@ def run_demo(
         check_against_device(runner.meta, band.info, rate)
         band.start(rate)
         print("demo: capturing the relaxed-arm baseline", file=sys.stderr)
-        band.capture_baseline(60, 150)
+        band.capture_baseline()  # the shared relaxed-arm defaults (telefmg.info)
         scenario = sim.scenario
         t0_dev = sim.devices["band"].t_s
         duration = scenario.duration_s - t0_dev
