@@ -21,20 +21,22 @@ def free_port() -> int:
         return s.getsockname()[1]
 
 
-async def _calibrate(port: int, out: Path) -> tuple[list[dict], dict, list[dict]]:
+async def _calibrate(port: int, token: str, name: str) -> tuple[list[dict], dict, list[dict]]:
     import aiohttp
 
     async with aiohttp.ClientSession() as session:
         for _ in range(200):
             try:
-                ws = await session.ws_connect(f"http://127.0.0.1:{port}/ws")
+                ws = await session.ws_connect(
+                    f"http://127.0.0.1:{port}/ws?token={token}", headers={"Origin": f"http://127.0.0.1:{port}"}
+                )
                 break
             except aiohttp.ClientError:
                 await asyncio.sleep(0.05)
         replies = []
         for bad in ("me.onnx", ""):  # refused at once, nothing started
-            await ws.send_json({"action": "calibrate", "out": bad})
-        await ws.send_json({"action": "calibrate", "out": str(out)})
+            await ws.send_json({"action": "calibrate", "name": bad})
+        await ws.send_json({"action": "calibrate", "name": name})
         seen: list[dict] = []
         while True:
             msg = json.loads((await ws.receive(timeout=120)).data)
@@ -53,14 +55,18 @@ def test_the_page_prompts_each_pose_and_then_runs_the_calibrated_model(tmp_path)
 
     port = free_port()
     p = subprocess.Popen(
-        CLI + ["view", "--http-port", str(port), "--port", "sim://?scenario=prompts&user=pop101&seed=5"],
+        CLI
+        + ["view", "--http-port", str(port), "--port", "sim://?scenario=prompts&user=pop101&seed=5"]
+        + ["--data-dir", str(tmp_path)],
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
     )
     try:
-        assert "http://127.0.0.1" in p.stdout.readline(), p.stderr.read()
-        seen, state, replies = asyncio.run(asyncio.wait_for(_calibrate(port, tmp_path / "me"), 200))
+        line = p.stdout.readline()
+        assert "http://127.0.0.1" in line, p.stderr.read()
+        token = line.split("?token=")[1].split()[0]
+        seen, state, replies = asyncio.run(asyncio.wait_for(_calibrate(port, token, "me"), 200))
     finally:
         p.terminate()
         p.wait(timeout=10)

@@ -34,12 +34,13 @@ def serve(args, http_port):
         CLI + ["view", "--http-port", str(http_port), *args], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
     )
     line = p.stdout.readline()
-    assert f"http://127.0.0.1:{http_port}/" in line, p.stderr.read()
+    assert f"http://127.0.0.1:{http_port}/?token=" in line, p.stderr.read()
+    url = line.split()[2]
     deadline = time.monotonic() + 10
     while True:  # listening: poll the port rather than trust the line's timing
         try:
             socket.create_connection(("127.0.0.1", http_port), timeout=1).close()
-            return p
+            return p, url
         except OSError:
             assert time.monotonic() < deadline, "the page's port never opened"
             time.sleep(0.05)
@@ -71,7 +72,8 @@ def page(tmp_path_factory):
     port = free_port()
     model = model_calibrated_long_ago(tmp_path_factory.mktemp("model"), 90)
     sim = f"sim://?seed=2&scenario=gestures&minutes=10&faults=disconnect={UNPLUG_AT_S}:0.6"
-    server = serve(["--port", sim, "--model", str(model)], port)
+    data = tmp_path_factory.mktemp("view-data")
+    server, url = serve(["--port", sim, "--model", str(model), "--data-dir", str(data)], port)
     opts = Options()
     for a in (
         "--headless=new",
@@ -83,9 +85,9 @@ def page(tmp_path_factory):
         opts.add_argument(a)
     opts.binary_location = CHROMIUM
     driver = webdriver.Chrome(service=Service(DRIVER), options=opts)
-    driver.get(f"http://127.0.0.1:{port}/")
+    driver.get(url)
     t0 = time.monotonic()
-    yield driver, f"http://127.0.0.1:{port}/", t0
+    yield driver, url, t0, data
     driver.quit()
     server.terminate()
     server.wait(timeout=10)
@@ -111,26 +113,41 @@ def cells(driver) -> list[str]:
 
 @needs_browser
 def test_a_model_calibrated_long_ago_shows_the_note_to_calibrate_again(page):
-    driver, _, _ = page
+    driver, *_ = page
     note = wait_for(lambda: text(driver, "model-note"))
     assert "calibrated 90 min ago" in note and "telefmg calibrate" in note
 
 
 @needs_browser
-def test_a_baseline_captured_while_relaxed_shows_its_new_id(page):
-    driver, _, t0 = page
-    wait_for(lambda: text(driver, "connected") == "connected" and len(cells(driver)) == 28)
-    before = text(driver, "baseline-id")
-    assert time.monotonic() - t0 < RELAX_S - 3  # the scenario's first seconds: the arm rests
-    driver.find_element("id", "btn-baseline").click()
-    wait_for(lambda: text(driver, "message").startswith("baseline "), timeout=5)
-    assert "captured" in text(driver, "message")
-    assert text(driver, "baseline-id").isdigit() and int(text(driver, "baseline-id")) > int(before.split()[0])
+def test_the_page_asks_to_relax_captures_a_baseline_and_only_then_shows_the_angles(page):
+    driver, *_ = page
+    seen = []  # (rest phase, its text, seconds left, baseline id, angles greyed, hand drawn live)
+    deadline = time.monotonic() + 15
+    while time.monotonic() < deadline and not (seen and seen[-1][0] == "ready"):
+        rest = driver.find_element("id", "rest").get_attribute("class").split()[-1]
+        angles_grey = "stale" in driver.find_element("id", "angles").get_attribute("class")
+        live = driver.find_element("id", "hand").get_attribute("data-live")
+        seen.append(
+            (rest, text(driver, "rest-text"), text(driver, "rest-left"), text(driver, "baseline-id"), angles_grey, live)
+        )
+        time.sleep(0.1)
+    phases = [s[0] for s in seen]
+    assert "relax" in phases and "capturing" in phases and phases[-1] == "ready", seen
+    before = next(s for s in seen if s[0] == "relax")  # before the capture: asked to relax, a countdown
+    assert "relax your arm" in before[1] and before[2].endswith(" s")
+    assert before[3].endswith("(none captured)") and before[4] and before[5] == "0"
+    during = next(s for s in seen if s[0] == "capturing")
+    assert "keep the arm still" in during[1] and during[4]  # still greyed while capturing
+    assert "no baseline yet" in text(driver, "warming") or seen[-1][0] == "ready"
+    after = seen[-1]
+    assert after[1].startswith("baseline ") and after[3].isdigit() and int(after[3]) >= 1
+    wait_for(lambda: "stale" not in driver.find_element("id", "angles").get_attribute("class"))
+    assert "no baseline" not in text(driver, "warming")
 
 
 @needs_browser
 def test_the_grid_follows_the_arm_and_the_counter_keeps_the_rate(page):
-    driver, _, t0 = page
+    driver, _, t0, _ = page
     # frames after the baseline: a relaxed arm reads near 0 (before it, raw counts of ~1000-2000)
     wait_for(lambda: all(abs(float(v)) < 300 for v in cells(driver)), timeout=5)
     f0, tf0 = int(text(driver, "frames")), time.monotonic()
@@ -150,7 +167,7 @@ def test_the_grid_follows_the_arm_and_the_counter_keeps_the_rate(page):
 
 @needs_browser
 def test_a_baseline_refused_while_moving_says_which_channel_moved_and_the_angles_move(page):
-    driver, _, _ = page
+    driver, *_ = page
     driver.find_element("id", "btn-baseline").click()
     message = wait_for(lambda: text(driver, "message") if "refused" in text(driver, "message") else "", timeout=5)
     assert "the arm moved during capture: channel" in message and "spread" in message
@@ -162,14 +179,14 @@ def test_a_baseline_refused_while_moving_says_which_channel_moved_and_the_angles
 
 
 @needs_browser
-def test_a_recording_started_from_the_page_is_a_readable_file(page, tmp_path):
+def test_a_recording_started_from_the_page_is_a_readable_file(page):
     from telefmg.recording_reader import list_sessions, load_session, open_recording
 
-    driver, _, _ = page
-    out = tmp_path / "from_page.h5"
+    driver, _, _, data = page
+    out = data / "from_page.h5"  # a plain name from the page lands in the view's data folder
     field = driver.find_element("id", "rec-path")
     field.clear()
-    field.send_keys(str(out))
+    field.send_keys(out.name)
     driver.find_element("id", "btn-rec-start").click()
     wait_for(lambda: "recording" in text(driver, "rec-status") and "frames" in text(driver, "rec-status"))
     time.sleep(2.0)
@@ -184,7 +201,7 @@ def test_a_recording_started_from_the_page_is_a_readable_file(page, tmp_path):
 
 @needs_browser
 def test_an_unplug_shows_as_a_reconnect_and_two_tabs_watch(page):
-    driver, url, t0 = page
+    driver, url, t0, _ = page
     driver.switch_to.new_window("tab")
     driver.get(url)
     wait_for(lambda: text(driver, "connected") == "connected")
@@ -198,12 +215,12 @@ def test_an_unplug_shows_as_a_reconnect_and_two_tabs_watch(page):
 
 
 @needs_browser
-def test_calibrate_shows_the_rest_prompt_with_its_countdown(page, tmp_path):
+def test_calibrate_shows_the_rest_prompt_with_its_countdown(page):
     # the whole timeline and the fit are checked over the WebSocket (test_guided.py); here, the page
-    driver, _, _ = page
+    driver, *_ = page
     field = driver.find_element("id", "calib-out")
     field.clear()
-    field.send_keys(str(tmp_path / "me"))
+    field.send_keys("me")
     driver.find_element("id", "btn-calibrate").click()
     shown = wait_for(lambda: text(driver, "calib-text") if text(driver, "calib-text").startswith("REST") else "")
     assert "forearm still" in shown and text(driver, "calib-left").endswith(" s")
@@ -215,14 +232,16 @@ def test_view_refuses_a_busy_http_port_a_busy_band_and_a_model_for_another_grid(
     band_pty = sim.stdout.readline().split(": ")[1].strip()
     glove_pty = sim.stdout.readline().split(": ")[1].strip()
     port = free_port()
-    first = serve(["--port", band_pty, "--model", "none"], port)
+    first, _ = serve(["--port", band_pty, "--model", "none", "--data-dir", str(tmp_path)], port)
     try:
         for args, words in (
             (["--port", "sim://?minutes=1", "--http-port", str(port)], "http port"),
             (["--port", band_pty, "--model", "none", "--http-port", str(free_port())], "busy"),
             (["--port", glove_pty, "--http-port", str(free_port())], "grid 4x7 vs device 2x5"),
         ):
-            r = subprocess.run(CLI + ["view", *args], capture_output=True, text=True, timeout=20)
+            r = subprocess.run(
+                CLI + ["view", "--data-dir", str(tmp_path), *args], capture_output=True, text=True, timeout=20
+            )
             assert r.returncode != 0 and len(r.stderr.strip().splitlines()) == 1 and words in r.stderr, r.stderr
     finally:
         first.terminate()

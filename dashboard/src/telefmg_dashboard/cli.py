@@ -29,7 +29,29 @@ def register(sub) -> None:
         "--rate", type=RATE_HZ, default=None, help="Hz to stream at (default: the model's, else the device's)"
     )
     p.add_argument("--http-port", type=whole(1, 65535, "a TCP port"), default=8050, help="the page's port")
-    p.add_argument("--host", default="127.0.0.1", help="address to serve on (loopback unless you say otherwise)")
+    p.add_argument(
+        "--host",
+        default="127.0.0.1",
+        help="address to serve on (loopback unless you say otherwise: then anyone who reaches it and has the "
+        "token controls the band)",
+    )
+    p.add_argument(
+        "--data-dir",
+        default="telefmg-view",
+        help="the one folder the page records and calibrates into (created; names from the page are plain "
+        "file names inside it)",
+    )
+    p.add_argument(
+        "--max-recording-mb",
+        type=whole(1, 1 << 20, "a size in MB"),
+        default=1024,
+        help="a recording stops at this size",
+    )
+    p.add_argument(
+        "--no-token",
+        action="store_true",
+        help="serve without the per-run token (a kiosk); any local program may then drive the band",
+    )
     p.set_defaults(func=cmd_view)
 
 
@@ -47,7 +69,28 @@ def _check_http_port(host: str, port: int) -> None:
             raise TeleFMGError(ErrorCode.BAD_ARGUMENT, f"cannot serve on {host}:{port}: {e.strerror}") from None
 
 
+def _access(args):
+    from .access import Access, is_loopback, new_token
+
+    loopback = is_loopback(args.host)
+    if args.no_token and not loopback:
+        raise TeleFMGError(
+            ErrorCode.BAD_ARGUMENT, f"--no-token serves only on loopback; on {args.host} the token is required"
+        )
+    if not loopback:
+        print(
+            f"telefmg view: warning: serving on {args.host}, not loopback: anyone who reaches this address "
+            "and has the token controls the band",
+            file=sys.stderr,
+        )
+    if args.no_token:
+        print("telefmg view: warning: --no-token: any program on this machine may drive the band", file=sys.stderr)
+    return Access(None if args.no_token else new_token(), loopback_only=loopback)
+
+
 def cmd_view(args) -> int:
+    from pathlib import Path
+
     from aiohttp import web
 
     from telefmg import open as open_device
@@ -57,6 +100,12 @@ def cmd_view(args) -> int:
     from .server import make_app
 
     _check_http_port(args.host, args.http_port)
+    access = _access(args)
+    data_dir = Path(args.data_dir).resolve()
+    try:
+        data_dir.mkdir(parents=True, exist_ok=True)
+    except OSError as e:
+        raise TeleFMGError(ErrorCode.BAD_ARGUMENT, f"--data-dir {args.data_dir}: {e.strerror}") from None
     model_path = None if args.model == "none" else str(args.model or default_model_path())
     runner = None if model_path is None else make_runner(model_path)
     band = open_device(args.port)  # batched reads: the page redraws at 30 Hz, whatever the stream rate
@@ -71,11 +120,14 @@ def cmd_view(args) -> int:
         if args.glove:
             glove = open_device(args.glove)
             glove.start(min(rate, glove.info.rate_max))
-        monitor = Monitor(band, runner, glove, model_path)
+        monitor = Monitor(band, runner, glove, model_path, max_recording_bytes=args.max_recording_mb << 20)
         band.start(rate)
-        print(f"telefmg view: http://{args.host}:{args.http_port}/ (Ctrl-C to stop)", flush=True)
+        query = "" if access.token is None else f"?token={access.token}"
+        print(f"telefmg view: http://{args.host}:{args.http_port}/{query} (Ctrl-C to stop)", flush=True)
+        print(f"telefmg view: recordings and calibrations go to {data_dir}", file=sys.stderr)
+        monitor.startup.start()  # relax, then the baseline, with its countdown on the page
         web.run_app(
-            make_app(monitor, args.hand),
+            make_app(monitor, access, data_dir, args.hand),
             host=args.host,
             port=args.http_port,
             print=None,

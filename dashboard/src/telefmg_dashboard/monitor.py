@@ -13,11 +13,13 @@ from dataclasses import dataclass
 from telefmg import Device, Frames, TeleFMGError
 from telefmg.glove import nominal_calibration
 from telefmg.inference import stale_calibration_note
+from telefmg.info import RELAXED_FRAMES, RELAXED_MAX_SPREAD
 from telefmg.joints import JOINT_NAMES
 from telefmg.protocol import ADC_MAX, Flag
 from telefmg.recording import RecordingWriter
 
 from .guided import GuidedCalibration
+from .startup import StartupBaseline
 
 __all__ = ["Monitor", "Recording"]
 
@@ -31,14 +33,25 @@ class Recording:
     path: str
     writer: RecordingWriter
     frames: int = 0
+    max_frames: int = 0  # the size cap, in frames
+    stopped_why: str = ""
     queue: queue.Queue | None = None
     thread: threading.Thread | None = None
 
 
 class Monitor:
-    def __init__(self, band: Device, runner=None, glove: Device | None = None, model_path: str | None = None) -> None:
+    def __init__(
+        self,
+        band: Device,
+        runner=None,
+        glove: Device | None = None,
+        model_path: str | None = None,
+        max_recording_bytes: int = 1 << 30,
+    ) -> None:
         self.band, self.runner, self.glove = band, runner, glove
+        self.max_recording_bytes = max_recording_bytes
         self.lock = threading.Lock()
+        self.capture_lock = threading.Lock()  # one baseline capture at a time: start-up, button, calibration
         self.latest: Frames | None = None
         self.strip: deque = deque(maxlen=int(STRIP_S * STRIP_HZ))  # (index, t, calibrated row)
         self._strip_n = 0  # points ever added: a page asks for those after the last it has
@@ -52,6 +65,7 @@ class Monitor:
         self.last_error = ""
         self._cal = nominal_calibration()
         self.guided = GuidedCalibration(self, model_path)  # always from the model given at start: no compounding
+        self.startup = StartupBaseline(self)
         band.add_listener(self._on_band)
         if glove is not None:
             glove.add_listener(self._on_glove)
@@ -141,7 +155,8 @@ class Monitor:
             # re-read each time: a calibration fresh when the page opened goes stale while it is watched
             "model_note": None if self.runner is None else stale_calibration_note(self.runner.meta),
             "glove_angles": glove,
-            "recording": None if rec is None else {"path": rec.path, "frames": rec.frames},
+            "rest": self.startup.state(),
+            "recording": None if rec is None else {"path": rec.path, "frames": rec.frames, "note": rec.stopped_why},
             "error": self.last_error,
             "calibration": self.guided.state(),
         }
@@ -155,9 +170,10 @@ class Monitor:
             return {"ok": False, "error": str(e)}
 
     def _command(self, cmd: dict) -> dict:
-        action = cmd.get("action")
+        """A command validated by access.validate_command: known action, typed fields, paths in the data folder."""
+        action = cmd["action"]
         if action == "start":
-            rate = self.band.start(int(cmd.get("rate") or self.band.info.rate_default))
+            rate = self.band.start(cmd.get("rate") or self.band.info.rate_default)
             if self.runner is not None:
                 self.runner.reset()
             return {"ok": True, "rate": rate}
@@ -165,20 +181,25 @@ class Monitor:
             self.band.stop()
             return {"ok": True}
         if action == "baseline":
-            base = self.capture_baseline(int(cmd.get("frames", 60)), int(cmd.get("max_spread", 150)))
+            self.startup.cancel()
+            base = self.capture_baseline()
             self.last_error = ""
             return {"ok": True, "id": base.id}
         if action == "record_start":
-            return self.record_start(str(cmd.get("path") or ""))
+            return self.record_start(cmd["path"])
         if action == "record_stop":
             return self.record_stop()
         if action == "calibrate":
-            return self.guided.start(str(cmd.get("out") or ""))
-        return {"ok": False, "error": f"unknown action {action!r}"}
+            self.startup.cancel()  # the calibration captures its own baseline in its rest
+            return self.guided.start(cmd["out"])
+        raise AssertionError(f"unvalidated action {action!r}")
 
-    def capture_baseline(self, frames: int, max_spread: int):
-        base = self.band.capture_baseline(frames, max_spread)
+    def capture_baseline(self, frames: int = RELAXED_FRAMES, max_spread: int = RELAXED_MAX_SPREAD):
+        with self.capture_lock:
+            base = self.band.capture_baseline(frames, max_spread)
         self.baseline_t = time.time()
+        if self.runner is not None:  # its history was read against the old baseline (or none)
+            self.runner.reset()
         return base
 
     def record_start(self, path: str) -> dict:
@@ -191,7 +212,8 @@ class Monitor:
         b = self.band.baseline
         if b.valid:
             writer.write_baseline(b.id, b.mean, b.spread)
-        rec = Recording(path, writer, queue=queue.Queue())
+        per_frame = 4 * len(info.sensors) * 3 + 32  # raw, calibrated and their timing, as stored (bound)
+        rec = Recording(path, writer, max_frames=max(1, self.max_recording_bytes // per_frame), queue=queue.Queue())
         rec.thread = threading.Thread(target=self._write_loop, args=(rec,), daemon=True, name="dashboard-rec")
         rec.thread.start()
         with self.lock:
@@ -204,8 +226,12 @@ class Monitor:
             frames = rec.queue.get()
             if frames is None:
                 return
+            if rec.frames >= rec.max_frames:
+                continue  # at the cap (to within one batch): record_stop closes the file with what it holds
             rec.writer.write_frames("band", frames)
             rec.frames += len(frames)
+            if rec.frames >= rec.max_frames:
+                rec.stopped_why = f"stopped at the size cap ({self.max_recording_bytes >> 20} MB, --max-recording-mb)"
 
     def record_stop(self) -> dict:
         with self.lock:

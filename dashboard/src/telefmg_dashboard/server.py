@@ -1,26 +1,49 @@
 """The web layer: aiohttp serves the page and its assets from this package (nothing from a CDN) and a
 WebSocket per tab. Every tab gets the same snapshot at the display rate; commands from a tab run in a
-worker thread so the event loop never waits on the device."""
+worker thread so the event loop never waits on the device. The page itself holds nothing; the state and
+the socket are served only to the page's own origin with the run's token (access.py), and each command
+is validated before it runs: a bad one gets a reply and one log line, and the socket stays open."""
 
 from __future__ import annotations
 
 import asyncio
 import json
+import logging
 from importlib import resources
+from pathlib import Path
 
 from aiohttp import WSMsgType, web
 
+from .access import Access, CommandError, validate_command
 from .monitor import Monitor
 
 __all__ = ["make_app", "DISPLAY_HZ"]
 
 DISPLAY_HZ = 30.0  # what the page redraws at; the device may stream at 1 kHz
 STATIC = resources.files("telefmg_dashboard") / "static"
+log = logging.getLogger("telefmg.view")
 
 
-def make_app(monitor: Monitor, hand: str = "allegro") -> web.Application:
+def make_app(monitor: Monitor, access: Access, data_dir: Path, hand: str = "allegro") -> web.Application:
     app = web.Application()
     app["monitor"], app["hand"], app["sockets"], app["seeded"] = monitor, hand, set(), set()
+    rate_max = min(monitor.band.info.rate_max, monitor.band.info.rate_link_max)
+
+    def check(request: web.Request) -> None:
+        why = access.refusal(request.host, request.headers.get("Origin"), request.query.get("token"))
+        if why is not None:
+            log.warning("telefmg view: refused %s from %s: %s", request.path, request.remote, why)
+            raise web.HTTPForbidden(text=why)
+
+    async def run(text: str) -> tuple[dict, str | None]:
+        try:
+            cmd = validate_command(json.loads(text), rate_max, data_dir)
+        except (ValueError, CommandError) as e:  # JSONDecodeError is a ValueError
+            why = str(e) if isinstance(e, CommandError) else f"not JSON: {e}"
+            log.warning("telefmg view: command refused: %s", why)
+            return {"ok": False, "error": why}, None
+        reply = await asyncio.get_running_loop().run_in_executor(None, monitor.command, cmd)
+        return reply, cmd["action"]
 
     async def index(_: web.Request) -> web.Response:
         return web.Response(text=(STATIC / "index.html").read_text(), content_type="text/html")
@@ -32,19 +55,22 @@ def make_app(monitor: Monitor, hand: str = "allegro") -> web.Application:
         kind = "application/javascript" if name.endswith(".js") else "text/css"
         return web.Response(text=(STATIC / name).read_text(), content_type=kind)
 
-    async def state(_: web.Request) -> web.Response:
+    async def state(request: web.Request) -> web.Response:
+        check(request)
         return web.json_response({**monitor.snapshot(), "hand": hand})
 
     async def socket(request: web.Request) -> web.WebSocketResponse:
-        ws = web.WebSocketResponse(heartbeat=10)
+        check(request)  # before the upgrade: a refused caller gets a 403 and no state
+        ws = web.WebSocketResponse(heartbeat=10, max_msg_size=64 * 1024)
         await ws.prepare(request)
         app["sockets"].add(ws)
         try:
             async for msg in ws:
                 if msg.type == WSMsgType.TEXT:
-                    cmd = json.loads(msg.data)
-                    reply = await asyncio.get_running_loop().run_in_executor(None, monitor.command, cmd)
-                    await ws.send_json({"reply": reply, "action": cmd.get("action")})
+                    reply, action = await run(msg.data)
+                    await ws.send_json({"reply": reply, "action": action})
+                elif msg.type == WSMsgType.BINARY:
+                    await ws.send_json({"reply": {"ok": False, "error": "commands are JSON text"}, "action": None})
         finally:
             app["sockets"].discard(ws)
             app["seeded"].discard(ws)

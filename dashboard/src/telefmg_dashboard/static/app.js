@@ -28,9 +28,10 @@ function color(v, lo, hi) {  // blue (low) -> white -> red (high)
 
 function drawHeatmap(s) {
   if (!s.frame) return;
-  const raw = $("mode-raw").checked;
+  // before a baseline the calibrated values are raw counts: drawn as raw, scaled to what they show
+  const raw = $("mode-raw").checked || !s.device.baseline_valid;
   const values = raw ? s.frame.raw : s.frame.calibrated;
-  const [lo, hi] = raw ? [0, 4095] : [-400, 400];
+  const [lo, hi] = raw ? [Math.min(...values), Math.max(...values)] : [-400, 400];
   if ($("heatmap").children.length !== values.length) buildHeatmap(s.grid[0], s.grid[1]);
   for (const cell of $("heatmap").children) {
     const ch = Number(cell.dataset.ch);
@@ -94,7 +95,11 @@ function drawAngles(s) {
         `<span class="pred-v">-</span><span class="glove-v"></span></div>`);
     }
   }
-  setText("warming", s.angles === null ? "(no model)" : s.warming_up ? "(warming up: history not full yet)" : "");
+  const noBaseline = !s.device.baseline_valid;
+  setText("warming", s.angles === null ? "(no model)" : noBaseline ?
+    "(no baseline yet: the model reads baseline-subtracted pressure, so these mean nothing until one is captured)" :
+    s.warming_up ? "(warming up: history not full yet)" : "");
+  box.classList.toggle("stale", noBaseline);
   setText("model-note", s.model_note || "");
   [...box.children].forEach((row, i) => {
     const a = s.angles ? s.angles[i] : null, g = s.glove_angles ? s.glove_angles[i] : null;
@@ -113,6 +118,7 @@ function drawHand(s) {
   const cv = $("hand"), ctx = cv.getContext("2d");
   ctx.clearRect(0, 0, cv.width, cv.height);
   setText("hand-name", s.hand);
+  cv.dataset.live = s.angles && !s.warming_up && s.device.baseline_valid ? "1" : "0";  // grey until it means something
   const fingers = s.hand === "allegro" ? FINGERS.slice(0, 4) : FINGERS;
   const angles = s.angles || new Array(10).fill(0);
   fingers.forEach(([name, lengths], k) => {
@@ -121,7 +127,8 @@ function drawHand(s) {
     const joints = name === "thumb" ? [mcp, pip] : [mcp, pip, (2 / 3) * pip];
     let x = 40 + k * (cv.width - 60) / fingers.length, y = cv.height - 30, dir = -Math.PI / 2;  // pointing up
     ctx.fillStyle = "#90a4ae"; ctx.fillRect(x - 14, y, 28, 18);  // the palm's edge
-    ctx.lineWidth = 9; ctx.lineCap = "round"; ctx.strokeStyle = s.warming_up ? "#bdbdbd" : "#37474f";
+    ctx.lineWidth = 9; ctx.lineCap = "round";
+    ctx.strokeStyle = cv.dataset.live === "1" ? "#37474f" : "#bdbdbd";
     lengths.forEach((len, i) => {
       dir += (joints[i] * Math.PI) / 180;  // flexion turns the finger toward the palm side
       const nx = x + len * 1.6 * Math.cos(dir), ny = y + len * 1.6 * Math.sin(dir);
@@ -130,6 +137,13 @@ function drawHand(s) {
     });
     ctx.fillStyle = "#333"; ctx.font = "11px sans-serif"; ctx.fillText(name, 40 + k * (cv.width - 60) / fingers.length - 14, cv.height - 2);
   });
+}
+
+function drawRest(s) {
+  const r = s.rest || { phase: "off" };
+  $("rest").className = `calib rest ${r.phase}`;
+  setText("rest-text", r.text || "");
+  setText("rest-left", r.left_s === undefined ? "" : `${Math.ceil(r.left_s)} s`);
 }
 
 function drawCalibration(s) {
@@ -141,13 +155,16 @@ function drawCalibration(s) {
 
 function draw() {
   if (!state) return;
-  drawHeatmap(state); drawStrip(state); drawLink(state); drawAngles(state); drawHand(state); drawCalibration(state);
+  drawHeatmap(state); drawStrip(state); drawLink(state); drawAngles(state); drawHand(state); drawRest(state);
+  drawCalibration(state);
 }
 
 function send(cmd) { if (ws && ws.readyState === 1) ws.send(JSON.stringify(cmd)); }
 
+const TOKEN = new URLSearchParams(location.search).get("token") || "";  // from the URL telefmg view printed
+
 function connect() {
-  ws = new WebSocket(`ws://${location.host}/ws`);
+  ws = new WebSocket(`ws://${location.host}/ws?token=${encodeURIComponent(TOKEN)}`);
   ws.onmessage = (ev) => {
     const msg = JSON.parse(ev.data);
     if (msg.state) {
@@ -168,14 +185,14 @@ function connect() {
       }
     }
   };
-  ws.onclose = () => { setText("connected", "server gone"); setTimeout(connect, 1000); };
+  ws.onclose = () => { setText("connected", "server gone (or refused: open the URL telefmg view printed)"); setTimeout(connect, 1000); };
 }
 
 $("btn-start").onclick = () => send({ action: "start", rate: Number($("rate-input").value) });
 $("btn-stop").onclick = () => send({ action: "stop" });
 $("btn-baseline").onclick = () => send({ action: "baseline" });
-$("btn-rec-start").onclick = () => { $("rec-status").dataset.last = ""; send({ action: "record_start", path: $("rec-path").value }); };
+$("btn-rec-start").onclick = () => { $("rec-status").dataset.last = ""; send({ action: "record_start", name: $("rec-path").value }); };
 $("btn-rec-stop").onclick = () => send({ action: "record_stop" });
-$("btn-calibrate").onclick = () => send({ action: "calibrate", out: $("calib-out").value });
+$("btn-calibrate").onclick = () => send({ action: "calibrate", name: $("calib-out").value });
 $("mode-raw").onchange = draw;
 connect();
