@@ -7,6 +7,7 @@ import json
 import os
 import subprocess
 import sys
+import tempfile
 import time
 from pathlib import Path
 
@@ -360,15 +361,20 @@ def bench_view() -> None:
             "1000",
             "--http-port",
             str(http),
+            "--data-dir",
+            tempfile.mkdtemp(prefix="telefmg-bench-view-"),
         ],
         stdout=subprocess.PIPE,
         text=True,
     )
-    view.stdout.readline()
+    token = view.stdout.readline().split("?token=")[1].split()[0]  # the URL the view prints
     _wait_http(http)
 
     async def watch(seconds: float) -> tuple[int, dict]:
-        async with aiohttp.ClientSession() as session, session.ws_connect(f"http://127.0.0.1:{http}/ws") as ws:
+        async with (
+            aiohttp.ClientSession() as session,
+            session.ws_connect(f"http://127.0.0.1:{http}/ws?token={token}") as ws,
+        ):
             n, last, t_end = 0, {}, time.monotonic() + seconds
             while time.monotonic() < t_end:
                 msg = await ws.receive(timeout=2)
