@@ -40,3 +40,15 @@ def test_a_study_scores_every_variant_on_the_same_sessions_and_pairs_them(monkey
         assert len(r["per_session_deg"]) == 2 and np.isfinite(r["mean_deg"])
     assert rows["mean"]["epochs"] == 0 and "| mean |" in md
     assert rows["FC-NN"]["mean_deg"] < rows["mean"]["mean_deg"]  # the data has signal, the network finds it
+
+
+def test_the_cli_names_every_study_without_importing_torch():
+    import subprocess
+    import sys
+
+    from model_export.cli_study import STUDY_NAMES
+    from model_export.study import STUDIES
+
+    assert list(STUDY_NAMES) == sorted(STUDIES)
+    probe = "import sys, telefmg.cli; telefmg.cli.build_parser(); print('torch' in sys.modules)"
+    assert subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True).stdout.strip() == "False"

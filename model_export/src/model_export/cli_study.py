@@ -2,12 +2,15 @@
 
 from __future__ import annotations
 
-__all__ = ["register"]
+__all__ = ["register", "STUDY_NAMES"]
+
+# study.STUDIES' keys, named here so that building the CLI does not import torch (1 s of every command);
+# tests/models/test_study.py holds the two equal
+STUDY_NAMES = ("augment", "tcn")
 
 
 def register(sub) -> None:
     from .cli_common import data_args, train_args
-    from .study import STUDIES
 
     p = sub.add_parser(
         "study",
@@ -19,7 +22,7 @@ def register(sub) -> None:
     )
     data_args(p, test_default=5)
     train_args(p)
-    p.add_argument("--study", required=True, choices=sorted(STUDIES), help="which variants")
+    p.add_argument("--study", required=True, choices=STUDY_NAMES, help="which variants")
     p.add_argument("--out", required=True, help="directory for the JSON and the table")
     p.set_defaults(func=cmd_study)
 
