@@ -16,7 +16,38 @@ def pytest_addoption(parser):
     )
 
 
+# Suites that measure rates, latencies or real-time timelines: under pytest-xdist (make test runs two
+# workers) they all go to one worker, one after another, so no two of them share the machine.
+REALTIME = {
+    "dashboard/test_view.py",
+    "dashboard/test_view_access.py",
+    "dashboard/test_guided.py",
+    "device/test_band.py",
+    "hil_sim/test_bluetooth_link.py",
+    "hil_sim/test_e2e_stream.py",
+    "hil_sim/test_faults.py",
+    "hil_sim/test_noisy_line.py",
+    "hil_sim/test_sim_url.py",
+    "host/test_cli_polish.py",
+    "host/test_device.py",
+    "host/test_recording.py",
+    "host/test_timesync.py",
+    "host/test_wire_sync.py",
+    "teleop/test_cli_teleop.py",
+    "teleop/test_inference.py",
+    "teleop/test_lsl.py",
+}
+
+ONE_WORKER = {"packaging/test_wheels.py", "models/test_training.py", "models/test_distributed.py"}
+
+
 def pytest_collection_modifyitems(config, items):
+    for item in items:
+        rel = Path(str(item.fspath)).relative_to(REPO / "tests").as_posix()
+        if rel in REALTIME:
+            item.add_marker(pytest.mark.xdist_group("realtime"))
+        elif rel in ONE_WORKER:  # a module fixture too costly to build on two workers
+            item.add_marker(pytest.mark.xdist_group(rel))
     if config.getoption("--port") is None:
         return
     skip = pytest.mark.skip(reason="needs the emulator's own handle; --port runs on a real band")

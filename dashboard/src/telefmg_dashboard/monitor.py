@@ -4,11 +4,9 @@ run here too. Frames are not copied per frame for the page: it samples the newes
 
 from __future__ import annotations
 
-import queue
 import threading
 import time
 from collections import deque
-from dataclasses import dataclass
 
 from telefmg import Device, Frames, TeleFMGError
 from telefmg.glove import nominal_calibration
@@ -16,27 +14,16 @@ from telefmg.inference import stale_calibration_note
 from telefmg.info import RELAXED_FRAMES, RELAXED_MAX_SPREAD
 from telefmg.joints import JOINT_NAMES
 from telefmg.protocol import ADC_MAX, Flag
-from telefmg.recording import RecordingWriter
 
 from .guided import GuidedCalibration
+from .recorder import Recording
 from .startup import StartupBaseline
 
-__all__ = ["Monitor", "Recording"]
+__all__ = ["Monitor"]
 
 STRIP_S = 10.0  # seconds of the strip chart
 STRIP_HZ = 50.0  # its resolution: one point per 20 ms, whatever the stream rate
 SATURATED = ADC_MAX - 15  # counts: a cell drawn as saturated (firmware board.hpp kSaturationThreshold)
-
-
-@dataclass
-class Recording:
-    path: str
-    writer: RecordingWriter
-    frames: int = 0
-    max_frames: int = 0  # the size cap, in frames
-    stopped_why: str = ""
-    queue: queue.Queue | None = None
-    thread: threading.Thread | None = None
 
 
 class Monitor:
@@ -87,8 +74,8 @@ class Monitor:
             if angles is not None:
                 self.angles, self.warming_up = [float(a) for a in angles], bool(runner.warming_up)
             rec = self.recording
-        if rec is not None and rec.queue is not None:
-            rec.queue.put(frames)  # written by the recording's own thread, not here
+        if rec is not None:
+            rec.put(frames)  # written by the recording's own thread, not here
 
     def _on_glove(self, frames: Frames) -> None:
         angles = self._cal.apply(frames.raw[-1:])[0]
@@ -205,44 +192,15 @@ class Monitor:
     def record_start(self, path: str) -> dict:
         if self.recording is not None:
             return {"ok": False, "error": f"already recording to {self.recording.path}"}
-        if not path.endswith(".h5"):
-            return {"ok": False, "error": "name the recording FILE.h5"}
-        info = self.band.info
-        writer = RecordingWriter(path, band_info=info.as_dict(), rate_hz=self.band.rate_hz or 0)
-        b = self.band.baseline
-        if b.valid:
-            writer.write_baseline(b.id, b.mean, b.spread)
-        per_frame = 4 * len(info.sensors) * 3 + 32  # raw, calibrated and their timing, as stored (bound)
-        rec = Recording(path, writer, max_frames=max(1, self.max_recording_bytes // per_frame), queue=queue.Queue())
-        rec.thread = threading.Thread(target=self._write_loop, args=(rec,), daemon=True, name="dashboard-rec")
-        rec.thread.start()
+        rec = Recording(path, self.band, self.max_recording_bytes)
         with self.lock:
             self.recording = rec
         return {"ok": True, "path": path}
 
-    def _write_loop(self, rec: Recording) -> None:
-        assert rec.queue is not None
-        while True:
-            frames = rec.queue.get()
-            if frames is None:
-                return
-            if rec.frames >= rec.max_frames:
-                continue  # at the cap (to within one batch): record_stop closes the file with what it holds
-            rec.writer.write_frames("band", frames)
-            rec.frames += len(frames)
-            if rec.frames >= rec.max_frames:
-                rec.stopped_why = f"stopped at the size cap ({self.max_recording_bytes >> 20} MB, --max-recording-mb)"
-
     def record_stop(self) -> dict:
         with self.lock:
             rec, self.recording = self.recording, None
-        if rec is None:
-            return {"ok": False, "error": "not recording"}
-        assert rec.queue is not None and rec.thread is not None
-        rec.queue.put(None)
-        rec.thread.join()
-        rec.writer.close()
-        return {"ok": True, "path": rec.path, "frames": rec.frames}
+        return {"ok": False, "error": "not recording"} if rec is None else rec.close()
 
     def close(self) -> None:
         if self.recording is not None:

@@ -6,7 +6,7 @@ __all__ = ["register", "STUDY_NAMES"]
 
 # study.STUDIES' keys, named here so that building the CLI does not import torch (1 s of every command);
 # tests/models/test_study.py holds the two equal
-STUDY_NAMES = ("augment", "tcn")
+STUDY_NAMES = ("augment", "combined", "tcn")
 
 
 def register(sub) -> None:
