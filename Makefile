@@ -40,8 +40,12 @@ $(BUILD)/firmware_tests: $(CORE_SRC) $(wildcard firmware/core/*.hpp) $(wildcard 
 test-firmware: $(BUILD)/firmware_tests  ## C++ core tests under ASan/UBSan
 	$(BUILD)/firmware_tests
 
+# Three workers on two cores: many tests wait on the emulator's real time. The suites that measure
+# rates or follow real-time timelines share one worker, one after another (tests/conftest.py); one
+# intra-op thread per worker so the workers do not fight over the cores.
+TEST_WORKERS ?= 3
 test-python: setup native  ## pytest: codec, emulator, driver, models, teleop, packaging, end to end
-	$(VENV)/bin/pytest -q tests --ignore=tests/qemu
+	OMP_NUM_THREADS=1 $(VENV)/bin/pytest -q tests --ignore=tests/qemu -n $(TEST_WORKERS) --dist loadgroup
 
 PY_PKGS := host:telefmg hil_sim:hil_sim model_export:model_export teleop:teleop dashboard:telefmg_dashboard
 PY_SRC := host/src/telefmg hil_sim/src/hil_sim model_export/src/model_export teleop/src/teleop dashboard/src/telefmg_dashboard
@@ -64,7 +68,10 @@ system-deps-test:  ## the Debian packages make test needs (tools/system-deps.sh)
 system-deps-demo:  ## the Debian packages make demo needs, installed when run as root
 	PY=$(PY) tools/system-deps.sh demo
 
-test: system-deps-test lint test-firmware firmware-check teensy qemu-test test-python  ## everything CI runs
+test: system-deps-test  ## everything CI runs: lint and the builds side by side, then QEMU, then pytest
+	@$(MAKE) --no-print-directory -j2 -Otarget lint test-firmware firmware-check teensy native
+	@$(MAKE) --no-print-directory qemu-test
+	@$(MAKE) --no-print-directory test-python
 
 clean:
 	rm -rf $(BUILD)
