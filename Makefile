@@ -9,7 +9,7 @@ CORE_SRC := $(wildcard firmware/core/*.cpp)
 CXXFLAGS_COMMON := -std=c++17 -Wall -Wextra -Werror -Wshadow -Wconversion -fno-exceptions -fno-rtti
 SAN := -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all
 
-PHONY_EXTRA := demo-banner fuzz-host lint format teensy teensy-core-check system-deps-test system-deps-demo
+PHONY_EXTRA := ros demo-banner fuzz-host lint format teensy teensy-core-check system-deps-test system-deps-demo
 .PHONY: $(PHONY_EXTRA) help setup test test-firmware test-python native firmware-check bench fuzz demo model qemu-test flash clean vectors table3 calibrate-sim new-users
 
 help:  ## list targets
@@ -23,7 +23,7 @@ $(VENV)/.done: $(addsuffix /pyproject.toml,$(PACKAGES))
 	@$(PY) -m venv $(VENV)
 	@$(VPY) -m pip install -q --upgrade pip $(PIP_QUIET)
 	@$(VPY) -m pip install -q torch==2.13.0 $(PIP_QUIET)
-	@$(VPY) -m pip install -q -e 'host[dev,record,lsl]' -e hil_sim -e model_export -e 'teleop[table3,lsl]' -e 'dashboard[test]' $(PIP_QUIET)
+	@$(VPY) -m pip install -q -e 'host[dev,record,lsl]' -e hil_sim -e model_export -e 'teleop[table3,lsl,ros2]' -e 'dashboard[test]' $(PIP_QUIET)
 	@touch $@
 
 setup: $(VENV)/.done  ## create .venv with the driver, emulator, models and test tools
@@ -64,6 +64,9 @@ format: setup  ## apply ruff format and clang-format
 
 system-deps-test:  ## the Debian packages make test needs (tools/system-deps.sh), installed when run as root
 	PY=$(PY) tools/system-deps.sh test
+
+ros: setup  ## ROS 1 from Debian (rospy, rosmaster, sensor_msgs) and cyclonedds for the ros1:// and ros2:// sinks
+	PY=$(PY) tools/system-deps.sh ros
 
 system-deps-demo:  ## the Debian packages make demo needs, installed when run as root
 	PY=$(PY) tools/system-deps.sh demo

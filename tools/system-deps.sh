@@ -1,13 +1,15 @@
 #!/usr/bin/env bash
 # The Debian/Ubuntu packages that `make demo` and `make test` need, listed once (.ci/run runs make test).
 # Missing ones are installed when run as root with apt-get; otherwise it stops with the command to run.
-# usage: tools/system-deps.sh demo|test     (PY: the Python that will make the venv, default python3)
+# usage: tools/system-deps.sh demo|test|ros     (PY: the Python that will make the venv, default python3)
 set -euo pipefail
 case "${1:-}" in
   demo) pkgs=(g++ make) optional=(libosmesa6) ;;  # the demo runs without offscreen OpenGL, minus its pictures
   test) pkgs=(g++ make doctest-dev gcc-arm-none-eabi libnewlib-arm-none-eabi libstdc++-arm-none-eabi-newlib
-              qemu-system-arm clang-format libosmesa6 chromium chromium-driver) optional=() ;;
-  *) echo "usage: $0 demo|test" >&2; exit 2 ;;
+              qemu-system-arm clang-format libosmesa6 chromium chromium-driver
+              python3-rospy python3-rosmaster python3-sensor-msgs) optional=() ;;
+  ros) pkgs=(python3-rospy python3-rosmaster python3-sensor-msgs) optional=() ;;  # the ros1:// sink and its tests
+  *) echo "usage: $0 demo|test|ros" >&2; exit 2 ;;
 esac
 "${PY:-python3}" -c "import ensurepip, venv" 2>/dev/null || pkgs+=(python3-venv)
 if ! command -v dpkg >/dev/null; then

@@ -44,6 +44,8 @@ async def _calibrate(port: int, token: str, name: str) -> tuple[list[dict], dict
                 replies.append(msg["reply"])
                 continue
             c = msg["state"]["calibration"]
+            if c["phase"] == "idle":  # a state sent before the command took effect
+                continue
             if not seen or (c["phase"], c.get("text")) != (seen[-1]["phase"], seen[-1].get("text")):
                 seen.append(c)
             if c["phase"] in ("done", "failed"):

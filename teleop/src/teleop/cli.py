@@ -16,12 +16,22 @@ __all__ = ["register"]
 def register(sub) -> None:
     p = sub.add_parser(
         "teleop",
-        help="drive a robot hand: mujoco, udp://HOST:PORT or lsl",
+        help="drive a robot hand: mujoco, udp://HOST:PORT, lsl, or a ROS 1 / ROS 2 driver",
         description="Band -> streaming model -> retargeting -> safety rules -> a robot hand sink.",
     )
     add_model_args(p)
     p.add_argument("--hand", default="allegro", help="allegro, five, or a hand JSON file (default allegro)")
-    p.add_argument("--sink", default="mujoco", help="mujoco (default), udp://HOST:PORT (JSON, docs/TELEOP.md) or lsl")
+    p.add_argument(
+        "--sink",
+        action="append",
+        default=None,
+        help="where the commands go (give it again for several): mujoco (default), udp://HOST:PORT (JSON, "
+        "docs/TELEOP.md), lsl, ros1:///allegroHand_0/joint_cmd (master from ROS_MASTER_URI), "
+        "ros1://HOST:PORT/TOPIC, or ros2://allegroHand/joint_cmd (sensor_msgs/JointState; docs/TELEOP.md)",
+    )
+    p.add_argument(
+        "--ros-home-on-exit", action="store_true", help="ROS 1: send 'home' on the driver's lib_cmd when teleop ends"
+    )
     p.add_argument("--smooth", action="store_true", help="One-Euro filter on the predicted angles")
     p.add_argument(
         "--stale-ms",
@@ -99,10 +109,10 @@ def cmd_teleop(args) -> int:
     from .pipeline import Pipeline
     from .retarget import load_hand
     from .safety import OneEuro, SafetyConfig
-    from .sinks import make_sink
+    from .sinks import make_sinks
 
     hand = load_hand(args.hand)
-    sink = make_sink(args.sink, hand)
+    sink = make_sinks(args.sink or ["mujoco"], hand, ros_home_on_exit=args.ros_home_on_exit)
     band, runner = start_band(args)
     safety = SafetyConfig(stale_s=args.stale_ms / 1000, max_velocity_rad_s=args.max_velocity)
     pipe = Pipeline(band, runner, hand, sink, safety, OneEuro() if args.smooth else None)
@@ -112,6 +122,7 @@ def cmd_teleop(args) -> int:
         pass
     finally:
         band.close()
+        pipe.wind_down()  # hold, then ease open: the last commands every sink gets
         if args.gif and hasattr(sink, "write_gif"):
             print(sink.write_gif(args.gif))
         sink.close()

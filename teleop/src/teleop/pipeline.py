@@ -46,7 +46,8 @@ class Pipeline:
             q = self.safety.update(time.monotonic(), target)
         if self.sink is not None:
             state = self.safety.state if self.safety else "live"
-            self.sink.send(q if q is not None else angles, seq=seq, state=state, angles_deg=angles)
+            out = q if q is not None else angles  # stamp: when the command was made, the same for every sink
+            self.sink.send(out, seq=seq, state=state, angles_deg=angles, stamp=time.time())
         if self.keep_log and q is not None and self.safety is not None:
             self.log.commands.append(q)
             self.log.states.append(self.safety.state)
@@ -66,3 +67,14 @@ class Pipeline:
         stream = StreamingInference(self.band, self.runner, self.keep_log, self.log)
         stream.run(duration_s, frames, on_frame=handle, on_idle=lambda: self._emit(None, -1))
         return self.log
+
+    def wind_down(self, tick_s: float = 0.02) -> None:
+        """The stop rule when teleop ends: no more frames, so the hand holds and then eases open, as it does
+        when frames stop mid-run; every sink gets these commands last, ending in the open pose."""
+        if self.safety is None or self.sink is None:
+            return
+        cfg = self.safety.cfg
+        deadline = time.monotonic() + cfg.ease_after_s + cfg.ease_s + 1.0
+        while self.safety.state != "open" and time.monotonic() < deadline:
+            self._emit(None, -1)
+            time.sleep(tick_s)

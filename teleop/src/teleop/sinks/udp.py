@@ -18,11 +18,11 @@ class UdpSink:
         self.sent = 0
         # the message is formatted from one template (a hot path: json.dumps of a dict costs 3x more)
         head = json.dumps({"type": "telefmg.hand_command", "version": 1, "hand": hand.name}, separators=(",", ":"))
-        joints = ",".join(f"{json.dumps(n)}:%.5f" for n in hand.joint_names)
+        joints = ",".join(f"{json.dumps(n)}:%.9f" for n in hand.joint_names)  # 1e-9 rad: as the ROS sinks send
         self._fmt = head[:-1] + ',"t":%.6f,"seq":%d,"state":"%s","joints":{' + joints + "}"
 
-    def send(self, q, *, seq: int = -1, state: str = "live", angles_deg=None) -> float:
-        text = self._fmt % (time.time(), seq, state, *q)
+    def send(self, q, *, seq: int = -1, state: str = "live", angles_deg=None, stamp: float | None = None) -> float:
+        text = self._fmt % (time.time() if stamp is None else stamp, seq, state, *q)
         if angles_deg is not None:
             text += ',"human_deg":[' + ",".join(f"{x:.2f}" for x in angles_deg) + "]"
         try:
