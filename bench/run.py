@@ -402,6 +402,100 @@ def bench_view() -> None:
     report("view_frame_loss", loss, f"frames lost or dropped of {link['frames']}")
 
 
+def _ros_latency(sink, rate_hz: float, seconds: float) -> None:
+    """Commands made as frames arrive at rate_hz (retarget, safety, send), each stamped with its frame's
+    arrival (teleop stamps the command's own time, a few tenths of a ms later), for a listener to time."""
+    from teleop.retarget import load_hand, retarget
+    from teleop.safety import SafetyFilter
+
+    hand = load_hand("allegro")
+    safety, rng = SafetyFilter(hand), np.random.default_rng(0)
+    t_next = time.perf_counter()
+    for _ in range(int(rate_hz * seconds)):
+        t_next += 1.0 / rate_hz
+        while time.perf_counter() < t_next:
+            time.sleep(max(0.0, min(t_next - time.perf_counter(), 0.002)))
+        arrival = time.time()  # the frame's arrival at the host
+        q = safety.update(time.monotonic(), retarget(rng.uniform(0, 60, 10), hand))
+        sink.send(q, stamp=arrival)
+
+
+def _listener_rows(proc) -> list[dict]:
+    out = proc.stdout.read()
+    proc.wait(timeout=30)
+    return [json.loads(line) for line in out.splitlines() if line.startswith("{")]
+
+
+def bench_ros() -> None:
+    """ros1_publish_p99_ms and ros2_publish_p99_ms: from a frame's arrival at the host to a subscriber's
+    callback in another process (Debian's rospy; a Cyclone DDS reader), at 40 Hz and 200 Hz."""
+    import shutil
+    import socket
+
+    from teleop.retarget import load_hand
+    from teleop.sinks.ros1_sink import Ros1Sink
+    from teleop.sinks.ros2_sink import Ros2Sink
+
+    hand = load_hand("allegro")
+    for rate in (40, 200):
+        topic = f"bench{rate}/joint_cmd"
+        listener = subprocess.Popen(
+            [sys.executable, str(REPO / "bench" / "ros2_listener.py"), topic],
+            stdin=subprocess.PIPE,
+            stdout=subprocess.PIPE,
+            text=True,
+        )
+        assert listener.stdout is not None and listener.stdin is not None
+        assert listener.stdout.readline().strip() == "ready"
+        sink = Ros2Sink(f"ros2://{topic}", hand)
+        time.sleep(1.0)  # discovery
+        _ros_latency(sink, rate, 8.0)
+        time.sleep(0.5)
+        listener.stdin.close()
+        lat = [1e3 * (r["recv"] - r["stamp"]) for r in _listener_rows(listener)]
+        sink.close()
+        report(f"ros2_publish_p99_ms_{rate}hz", float(np.percentile(lat, 99)), f"ms ({len(lat)} samples)")
+    if shutil.which("rosmaster") is None:
+        print("ros1: skipped (no rosmaster: make ros)")
+        return
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    master = subprocess.Popen(
+        ["rosmaster", "--core", "-p", str(port)], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL
+    )
+    env = dict(os.environ, ROS_MASTER_URI=f"http://127.0.0.1:{port}", ROS_IP="127.0.0.1")
+    time.sleep(2.0)
+    try:
+        for rate in (40, 200):
+            topic = f"/bench{rate}/joint_cmd"
+            with tempfile.TemporaryFile("w+") as out:
+                listener = subprocess.Popen(
+                    ["/usr/bin/python3", str(REPO / "tests" / "teleop" / "ros1_listener.py"), topic],
+                    stdout=out,
+                    text=True,
+                    env=env,
+                )
+                time.sleep(2.0)
+                sink = Ros1Sink(f"ros1://127.0.0.1:{port}{topic}", hand)
+                time.sleep(1.0)  # the subscriber connects to the new publisher
+                _ros_latency(sink, rate, 8.0)
+                time.sleep(0.5)
+                sink.close()
+                listener.terminate()
+                listener.wait(timeout=10)
+                out.seek(0)
+                rows = [json.loads(line) for line in out.read().splitlines() if line.startswith("{")]
+            lat = [1e3 * (r["recv"] - r["stamp"]) for r in rows]
+            report(f"ros1_publish_p99_ms_{rate}hz", float(np.percentile(lat, 99)), f"ms ({len(lat)} samples)")
+    finally:
+        master.terminate()
+        master.wait(timeout=10)
+    for kind in ("ros1", "ros2"):
+        worst = max(RESULTS[f"{kind}_publish_p99_ms_{r}hz"] for r in (40, 200))
+        report(f"{kind}_publish_p99_ms", worst, "ms (the worse of 40 and 200 Hz)")
+
+
 def main() -> int:
     only = set(sys.argv[1:])
     benches = [
@@ -415,6 +509,7 @@ def main() -> int:
         bench_training,
         bench_pose_lag,
         bench_latency,
+        bench_ros,
     ]
     for b in benches:
         if only and b.__name__.replace("bench_", "") not in only:
