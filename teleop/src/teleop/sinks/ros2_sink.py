@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import os
 import time
+from typing import Any, cast
 
 from telefmg.errors import ErrorCode, TeleFMGError
 
@@ -59,7 +60,7 @@ class Ros2Sink:
             raise TeleFMGError(ErrorCode.BAD_ARGUMENT, f"ROS_DOMAIN_ID={domain!r}: a whole number 0..232")
         from .ros2_types import Header, JointState, Time
 
-        self.Time, self.Header, self.JointState = Time, Header, JointState
+        self.Time, self.Header, self.JointState = Time, Header, cast(Any, JointState)  # fields: DDS sequences
         self.names, self.hand, self.sent = ros_joint_names(hand, 2), hand, 0
         self.participant = DomainParticipant(int(domain))
         qos = ros2_qos()

@@ -1,3 +1,5 @@
+# mypy: disable-error-code="type-arg"
+# (Cyclone DDS's sequence[...] is a runtime type constructor, not a typing generic)
 """ROS 2's sensor_msgs/msg/JointState and the two messages inside it, as DDS types under ROS 2's own
 type names (rosidl's `pkg::msg::dds_::Name_`), field for field as in their .msg files:
 builtin_interfaces/Time (int32 sec, uint32 nanosec), std_msgs/Header (stamp, string frame_id),
