@@ -6,7 +6,8 @@ VPY := $(VENV)/bin/python
 BUILD := build
 CXX ?= g++
 CORE_SRC := $(wildcard firmware/core/*.cpp)
-CXXFLAGS_COMMON := -std=c++17 -Wall -Wextra -Werror -Wshadow -Wconversion -fno-exceptions -fno-rtti
+WARN_FLAGS := $(shell cat firmware/warning_flags.txt)  # one list for every build, platformio.ini too
+CXXFLAGS_COMMON := -std=c++17 $(WARN_FLAGS) -fno-exceptions -fno-rtti
 SAN := -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all
 
 PHONY_EXTRA := ros demo-banner fuzz-host lint format teensy teensy-core-check system-deps-test system-deps-demo
@@ -23,13 +24,13 @@ $(VENV)/.done: $(addsuffix /pyproject.toml,$(PACKAGES))
 	@$(PY) -m venv $(VENV)
 	@$(VPY) -m pip install -q --upgrade pip $(PIP_QUIET)
 	@$(VPY) -m pip install -q torch==2.13.0 $(PIP_QUIET)
-	@$(VPY) -m pip install -q -e 'host[dev,record,lsl]' -e hil_sim -e model_export -e 'teleop[table3,lsl,ros2]' -e 'dashboard[test]' $(PIP_QUIET)
+	@$(VPY) -m pip install -q -e 'host[dev,record,lsl]' -e hil_sim -e model_export -e 'teleop[table3,lsl,ros2]' -e 'dashboard[test,calibrate]' $(PIP_QUIET)
 	@touch $@
 
 setup: $(VENV)/.done  ## create .venv with the driver, emulator, models and test tools
 
-vectors:  ## regenerate protocol/vectors from protocol/make_vectors.py
-	$(PY) protocol/make_vectors.py
+vectors: setup  ## regenerate protocol/vectors from protocol/make_vectors.py
+	$(VPY) protocol/make_vectors.py
 
 $(BUILD)/gen/vectors_generated.inc: protocol/vectors/golden.json protocol/vectors/negative.json tools/vectors_to_cpp.py
 	$(PY) tools/vectors_to_cpp.py protocol/vectors $@
@@ -81,7 +82,7 @@ clean:
 
 ARM_CXX := arm-none-eabi-g++
 ARM_FLAGS := -mcpu=cortex-m7 -mthumb -mfpu=fpv5-d16 -mfloat-abi=hard -Os -fno-exceptions -fno-rtti \
-  -ffunction-sections -fdata-sections -std=c++17 -Wall -Wextra -Werror -Wshadow -Wconversion
+  -ffunction-sections -fdata-sections -std=c++17 $(WARN_FLAGS)
 ARM_OBJ := $(patsubst firmware/core/%.cpp,$(BUILD)/arm/core/%.o,$(CORE_SRC))
 
 $(BUILD)/arm/core/%.o: firmware/core/%.cpp $(wildcard firmware/core/*.hpp)

@@ -14,7 +14,7 @@ T41_CPPFLAGS := $(T41_BASE) -I$(TEENSY_CORE)
 T41_OWN_CPPFLAGS := $(T41_BASE) -isystem $(TEENSY_CORE)  # the core's headers are not held to our warnings
 T41_CXXFLAGS := -felide-constructors -fno-exceptions -fpermissive -fno-rtti -Wno-error=narrowing
 # The project's own flags: one list, shared with platformio.ini (warnings are errors in our files only).
-T41_OWN_FLAGS := -std=gnu++17 $(shell cat firmware/ports/teensy41/build_flags.txt)
+T41_OWN_FLAGS := -std=gnu++17 $(WARN_FLAGS)
 T41_LDFLAGS := -Os -Wl,--gc-sections,--relax $(T41_CPU) -T$(TEENSY_CORE)/imxrt1062_t41.ld
 # Budgets (ours, far below the chip's 7936 KB flash and 512 KB RAM1 = ITCM + DTCM in 32 KB banks):
 # the firmware is ~30 KB; a budget this tight catches an accidental library or table pulled in.
@@ -43,7 +43,7 @@ $(T41)/core.a: $(T41_CORE_OBJ)
 
 # $(1): band or glove, $(2): its define
 define T41_IMAGE
-$(T41)/$(1)/%.o: firmware/%.cpp $(T41_HDR) firmware/ports/teensy41/build_flags.txt
+$(T41)/$(1)/%.o: firmware/%.cpp $(T41_HDR) firmware/warning_flags.txt
 	@mkdir -p $$(dir $$@)
 	arm-none-eabi-g++ $(T41_OWN_CPPFLAGS) $(T41_CXXFLAGS) $(T41_OWN_FLAGS) $(2) -c $$< -o $$@
 $(T41)/$(1).elf: $(patsubst firmware/%.cpp,$(T41)/$(1)/%.o,$(T41_OWN_SRC)) $(T41)/core.a

@@ -10,9 +10,9 @@ import json
 import sys
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "host"))
-from telefmg.protocol import MsgType, cobs_encode, crc16, encode, encode_frame, frame  # noqa: E402 (imported after the importorskip/sys.path line above)
-from telefmg.protocol.vectors import outcomes  # noqa: E402 (imported after the importorskip/sys.path line above)
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "host" / "src"))  # the driver, from source
+from telefmg.protocol import MsgType, cobs_encode, crc16, encode, encode_frame, frame  # noqa: E402 (after the sys.path line)
+from telefmg.protocol.vectors import outcomes  # noqa: E402 (after the sys.path line)
 
 HERE = Path(__file__).parent / "vectors"
 

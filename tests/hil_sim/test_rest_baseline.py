@@ -72,7 +72,7 @@ def test_record_on_the_default_emulator_captures_its_baseline(telefmg_cmd, tmp_p
     for url in ("sim://?seed=0", "sim://"):
         out = tmp_path / f"s{len(url)}.h5"
         r = subprocess.run(
-            telefmg_cmd + ["record", "--band", url, "--out", str(out), "--duration", "2"],
+            telefmg_cmd + ["record", "--port", url, "--out", str(out), "--duration", "2"],
             capture_output=True,
             text=True,
             timeout=60,

@@ -27,7 +27,7 @@ def files(tmp_path_factory):
         CLI
         + [
             "record",
-            "--band",
+            "--port",
             SIM,
             "--out",
             str(good),
@@ -136,21 +136,21 @@ def _unused_port() -> int:
 LONG = "x" * 300 + ".h5"
 CASES = {
     # numbers
-    "record duration nan": (["record", "--band", SIM, "--out", "{dir}/a.h5", "--duration", "nan"], "duration"),
-    "record duration inf": (["record", "--band", SIM, "--out", "{dir}/a.h5", "--duration", "inf"], "duration"),
-    "record duration -1": (["record", "--band", SIM, "--out", "{dir}/a.h5", "--duration", "-1"], "duration"),
-    "record rate 0": (["record", "--band", SIM, "--out", "{dir}/a.h5", "--duration", "1", "--rate", "0"], "rate"),
-    "record rate -5": (["record", "--band", SIM, "--out", "{dir}/a.h5", "--duration", "1", "--rate", "-5"], "rate"),
+    "record duration nan": (["record", "--port", SIM, "--out", "{dir}/a.h5", "--duration", "nan"], "duration"),
+    "record duration inf": (["record", "--port", SIM, "--out", "{dir}/a.h5", "--duration", "inf"], "duration"),
+    "record duration -1": (["record", "--port", SIM, "--out", "{dir}/a.h5", "--duration", "-1"], "duration"),
+    "record rate 0": (["record", "--port", SIM, "--out", "{dir}/a.h5", "--duration", "1", "--rate", "0"], "rate"),
+    "record rate -5": (["record", "--port", SIM, "--out", "{dir}/a.h5", "--duration", "1", "--rate", "-5"], "rate"),
     "record rate 100000": (
-        ["record", "--band", SIM, "--out", "{dir}/a.h5", "--duration", "1", "--rate", "100000"],
+        ["record", "--port", SIM, "--out", "{dir}/a.h5", "--duration", "1", "--rate", "100000"],
         "rate",
     ),
     "record baseline -1": (
-        ["record", "--band", SIM, "--out", "{dir}/a.h5", "--duration", "1", "--baseline-frames", "-1"],
+        ["record", "--port", SIM, "--out", "{dir}/a.h5", "--duration", "1", "--baseline-frames", "-1"],
         "baseline-frames",
     ),
     "record spread 70000": (
-        ["record", "--band", SIM, "--out", "{dir}/a.h5", "--duration", "1", "--max-spread", "70000"],
+        ["record", "--port", SIM, "--out", "{dir}/a.h5", "--duration", "1", "--max-spread", "70000"],
         "max-spread",
     ),
     "baseline frames 70000": (["baseline", "--port", SIM, "--frames", "70000"], "frames"),
@@ -184,7 +184,7 @@ CASES = {
     "inspect bad version": (["inspect", "{badversion}"], "format_version"),
     "inspect session dataset": (["inspect", "{sessiondataset}"], "not a session group"),
     "inspect long name": (["inspect", "{dir}/" + LONG], "file name too long"),
-    "record long name": (["record", "--band", SIM, "--out", "{dir}/" + LONG, "--duration", "1"], "file name too long"),
+    "record long name": (["record", "--port", SIM, "--out", "{dir}/" + LONG, "--duration", "1"], "file name too long"),
     "train on a cut file": (["train", "--data", "{cut50}", "--out", "{dir}/m.pt"], "truncated"),
     # models
     "infer 3x3 model": (["infer", "--port", SIM, "--model", "{model3x3}", "--count", "5"], "[1, 64, 4, 7]"),

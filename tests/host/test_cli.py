@@ -143,3 +143,39 @@ def test_incompatible_protocol_version_is_refused_with_both_versions(future_devi
     r = run("info", "--port", future_device)
     assert r.returncode == 2
     assert "protocol v2" in r.stderr and "v1" in r.stderr and "update the driver" in r.stderr
+
+
+def test_record_takes_port_like_every_command_and_the_old_band_spelling_with_a_note(tmp_path):
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    cli = [str(Path(sys.executable).with_name("telefmg"))]
+    out = tmp_path / "old.h5"
+    r = subprocess.run(
+        cli + ["record", "--band", "sim://?seed=2", "--out", str(out), "--duration", "1"],
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
+    assert r.returncode == 0 and out.exists(), r.stderr
+    assert "--band is now --port" in r.stderr
+
+
+def test_every_options_help_states_its_default_once():
+    import argparse
+
+    from telefmg.cli import build_parser
+
+    parser = build_parser()
+    sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
+    twice = {}
+    for name, p in sub.choices.items():
+        formatter = p._get_formatter()
+        for action in p._actions:
+            if not action.option_strings or action.help in (None, argparse.SUPPRESS):
+                continue
+            shown = formatter._expand_help(action)  # what --help prints for it
+            if shown.lower().count("default") > 1 or "(default: None)" in shown:
+                twice[f"{name} {action.option_strings[0]}"] = shown
+    assert twice == {}

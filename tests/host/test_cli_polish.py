@@ -95,7 +95,7 @@ def test_record_shows_progress_and_stores_the_acknowledged_rate(tmp_path):
         CLI
         + [
             "record",
-            "--band",
+            "--port",
             "sim://?seed=2&minutes=1",
             "--out",
             str(out),

@@ -6,8 +6,8 @@ import pytest
 
 import telefmg
 from telefmg import Band, DeviceInfo, ErrorCode, Glove, TeleFMGError
+from telefmg.byte_decoding import FrameAssembler, StreamDecoder
 from telefmg.protocol import DeviceKind, LinkKind, MsgType, encode_frame
-from telefmg.stream import FrameAssembler, StreamDecoder
 from telefmg.timesync import ClockSync
 
 pytestmark = pytest.mark.emulator  # opens sim:// ports
@@ -93,7 +93,7 @@ def test_clock_sync_reset_keeps_its_settings():
 
 
 def test_a_model_that_fails_mid_stream_stops_inference_with_its_error():
-    from telefmg.streaming import StreamingInference
+    from telefmg.live_inference import StreamingInference
 
     class Broken:
         warming_up = False
@@ -112,7 +112,7 @@ def test_a_model_that_fails_mid_stream_stops_inference_with_its_error():
 def test_streaming_calls_on_idle_only_when_frames_are_overdue(low_latency):
     # a healthy 40 Hz stream has a frame every 25 ms: "idle" (the hold/ease rules) must not fire
     # between frames, or the hand gets pose-less commands interleaved with live ones
-    from telefmg.streaming import StreamingInference
+    from telefmg.live_inference import StreamingInference
 
     class Echo:
         warming_up = False
@@ -130,7 +130,7 @@ def test_streaming_calls_on_idle_only_when_frames_are_overdue(low_latency):
 
 def test_streaming_stops_at_the_frame_count_asked_even_mid_batch():
     # the reader hands frames on in batches; `infer --count 5` must print 5 lines, not the whole batch
-    from telefmg.streaming import StreamingInference
+    from telefmg.live_inference import StreamingInference
 
     class Echo:
         warming_up = False

@@ -42,7 +42,7 @@ def test_bad_calibration_file_is_refused(tmp_path):
         CLI
         + [
             "record",
-            "--band",
+            "--port",
             "sim://",
             "--out",
             str(tmp_path / "o.h5"),
@@ -64,7 +64,7 @@ def test_collect_prompts_through_the_protocol_and_records(tmp_path):
         CLI
         + [
             "collect",
-            "--band",
+            "--port",
             "sim://?seed=8",
             "--glove",
             "sim://?seed=8&device=glove",

@@ -25,7 +25,7 @@ def test_record_band_and_glove_then_inspect(tmp_path):
         CLI
         + [
             "record",
-            "--band",
+            "--port",
             "sim://?seed=3",
             "--glove",
             "sim://?seed=3&device=glove",
@@ -62,7 +62,7 @@ def test_record_band_and_glove_then_inspect(tmp_path):
     assert json.loads(g.attrs["band_info"])["n"] == 28
     f.close()
     r2 = subprocess.run(
-        CLI + ["record", "--band", "sim://", "--out", str(out), "--duration", "1"],
+        CLI + ["record", "--port", "sim://", "--out", str(out), "--duration", "1"],
         capture_output=True,
         text=True,
         timeout=60,
@@ -87,7 +87,7 @@ def test_recording_survives_kill_9(tmp_path):
         CLI
         + [
             "record",
-            "--band",
+            "--port",
             "sim://?seed=4",
             "--out",
             str(out),

@@ -31,3 +31,17 @@ def test_no_class_over_200_lines():
             if isinstance(node, ast.ClassDef) and node.end_lineno - node.lineno + 1 > 200:
                 big[f"{p.relative_to(REPO)}:{node.name}"] = node.end_lineno - node.lineno + 1
     assert big == {}
+
+
+def test_no_issue_numbers_in_code_help_or_docstrings():
+    # the tracker is not the code's context: say what and why in words
+    import re
+
+    pattern = re.compile(r"\bissue\s*#?\d+|\(#\d+\)", re.IGNORECASE)
+    found = {
+        f"{p.relative_to(REPO)}:{i}": line.strip()
+        for p in sources()
+        for i, line in enumerate(p.read_text().splitlines(), 1)
+        if pattern.search(line)
+    }
+    assert found == {}

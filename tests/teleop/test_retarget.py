@@ -106,3 +106,12 @@ def test_retargeted_scenario_poses_stay_inside_the_real_hands_joint_limits(scena
     for name, (pose, _) in GRASPS.items():
         raw = _targets(np.deg2rad(pose), hand)
         assert ((raw >= rng[:, 0]) & (raw <= rng[:, 1])).all(), name
+
+
+def test_the_shipped_five_finger_hand_is_what_its_generator_writes():
+    import json
+
+    from teleop.hands.make_mjcf import HERE, build
+
+    cfg = json.loads((HERE / "five.json").read_text())
+    assert (HERE / cfg["mjcf"]).read_text() == build(cfg), "run python -m teleop.hands.make_mjcf"

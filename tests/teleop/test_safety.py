@@ -2,7 +2,8 @@ import numpy as np
 import pytest
 
 from teleop.retarget import load_hand, retarget
-from teleop.safety import OneEuro, SafetyConfig, SafetyFilter
+from teleop.safety import SafetyConfig, SafetyFilter
+from teleop.smoothing import OneEuro
 
 FIST = np.array([50, 85, 88, 88, 88, 60, 95, 98, 98, 98.0])
 

@@ -39,7 +39,7 @@ def register(sub) -> None:
     p.add_argument(
         "--port", required=True, help="the band or glove: a device path, any pyserial URL, or sim:// for the emulator"
     )
-    p.add_argument("--rate", type=RATE_HZ, default=None, help="Hz (default: the device's default, 40)")
+    p.add_argument("--rate", type=RATE_HZ, default=None, help="Hz (default: the device's own, 40)")
     p.add_argument("--count", type=COUNT, default=None, help="stop after N frames (default: until Ctrl-C)")
     p.add_argument("--raw", action="store_true", help="print raw counts only")
     p.add_argument("--format", default="table", choices=["table", "csv", "jsonl"], help="output format")

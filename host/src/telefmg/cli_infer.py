@@ -70,7 +70,7 @@ def start_band(args):
 
 def cmd_infer(args) -> int:
     from .joints import JOINT_NAMES
-    from .streaming import StreamingInference
+    from .live_inference import StreamingInference
 
     band, runner = start_band(args)
     fmt = args.format

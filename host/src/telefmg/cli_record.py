@@ -6,7 +6,7 @@ import json
 import sys
 import time
 
-from .cliargs import BASELINE_FRAMES, RATE_HZ, SECONDS, SPREAD, number
+from .cliargs import BASELINE_FRAMES, RATE_HZ, SECONDS, SPREAD, OldSpelling, number
 from .errors import ErrorCode, TeleFMGError
 from .info import RELAXED_FRAMES, RELAXED_MAX_SPREAD
 
@@ -25,7 +25,15 @@ PROTOCOL_PHASES = [
 
 
 def _recording_args(p) -> None:
-    p.add_argument("--band", required=True, help="band port (path, pyserial URL or sim://)")
+    p.add_argument(
+        "--port",
+        "--band",
+        dest="port",
+        required=True,
+        action=OldSpelling,
+        old=("--band",),
+        help="the band: a device path, any pyserial URL, or sim://",
+    )
     p.add_argument("--glove", default=None, help="glove port; for the emulator: sim://?device=glove")
     p.add_argument("--out", required=True, help="FILE.h5")
     p.add_argument("--rate", type=RATE_HZ, default=40, help="Hz; the file stores the rate the device acknowledged")
@@ -102,11 +110,11 @@ def _run_recording(args, duration_s: float, on_tick=None) -> dict:
     from .recording import RecordingWriter
 
     cal = GloveCalibration.load(args.glove_calibration) if args.glove_calibration else None
-    band = open_device(args.band)
+    band = open_device(args.port)
     glove = None
     try:
         if band.info.kind != "band":
-            raise TeleFMGError(ErrorCode.DEVICE_KIND, f"{args.band} is a {band.info.kind}, not a band")
+            raise TeleFMGError(ErrorCode.DEVICE_KIND, f"{args.port} is a {band.info.kind}, not a band")
         if args.glove:
             glove = open_device(args.glove)
             if glove.info.kind != "glove":

@@ -11,7 +11,19 @@ from typing import NoReturn
 
 from .errors import ErrorCode
 
-__all__ = ["Parser", "number", "whole", "RATE_HZ", "FRAMES", "BASELINE_FRAMES", "SPREAD", "SECONDS", "COUNT", "SEED"]
+__all__ = [
+    "Parser",
+    "OldSpelling",
+    "number",
+    "whole",
+    "RATE_HZ",
+    "FRAMES",
+    "BASELINE_FRAMES",
+    "SPREAD",
+    "SECONDS",
+    "COUNT",
+    "SEED",
+]
 
 
 def number(
@@ -71,11 +83,41 @@ COUNT = whole(1, None, "a frame count, a whole number")
 SEED = whole(0, 2**31 - 1, "a seed, a whole number")
 
 
+class OldSpelling(argparse.Action):
+    """An option that also answers to an old spelling for one release: `old` works, with a one-line note.
+    add_argument("--port", "--band", action=OldSpelling, old=("--band",), ...)"""
+
+    def __init__(self, option_strings, dest, old=(), **kwargs) -> None:
+        self.old = tuple(old)
+        super().__init__(option_strings, dest, **kwargs)
+
+    def __call__(self, parser, namespace, values, option_string=None) -> None:
+        if option_string in self.old:
+            print(
+                f"telefmg: note: {option_string} is now {self.option_strings[0]}; "
+                "the old spelling goes in the next release",
+                file=sys.stderr,
+            )
+        setattr(namespace, self.dest, values)
+
+
+class DefaultsHelp(argparse.ArgumentDefaultsHelpFormatter):
+    """Each option's default written once, by argparse: appended unless the help already says what the
+    default is (an option whose default is worked out at run time says so in its own words) or there is
+    nothing to say (None, a flag's False)."""
+
+    def _get_help_string(self, action: argparse.Action) -> str:
+        text = action.help or ""
+        if "default" in text or action.default in (None, False, argparse.SUPPRESS):
+            return text
+        return super()._get_help_string(action) or text
+
+
 class Parser(argparse.ArgumentParser):
     """Every option's default in its help, the help as the description, and one-line errors."""
 
     def __init__(self, *args, **kwargs) -> None:
-        kwargs.setdefault("formatter_class", argparse.ArgumentDefaultsHelpFormatter)
+        kwargs.setdefault("formatter_class", DefaultsHelp)
         super().__init__(*args, **kwargs)
 
     def error(self, message: str) -> NoReturn:

@@ -9,6 +9,7 @@ from __future__ import annotations
 import time
 from collections.abc import Iterator
 
+from .byte_decoding import StreamDecoder
 from .channel import CommandChannel
 from .errors import ErrorCode, TeleFMGError
 from .frames import Frames
@@ -16,7 +17,6 @@ from .info import RELAXED_FRAMES, RELAXED_MAX_SPREAD, Baseline, DeviceInfo, Host
 from .link import Link, PortLost
 from .protocol import SUPPORTED_PROTOCOL_VERSIONS, DeviceKind, MsgType
 from .reader import Listener, StreamReader
-from .stream import StreamDecoder
 
 __all__ = ["Device", "Band", "Glove", "open", "handshake"]
 

@@ -34,10 +34,6 @@ class Frames:
         """Calibrated values as (N, rows, cols), row-major in the board's sensor order."""
         return self.calibrated.reshape(len(self), *self.grid_shape)
 
-    @property
-    def raw_grid(self) -> np.ndarray:
-        return self.raw.reshape(len(self), *self.grid_shape)
-
     @classmethod
     def concat(cls, parts: list[Frames], n_channels: int, grid_shape=(4, 7)) -> Frames:
         if not parts:

@@ -8,13 +8,13 @@ import threading
 import time
 from collections.abc import Callable
 
+from .byte_decoding import FrameAssembler, StreamDecoder
 from .channel import CommandChannel
 from .errors import ErrorCode, TeleFMGError
 from .frames import FrameRing, Frames
 from .info import Baseline, DeviceInfo, HostStats
 from .link import Link, PortLost
 from .protocol import Message, MsgType
-from .stream import FrameAssembler, StreamDecoder
 
 __all__ = ["StreamReader"]
 

@@ -64,7 +64,7 @@ def register(sub) -> None:
         "--trainer-epochs",
         action="store_true",
         help="count epochs as the trainer does (a few big batches) and let batch norm follow the new data, "
-        "as before issue 17; default: the paper's epoch (every window once, 32 a step), batch norm frozen",
+        "as the first fine-tuning did; default: the paper's epoch (every window once, 32 a step), batch norm frozen",
     )
     p.add_argument(
         "--spread",
@@ -106,7 +106,7 @@ def register(sub) -> None:
     )
     p.add_argument("--out", required=True, help="JSON to write (the shipped one: hil_sim/src/hil_sim/calibration.json)")
     p.add_argument("--iterations", type=whole(1, 20, "an iteration count"), default=6, help="bisection steps")
-    p.add_argument("--epochs", type=EPOCHS, default=8, help="FC-NN training epochs per try (default 8)")
+    p.add_argument("--epochs", type=EPOCHS, default=8, help="FC-NN training epochs per try")
     p.add_argument("--jobs", type=whole(1, 64, "a job count"), default=2, help="sessions generated in parallel")
     p.set_defaults(func=cmd_sim_calibrate)
     from . import cli_new_users, cli_study

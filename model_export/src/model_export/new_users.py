@@ -1,4 +1,4 @@
-"""`telefmg new-users`: a new user in a minute, measured on the emulator's population (issue 17), side
+"""`telefmg new-users`: a new user in a minute, measured on the emulator's population, side
 by side in one run:
 
 - zero-shot: one TCN trained on many virtual users (pop0..), scored on users it never saw

@@ -20,7 +20,7 @@ def register(sub) -> None:
         description="Band -> streaming model -> retargeting -> safety rules -> a robot hand sink.",
     )
     add_model_args(p)
-    p.add_argument("--hand", default="allegro", help="allegro, five, or a hand JSON file (default allegro)")
+    p.add_argument("--hand", default="allegro", help="allegro, five, or a hand JSON file")
     p.add_argument(
         "--sink",
         action="append",
@@ -37,13 +37,13 @@ def register(sub) -> None:
         "--stale-ms",
         type=number(above=0, hi=10000, what="milliseconds"),
         default=150.0,
-        help="no frame for this long: hold, then ease open (default 150)",
+        help="no frame for this long: hold, then ease open",
     )
     p.add_argument(
         "--max-velocity",
         type=number(above=0, hi=100, what="rad/s"),
         default=8.0,
-        help="joint speed limit, rad/s (default 8)",
+        help="joint speed limit, rad/s",
     )
     p.add_argument("--gif", default=None, help="mujoco sink: write a GIF of the run")
     p.set_defaults(func=cmd_teleop)
@@ -56,11 +56,11 @@ def register(sub) -> None:
     p.add_argument(
         "--out",
         default="telefmg-demo",
-        help="directory for demo.gif, strip.png, angles.png, summary.* (default telefmg-demo)",
+        help="directory for demo.gif, strip.png, angles.png, summary.*",
     )
     p.add_argument("--hand", default="allegro", help="allegro (grasps scored by physics) or five (by pose)")
-    p.add_argument("--seed", type=SEED, default=3, help="the virtual user's session seed (default 3)")
-    p.add_argument("--user", default="train", help="virtual user: train, user1 .. user4 (default train)")
+    p.add_argument("--seed", type=SEED, default=3, help="the virtual user's session seed")
+    p.add_argument("--user", default="train", help="virtual user: train, user1 .. user4")
     p.add_argument("--model", default=None, help="ONNX model (default: the shipped TCN)")
     p.set_defaults(func=cmd_demo)
 
@@ -74,7 +74,7 @@ def register(sub) -> None:
         "--attempts",
         type=whole(1, 1000, "an attempt count"),
         default=20,
-        help="attempts per task and user (default 20)",
+        help="attempts per task and user",
     )
     p.add_argument(
         "--users",
@@ -85,16 +85,16 @@ def register(sub) -> None:
         "--finetune-minutes",
         type=number(above=0, hi=600, what="minutes"),
         default=5.0,
-        help="minutes each new user records to fine-tune on, 60 %% protocol, 40 %% tasks (default 5)",
+        help="minutes each new user records to fine-tune on, 60 %% protocol, 40 %% tasks",
     )
-    p.add_argument("--epochs", type=whole(0, 1000, "an epoch count"), default=8, help="fine-tuning epochs (default 8)")
+    p.add_argument("--epochs", type=whole(0, 1000, "an epoch count"), default=8, help="fine-tuning epochs")
     p.add_argument(
         "--lr",
         type=number(above=0, hi=1, what="a learning rate"),
         default=1e-4,
-        help="fine-tuning learning rate (default 1e-4)",
+        help="fine-tuning learning rate",
     )
-    p.add_argument("--seed", type=SEED, default=7, help="seeds the users' sessions and the fine-tuning (default 7)")
+    p.add_argument("--seed", type=SEED, default=7, help="seeds the users' sessions and the fine-tuning")
     p.add_argument(
         "--new-user-model",
         default=None,
@@ -108,8 +108,9 @@ def register(sub) -> None:
 def cmd_teleop(args) -> int:
     from .pipeline import Pipeline
     from .retarget import load_hand
-    from .safety import OneEuro, SafetyConfig
+    from .safety import SafetyConfig
     from .sinks import make_sinks
+    from .smoothing import OneEuro
 
     hand = load_hand(args.hand)
     sink = make_sinks(args.sink or ["mujoco"], hand, ros_home_on_exit=args.ros_home_on_exit)

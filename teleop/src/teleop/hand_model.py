@@ -30,9 +30,9 @@ _FLOOR_Z = -0.25
 def hand_spec(hand: HandConfig, mj: Any = None):
     """The hand's MjSpec (compile it, or add to it first)."""
     if mj is None:
-        from .sinks.mujoco_sink import _mujoco
+        from .mujoco_loader import load_mujoco
 
-        mj = _mujoco()
+        mj = load_mujoco()
     try:
         spec = mj.MjSpec.from_file(str(hand.mjcf))
     except Exception as e:

@@ -8,10 +8,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from telefmg.streaming import InferenceLog, StreamingInference
+from telefmg.live_inference import InferenceLog, StreamingInference
 
 from .retarget import HandConfig, retarget
-from .safety import OneEuro, SafetyConfig, SafetyFilter
+from .safety import SafetyConfig, SafetyFilter
+from .smoothing import OneEuro
 
 __all__ = ["Pipeline", "PipelineLog"]
 

@@ -96,7 +96,7 @@ def run_table3(
             log(f"table3: [{k + 1}/{len(users)}] {user}: recording {finetune_minutes:g} min and fine-tuning")
             pool = _finetune_sessions(user, finetune_minutes, 1000 + 10 * (seed + k), scenarios)
             models["after"] = finetune(model, cfg, pool, norm, epochs=epochs, lr=lr, seed=seed)
-        if multi is not None and user != "train":  # the multi-user model's columns (issue 17)
+        if multi is not None and user != "train":  # the multi-user model's columns
             from .table3_new_users import new_user_columns
 
             cols = new_user_columns(

@@ -1,4 +1,4 @@
-"""Table III's new-user columns for a multi-user model (issue 17): in one donning the new user follows
+"""Table III's new-user columns for a multi-user model: in one donning the new user follows
 `telefmg calibrate`'s prompts, moves through 5 minutes of the paper's protocol, then attempts every
 task (the emulator's `prompted_attempts` scenario). Columns, all scored on those attempts:
 

@@ -24,8 +24,8 @@ from .grasp_objects import (
     fit_resting_pose,
 )
 from .hand_model import contact_body_names, hand_spec
+from .mujoco_loader import load_mujoco, renderer
 from .retarget import HandConfig, retarget
-from .sinks.mujoco_sink import _mujoco, renderer
 
 __all__ = [
     "GraspObject",
@@ -46,7 +46,7 @@ class GraspWorld:
     """One hand and one object (or none: gestures), stepped at the model's 2 ms."""
 
     def __init__(self, hand: HandConfig, task: str | None, nominal_q: np.ndarray | None = None) -> None:
-        mj = self.mj = _mujoco()
+        mj = self.mj = load_mujoco()
         self.hand, self.task = hand, task
         spec = hand_spec(hand, mj)
         spec.option.cone = mj.mjtCone.mjCONE_ELLIPTIC

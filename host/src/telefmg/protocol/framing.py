@@ -118,9 +118,6 @@ class FrameSplitter:
         if len(self._buf) > 4 * MAX_ENCODED:  # no delimiter for ages: garbage, keep only the tail
             del self._buf[: -MAX_ENCODED - 1]
 
-    def pending(self) -> int:
-        return len(self._buf)
-
 
 def classify(block: bytes) -> tuple[FrameStatus, bytes]:
     if len(block) > MAX_ENCODED:

@@ -3,64 +3,20 @@ recorded so pictures are rendered offscreen afterwards (MUJOCO_GL=osmesa or egl)
 
 from __future__ import annotations
 
-import ctypes.util
-import os
 import time
 
 import numpy as np
 
 from telefmg.errors import ErrorCode, TeleFMGError
 
+from ..mujoco_loader import load_mujoco, renderer
+
 __all__ = ["MujocoSink"]
-
-
-_GL_LIBRARIES = {"osmesa": ("OSMesa", "libosmesa6"), "egl": ("EGL", "libegl1")}
-_offscreen_missing: str | None = None  # why pictures cannot be made here, once found out
-
-
-def offscreen_missing() -> str | None:
-    """None if offscreen rendering can work, else what to install (in one line)."""
-    _mujoco()
-    return _offscreen_missing
-
-
-def renderer(mj, model, height: int, width: int):
-    """An offscreen renderer, or a clear error naming what to install."""
-    if _offscreen_missing is not None:
-        raise TeleFMGError(ErrorCode.MISSING_EXTRA, f"cannot render pictures: {_offscreen_missing}")
-    return mj.Renderer(model, height, width)
-
-
-def _loads(library: str) -> bool:
-    name = ctypes.util.find_library(library)
-    try:
-        return name is not None and ctypes.CDLL(name) is not None
-    except OSError:  # listed by ldconfig but not there, or broken
-        return False
-
-
-def _mujoco():
-    global _offscreen_missing
-    backend = os.environ.setdefault("MUJOCO_GL", "osmesa").lower()
-    library, package = _GL_LIBRARIES.get(backend, (None, None))
-    if library is not None and not _loads(library):
-        # MuJoCo would fail on import; simulate without a renderer and say what the pictures need.
-        os.environ["MUJOCO_GL"] = "disable"
-        _offscreen_missing = f"no {library} library for MUJOCO_GL={backend}: apt-get install {package}" + (
-            " (or set MUJOCO_GL=egl)" if backend == "osmesa" else ""
-        )
-    try:
-        import mujoco
-    except ImportError:
-        raise TeleFMGError(
-            ErrorCode.MISSING_EXTRA, "the MuJoCo sink needs MuJoCo: pip install telefmg-teleop (it depends on mujoco)"
-        ) from None
-    return mujoco
 
 
 class MujocoSink:
     def __init__(self, hand, model_path: str | None = None, record_hz: float = 6.0) -> None:
-        mj = _mujoco()
+        mj = load_mujoco()
         self.mj, self.hand = mj, hand
         path = str(model_path or hand.mjcf)
         if model_path is None:
@@ -101,9 +57,6 @@ class MujocoSink:
             self.frames_t.append(now)
         self.sent += 1
         return time.perf_counter()
-
-    def joint_positions(self) -> np.ndarray:
-        return self.data.qpos[self._qadr].copy()
 
     def render(self, qpos_list, width: int = 320, height: int = 240) -> list[np.ndarray]:
         r = renderer(self.mj, self.model, height, width)
