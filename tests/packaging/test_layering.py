@@ -120,3 +120,49 @@ def test_a_wrong_arrow_is_found(tmp_path, module, source, expected):
 
 def test_the_demo_may_run_the_emulator():
     assert "emulator" in allowed("teleop.demo") and "emulator" not in allowed("teleop.pipeline")
+
+
+RANK = {"protocol": 0, "driver": 1, "emulator": 2, "models": 2, "dashboard": 2, "teleop": 3}
+
+
+def subprocess_edges(path: Path, module: str) -> list[str]:
+    """Commands run in another process: each `run_command(..., provider=P)` must not reach a layer above
+    its caller's, and the telefmg CLI must not be started any other way (a raw subprocess call)."""
+    bad = []
+    for node in ast.walk(ast.parse(path.read_text(), str(path))):
+        if not isinstance(node, ast.Call):
+            continue
+        name = node.func.attr if isinstance(node.func, ast.Attribute) else getattr(node.func, "id", "")
+        if name == "run_command":
+            provider = next((k.value.value for k in node.keywords if k.arg == "provider"), None)
+            target = layer(provider or "")
+            if target is None or RANK[target] > RANK[layer(module)]:
+                bad.append(f"{module} ({layer(module)}) runs a command of {provider} ({target})")
+        elif name in ("run", "Popen", "call", "check_call", "check_output") and module != "telefmg.subcommand":
+            text = ast.unparse(node)
+            if "telefmg.cli" in text or 'with_name("telefmg")' in text or "with_name('telefmg')" in text:
+                bad.append(f"{module} starts the telefmg CLI itself: use telefmg.subcommand.run_command")
+    return bad
+
+
+def test_every_subprocess_edge_is_named_and_runs_sideways_or_down():
+    bad = [b for module, path in all_modules() for b in subprocess_edges(path, module)]
+    assert bad == []
+
+
+@pytest.mark.parametrize(
+    "module, source, expected",
+    [
+        ("telefmg.device", "run_command('calibrate', provider='model_export')\n", "runs a command of model_export"),
+        (
+            "hil_sim.dataset",
+            "subprocess.run([sys.executable, '-m', 'telefmg.cli', 'train'])\n",
+            "starts the telefmg CLI",
+        ),
+    ],
+)
+def test_a_wrong_subprocess_edge_is_found(tmp_path, module, source, expected):
+    path = tmp_path / "m.py"
+    path.write_text(source)
+    found = subprocess_edges(path, module)
+    assert len(found) == 1 and expected in found[0]

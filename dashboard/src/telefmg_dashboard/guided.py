@@ -5,8 +5,6 @@ process (the models layer is never imported here), and the live model swapped fo
 from __future__ import annotations
 
 import json
-import subprocess
-import sys
 import threading
 import time
 from pathlib import Path
@@ -16,6 +14,7 @@ from telefmg.errors import ErrorCode
 from telefmg.inference import make_runner
 from telefmg.info import RELAXED_MAX_SPREAD
 from telefmg.poses import PROMPT_BASELINE_S, prompt_steps
+from telefmg.subcommand import run_command
 
 __all__ = ["GuidedCalibration"]
 
@@ -103,10 +102,8 @@ class GuidedCalibration:
             m.record_stop()
 
     def _fit(self, recording: str, out: str) -> dict:
-        cmd = [sys.executable, "-m", "telefmg.cli", "calibrate", "--from", recording, "--out", out]
-        r = subprocess.run(
-            [*cmd, "--model", str(self.model_path)], capture_output=True, text=True, timeout=FIT_TIMEOUT_S
-        )
+        args = ("--from", recording, "--out", out, "--model", str(self.model_path))
+        r = run_command("calibrate", *args, provider="model_export", timeout=FIT_TIMEOUT_S)
         lines = r.stdout.strip().splitlines()
         if r.returncode != 0 or not lines:
             why = (r.stderr.strip().splitlines() or ["no output"])[-1]

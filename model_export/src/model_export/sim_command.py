@@ -3,19 +3,15 @@ the model tools stay a layer beside the emulator (`pip install telefmg-models[si
 
 from __future__ import annotations
 
-import subprocess
-import sys
-from pathlib import Path
-
 from telefmg.errors import ErrorCode, TeleFMGError
+from telefmg.subcommand import run_command
 
 __all__ = ["sim_dataset"]
 
 
 def sim_dataset(*args: str) -> None:
     """`telefmg sim-dataset ARGS`; a clear error naming what to install when it cannot run."""
-    cmd = [str(Path(sys.executable).with_name("telefmg")), "sim-dataset", *args]
-    r = subprocess.run(cmd, capture_output=True, text=True)
+    r = run_command("sim-dataset", *args, provider="hil_sim")
     if r.returncode != 0:
         raise TeleFMGError(
             ErrorCode.SIM_UNAVAILABLE,
