@@ -1,4 +1,4 @@
-"""Real-data import (OpenMuscle FlexGrid CSVs, the traps in shared/datasets/README.md), the normaliser's
+"""Real-data import (OpenMuscle FlexGrid CSVs, the traps its README lists), the normaliser's
 spread floor, and the classical baselines every comparison carries."""
 
 import csv

@@ -1,5 +1,5 @@
 """Importer for external grid FMG recordings: OpenMuscle FlexGrid CSVs (timestamp, R<r>C<c> raw
-12-bit counts, label_0..label_k), following ../shared/datasets/README.md:
+12-bit counts, label_0..label_k), following the traps the dataset's own README lists:
 - rows whose label cells are empty carry no label (the labeller's packets land on some grid frames
   only) and are dropped; a row of zeros is a real pose (a fist in the 0..1 sessions), kept;
 - units change between sessions: raw labeller counts (about 1000..2000) or 0..1 with rest 1.0 and a
