@@ -196,7 +196,12 @@ def test_a_recording_started_from_the_page_is_a_readable_file(page):
     f = open_recording(out)
     session = load_session(f, list_sessions(f)[0])
     f.close()
-    assert 70 <= n <= 110 and len(session["raw"]) == n  # about 2 s at 40 Hz, every frame the page counted
+    assert len(session["raw"]) == n  # every frame the page counted is in the file
+    seq = session["seq"].astype(int)
+    span_s = (session["t_device_us"][-1] - session["t_device_us"][0]) / 1e6
+    assert (seq[1:] - seq[:-1] == 1).all()  # no frame missing in between
+    # about the 2 s the button was held, by the band's own clock (a loaded machine delays the clicks)
+    assert 1.5 <= span_s <= 3.5 and abs(n - 1 - 40 * span_s) <= 1
 
 
 @needs_browser

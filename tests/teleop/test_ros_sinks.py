@@ -27,6 +27,11 @@ needs_ros1 = pytest.mark.skipif(
 )
 
 
+def bridges(master: str) -> bytes:
+    """The ROS 1 bridge processes still running for this master (other tests run their own)."""
+    return subprocess.run(["pgrep", "-f", f"ros1_bridge.py.*{master}"], capture_output=True).stdout
+
+
 def free_port() -> int:
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
@@ -138,7 +143,7 @@ def test_ros1_sink_publishes_joint_states_a_real_rospy_subscriber_receives(rosma
     rows = [json.loads(line) for line in received.read_text().splitlines() if line.startswith("{")]
     assert rows and all(r["velocity"] == [] and r["effort"] == [] for r in rows)
     check_against_udp([(r["stamp"], r["name"], r["position"]) for r in rows], msgs, ROS1_NAMES)
-    assert not subprocess.run(["pgrep", "-f", "ros1_bridge.py"], capture_output=True).stdout  # nothing left running
+    assert not bridges(f"http://127.0.0.1:{port}")  # nothing left running
 
 
 @needs_ros1
@@ -179,7 +184,9 @@ def test_ros1_sink_bad_setups_fail_in_one_clear_line_within_10_s(rosmaster, case
     lines = r.stderr.strip().splitlines()
     assert r.returncode == 2 and len(lines) == 1 and words in lines[0], r.stderr
     assert took < 10
-    assert not subprocess.run(["pgrep", "-f", "ros1_bridge.py"], capture_output=True).stdout
+    host_port = sink.split("/")[2]  # empty for ros1:///TOPIC
+    if ":" in host_port:  # a bridge was started for this master: it is gone
+        assert not bridges(f"http://{host_port}")
 
 
 RAW: list[bytes] = []
