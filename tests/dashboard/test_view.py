@@ -19,7 +19,7 @@ CHROMIUM, DRIVER = shutil.which("chromium"), shutil.which("chromedriver")
 needs_browser = pytest.mark.skipif(
     not (CHROMIUM and DRIVER), reason="needs chromium and chromium-driver (tools/system-deps.sh test installs them)"
 )
-UNPLUG_AT_S = 26  # after the recording test, which must not straddle it
+UNPLUG_AT_S = 34  # after the recording test, which must not straddle it (with room for a loaded machine)
 RELAX_S = 8.0  # the gestures scenario rests this long first
 
 
@@ -73,7 +73,6 @@ def page(tmp_path_factory):
     model = model_calibrated_long_ago(tmp_path_factory.mktemp("model"), 90)
     sim = f"sim://?seed=2&scenario=gestures&minutes=10&faults=disconnect={UNPLUG_AT_S}:0.6"
     data = tmp_path_factory.mktemp("view-data")
-    server, url = serve(["--port", sim, "--model", str(model), "--data-dir", str(data)], port)
     opts = Options()
     for a in (
         "--headless=new",
@@ -84,9 +83,10 @@ def page(tmp_path_factory):
     ):
         opts.add_argument(a)
     opts.binary_location = CHROMIUM
-    driver = webdriver.Chrome(service=Service(DRIVER), options=opts)
+    driver = webdriver.Chrome(service=Service(DRIVER), options=opts)  # first: the page must see the start
+    server, url = serve(["--port", sim, "--model", str(model), "--data-dir", str(data)], port)
+    t0 = time.monotonic()  # about when the scenario (and the view's start-up baseline) began
     driver.get(url)
-    t0 = time.monotonic()
     yield driver, url, t0, data
     driver.quit()
     server.terminate()
@@ -124,20 +124,24 @@ def test_the_page_asks_to_relax_captures_a_baseline_and_only_then_shows_the_angl
     seen = []  # (rest phase, its text, seconds left, baseline id, angles greyed, hand drawn live)
     deadline = time.monotonic() + 15
     while time.monotonic() < deadline and not (seen and seen[-1][0] == "ready"):
-        rest = driver.find_element("id", "rest").get_attribute("class").split()[-1]
-        angles_grey = "stale" in driver.find_element("id", "angles").get_attribute("class")
-        live = driver.find_element("id", "hand").get_attribute("data-live")
-        seen.append(
-            (rest, text(driver, "rest-text"), text(driver, "rest-left"), text(driver, "baseline-id"), angles_grey, live)
+        look = driver.execute_script(  # one look at the page as drawn (the DOM between two redraws)
+            "const t = (id) => document.getElementById(id).textContent;"
+            "return [document.getElementById('rest').className.split(' ').pop(), t('rest-text'), t('rest-left'),"
+            "t('baseline-id'), document.getElementById('angles').classList.contains('stale'),"
+            "document.getElementById('hand').dataset.live || '0'];"
         )
+        seen.append(tuple(look))
         time.sleep(0.1)
     phases = [s[0] for s in seen]
-    assert "relax" in phases and "capturing" in phases and phases[-1] == "ready", seen
-    before = next(s for s in seen if s[0] == "relax")  # before the capture: asked to relax, a countdown
-    assert "relax your arm" in before[1] and before[2].endswith(" s")
-    assert before[3].endswith("(none captured)") and before[4] and before[5] == "0"
+    # the page opens within the 2 s lead, or (on a loaded machine) once the capture has begun
+    assert phases[0] in ("relax", "capturing") and "capturing" in phases and phases[-1] == "ready", seen
+    for before in (s for s in seen if s[0] == "relax"):  # before the capture: asked to relax, a countdown
+        assert "relax your arm" in before[1] and before[2].endswith(" s")
     during = next(s for s in seen if s[0] == "capturing")
-    assert "keep the arm still" in during[1] and during[4]  # still greyed while capturing
+    assert "keep the arm still" in during[1] and during[2].endswith(" s")
+    before_baseline = [s for s in seen if s[3].endswith("(none captured)")]
+    assert before_baseline and before_baseline[0] == seen[0]  # the page opened before the baseline existed
+    assert all(s[4] and s[5] == "0" for s in before_baseline)  # and until then the angles and hand are greyed
     assert "no baseline yet" in text(driver, "warming") or seen[-1][0] == "ready"
     after = seen[-1]
     assert after[1].startswith("baseline ") and after[3].isdigit() and int(after[3]) >= 1

@@ -12,7 +12,7 @@ from telefmg.info import RELAXED_FRAMES
 
 __all__ = ["StartupBaseline"]
 
-LEAD_S = 3.0  # seconds to relax before the capture starts
+LEAD_S = 2.0  # seconds to relax before the capture starts (the countdown is on the page)
 TRIES = 5
 
 
