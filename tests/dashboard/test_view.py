@@ -108,7 +108,8 @@ def wait_for(predicate, timeout: float = 10.0, every: float = 0.1):
 
 
 def cells(driver) -> list[str]:
-    return [c.get_attribute("data-v") for c in driver.find_elements("css selector", "#heatmap .cell")]
+    # one look, in one call: reading 28 cells one by one takes a third of a second, longer than a redraw
+    return driver.execute_script("return [...document.querySelectorAll('#heatmap .cell')].map((c) => c.dataset.v);")
 
 
 @needs_browser

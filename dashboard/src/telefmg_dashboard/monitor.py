@@ -39,6 +39,7 @@ class Monitor:
         self.max_recording_bytes = max_recording_bytes
         self.lock = threading.Lock()
         self.capture_lock = threading.Lock()  # one baseline capture at a time: start-up, button, calibration
+        self._reset_runner = False  # set by commands; the reader thread resets the model's history
         self.latest: Frames | None = None
         self.strip: deque = deque(maxlen=int(STRIP_S * STRIP_HZ))  # (index, t, calibrated row)
         self._strip_n = 0  # points ever added: a page asks for those after the last it has
@@ -60,6 +61,9 @@ class Monitor:
     # ---- in the reader threads: keep them short ----
     def _on_band(self, frames: Frames) -> None:
         angles, runner = None, self.runner  # one runner per batch: a calibration may swap it
+        if runner is not None and self._reset_runner:  # here, in the thread that steps it
+            self._reset_runner = False
+            runner.reset()
         if runner is not None:
             for row in frames.calibrated:  # the model needs every frame; the page only the newest
                 angles = runner.step(row)
@@ -161,8 +165,7 @@ class Monitor:
         action = cmd["action"]
         if action == "start":
             rate = self.band.start(cmd.get("rate") or self.band.info.rate_default)
-            if self.runner is not None:
-                self.runner.reset()
+            self._reset_runner = True
             return {"ok": True, "rate": rate}
         if action == "stop":
             self.band.stop()
@@ -185,8 +188,7 @@ class Monitor:
         with self.capture_lock:
             base = self.band.capture_baseline(frames, max_spread)
         self.baseline_t = time.time()
-        if self.runner is not None:  # its history was read against the old baseline (or none)
-            self.runner.reset()
+        self._reset_runner = True  # the model's history was read against the old baseline (or none)
         return base
 
     def record_start(self, path: str) -> dict:
