@@ -9,6 +9,7 @@ import os
 import select
 import struct
 import subprocess
+import tempfile
 import time
 from pathlib import Path
 from urllib.parse import urlsplit
@@ -74,16 +75,19 @@ class Ros1Sink:
         host = urlsplit(master).hostname or ""
         if host in ("127.0.0.1", "localhost") and not (env.get("ROS_IP") or env.get("ROS_HOSTNAME")):
             env["ROS_IP"] = "127.0.0.1"  # a loopback master: this node must be reachable there too
+        # a file, not a pipe: rospy may log at any time, and a pipe nobody reads would stall the bridge
+        self._log = tempfile.TemporaryFile()
         self.proc = subprocess.Popen(
             [ROS_PYTHON, str(BRIDGE), master, topic, lib_topic, ",".join(self.names)],
             stdin=subprocess.PIPE,
             stdout=subprocess.PIPE,
-            stderr=subprocess.PIPE,
+            stderr=self._log,
             env=env,
         )
         line = self._first_line()
         if line != "ready":
             self._kill()
+            self._log.close()
             why = line[len("error: ") :] if line.startswith("error: ") else line or "the ROS 1 bridge did not start"
             raise TeleFMGError(ErrorCode.DISCONNECTED, f"ros1 sink: {why}")
         self._body = struct.Struct(f"<{len(self.names)}d")
@@ -107,9 +111,10 @@ class Ros1Sink:
         return time.perf_counter()
 
     def _stderr(self) -> str:
+        """The bridge's last log line, once it has ended."""
         self._kill()
-        assert self.proc.stderr is not None
-        lines = self.proc.stderr.read().decode(errors="replace").strip().splitlines()
+        self._log.seek(0)
+        lines = self._log.read().decode(errors="replace").strip().splitlines()
         return lines[-1] if lines else f"exit {self.proc.returncode}"
 
     def _kill(self) -> None:
@@ -127,3 +132,4 @@ class Ros1Sink:
                 self.proc.wait(timeout=5)
             except subprocess.TimeoutExpired:
                 self._kill()
+        self._log.close()
