@@ -19,8 +19,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from telefmg.poses import REST_POSE
-
 from .fsr import FsrArray
 from .hand_state import HandState
 from .realism import Realism
@@ -136,6 +134,16 @@ def _drive_terms(angles, vel, wrist, rotation, grip) -> np.ndarray:
     return u
 
 
+def _lag(x: np.ndarray, state: np.ndarray, dts: np.ndarray, tau_s: float) -> tuple[np.ndarray, np.ndarray]:
+    """A first-order lag of the series x (T, n), sample by sample from state: (the lagged series, new state)."""
+    k = 1 - np.exp(-dts / tau_s)
+    out = np.empty_like(x)
+    for i in range(len(dts)):
+        state = state + k[i] * (x[i] - state)
+        out[i] = state
+    return out, state
+
+
 class _OrnsteinUhlenbeck:
     """Unit-variance noise with time constant tau, advanced sample by sample (state across chunks).
     With smooth_s, the path also passes a first-order low-pass: a slow physical drift (sweat, a band
@@ -151,15 +159,16 @@ class _OrnsteinUhlenbeck:
     def run(self, dts: np.ndarray) -> np.ndarray:
         out = np.empty((len(dts), len(self.x)))
         a = np.exp(-dts / self.tau)
-        b = 1 - np.exp(-dts / self.smooth) if self.smooth else np.ones_like(dts)
         noise = self.rng.normal(0, 1, out.shape) * np.sqrt(1 - a**2)[:, None]
-        x, y = self.x, self.y
+        x = self.x
         for i in range(len(dts)):
             x = a[i] * x + noise[i]
-            y = y + b[i] * (x - y)
-            out[i] = y
-        self.x, self.y = x, y
-        return out * self.gain if self.smooth else out
+            out[i] = x
+        self.x = x
+        if not self.smooth:
+            return out
+        out, self.y = _lag(out, self.y, dts, self.smooth)
+        return out * self.gain
 
 
 class Forearm:
@@ -194,9 +203,7 @@ class Forearm:
         self._walk = np.zeros(2)  # the band's random walk since donning (phi deg, z cm) ...
         self._migration = np.zeros(2)  # ... and where it is: the walk low-passed (a band slides smoothly)
         self.activation = np.zeros(len(m))
-        rest = REST_POSE[None, :].astype(float)
-        self._tone = _drive_terms(rest, np.zeros((1, 10)), np.zeros((1, 2)), np.zeros(1), np.zeros(1))[0]
-        self._tone_set = False  # replaced by the session's first state: every scenario starts relaxed
+        self._tone: np.ndarray | None = None  # the session's first state's drive: every scenario starts relaxed
         self._prev: np.ndarray | None = None
         self._prev_t: float | None = None
         self._lags: list | None = None
@@ -212,8 +219,8 @@ class Forearm:
         vel = np.diff(np.concatenate([prev, x]), axis=0) / dts[:, None]
         self._prev = x[-1].copy()
         u = _drive_terms(h.angles, vel[:, :10], h.wrist, h.rotation, h.grip)
-        if not self._tone_set:  # the person's own relaxed hand (slightly flexed or not) is rest tone, not effort
-            self._tone, self._tone_set = u[0].copy(), True
+        if self._tone is None:  # the person's own relaxed hand (slightly flexed or not) is rest tone, not effort
+            self._tone = u[0].copy()
         sd = self.r.effort_sd
         if sd:  # a pose is made with more or less co-contraction from moment to moment; rest tone is steady
             u = self._tone + (u - self._tone) * np.exp(sd * self._effort.run(dts) - sd**2 / 2)
@@ -234,15 +241,9 @@ class Forearm:
         """Viscoelastic skin: two first-order lags of the muscle pressure."""
         if self._lags is None:
             self._lags = [p[0].copy(), p[0].copy()]
-        k1, k2 = 1 - np.exp(-dts / TAU_TISSUE_S), 1 - np.exp(-dts / TAU_RELAX_S)
-        out = np.empty_like(p)
-        fast, slow = self._lags
-        for i in range(len(dts)):
-            fast = fast + k1[i] * (p[i] - fast)
-            slow = slow + k2[i] * (p[i] - slow)
-            out[i] = fast + RELAX_GAIN * slow
-        self._lags = [fast, slow]
-        return out / (1 + RELAX_GAIN)
+        fast, self._lags[0] = _lag(p, self._lags[0], dts, TAU_TISSUE_S)
+        slow, self._lags[1] = _lag(p, self._lags[1], dts, TAU_RELAX_S)
+        return (fast + RELAX_GAIN * slow) / (1 + RELAX_GAIN)
 
     def sensor_positions(self, h: HandState, dts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(phi deg, z cm), each (T, 28): the band slips with forearm rotation, the skin with the wrist,
@@ -251,11 +252,7 @@ class Forearm:
         step = self._rng.normal(0, 1, (len(dts), 2)) * np.sqrt(dts / 3600.0)[:, None] * r.migration_cm_per_hour
         target = self._walk + np.cumsum(step, axis=0)
         self._walk = target[-1]
-        walk, k, m = np.empty_like(target), 1 - np.exp(-dts / DRIFT_SMOOTH_S), self._migration
-        for i in range(len(dts)):
-            m = m + k[i] * (target[i] - m)
-            walk[i] = m
-        self._migration = m
+        walk, self._migration = _lag(target, self._migration, dts, DRIFT_SMOOTH_S)
         phi = self.phi_s0[None, :] + r.skin_slip_per_rotation * h.rotation[:, None]
         phi = phi + walk[:, :1] / self.circ_cm[None, :] * 360.0
         lower = np.arange(28) >= 14  # the tendons slide under the lower band, less under the upper
