@@ -4,21 +4,15 @@ its countdown, the fit runs, and the live model becomes the calibrated one."""
 
 import asyncio
 import json
-import socket
 import subprocess
 import sys
 from pathlib import Path
 
 import pytest
+from loopback import free_port
 
 pytestmark = [pytest.mark.emulator, pytest.mark.slow]
 CLI = [str(Path(sys.executable).with_name("telefmg"))]
-
-
-def free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
 
 
 async def _calibrate(port: int, token: str, name: str) -> tuple[list[dict], dict, list[dict]]:

@@ -5,13 +5,13 @@ with its countdown, a recording started from the page is a readable file, the mo
 an unplug shows as a reconnect, and two tabs watch at once."""
 
 import shutil
-import socket
 import subprocess
 import sys
 import time
 from pathlib import Path
 
 import pytest
+from loopback import free_port, wait_listening
 
 pytestmark = [pytest.mark.emulator, pytest.mark.slow]
 CLI = [str(Path(sys.executable).with_name("telefmg"))]
@@ -23,12 +23,6 @@ UNPLUG_AT_S = 34  # after the recording test, which must not straddle it (with r
 RELAX_S = 8.0  # the gestures scenario rests this long first
 
 
-def free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
 def serve(args, http_port):
     p = subprocess.Popen(
         CLI + ["view", "--http-port", str(http_port), *args], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
@@ -36,14 +30,8 @@ def serve(args, http_port):
     line = p.stdout.readline()
     assert f"http://127.0.0.1:{http_port}/?token=" in line, p.stderr.read()
     url = line.split()[2]
-    deadline = time.monotonic() + 10
-    while True:  # listening: poll the port rather than trust the line's timing
-        try:
-            socket.create_connection(("127.0.0.1", http_port), timeout=1).close()
-            return p, url
-        except OSError:
-            assert time.monotonic() < deadline, "the page's port never opened"
-            time.sleep(0.05)
+    wait_listening(http_port, 10, "the page")
+    return p, url
 
 
 def model_calibrated_long_ago(folder: Path, minutes_ago: float) -> Path:

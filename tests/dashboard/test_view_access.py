@@ -5,22 +5,15 @@ a reply while the socket and the band keep running."""
 import asyncio
 import json
 import re
-import socket
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import pytest
+from loopback import free_port, wait_listening
 
 pytestmark = [pytest.mark.emulator, pytest.mark.slow]
 CLI = [str(Path(sys.executable).with_name("telefmg"))]
-
-
-def free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
 
 
 @pytest.fixture(scope="module")
@@ -36,14 +29,7 @@ def view(tmp_path_factory):
     line = p.stdout.readline()
     m = re.search(r"http://127\.0\.0\.1:(\d+)/\?token=([\w-]+)", line)
     assert m, line + p.stderr.read()
-    deadline = time.monotonic() + 10
-    while True:
-        try:
-            socket.create_connection(("127.0.0.1", port), timeout=1).close()
-            break
-        except OSError:
-            assert time.monotonic() < deadline
-            time.sleep(0.05)
+    wait_listening(port, 10, "the view")
     yield port, m.group(2), data
     p.terminate()
     p.wait(timeout=10)

@@ -16,6 +16,7 @@ import time
 from pathlib import Path
 
 import pytest
+from loopback import free_port, wait_listening
 
 pytestmark = pytest.mark.emulator
 CLI = [str(Path(sys.executable).with_name("telefmg"))]
@@ -30,12 +31,6 @@ needs_ros1 = pytest.mark.skipif(
 def bridges(master: str) -> bytes:
     """The ROS 1 bridge processes still running for this master (other tests run their own)."""
     return subprocess.run(["pgrep", "-f", f"ros1_bridge.py.*{master}"], capture_output=True).stdout
-
-
-def free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
 
 
 class UdpCatcher:
@@ -107,14 +102,7 @@ def rosmaster():
         ["rosmaster", "--core", "-p", str(port)], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL
     )
     env = dict(os.environ, ROS_MASTER_URI=f"http://127.0.0.1:{port}", ROS_IP="127.0.0.1")
-    deadline = time.monotonic() + 15
-    while True:
-        try:
-            socket.create_connection(("127.0.0.1", port), timeout=1).close()
-            break
-        except OSError:
-            assert time.monotonic() < deadline, "rosmaster did not start"
-            time.sleep(0.1)
+    wait_listening(port, 15, "rosmaster", every_s=0.1)
     yield port, env
     master.terminate()
     master.wait(timeout=10)
