@@ -2,7 +2,6 @@
 
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import numpy as np
@@ -38,15 +37,15 @@ def test_sim_prints_ports_and_streams_1000_frames_at_rate(sim_process):
         assert band.info.kind == "band"
         band.start(rate)
         first = band.read(1, timeout=5)
-        t0 = time.monotonic()
         frames = band.read(1200, timeout=15)
-        elapsed = time.monotonic() - t0
         stats = band.stats
     assert len(frames) == 1200
     assert stats.crc_errors == 0 and stats.sequence_gaps == 0 and stats.frames_lost == 0
     assert (np.diff(frames.seq) == 1).all() and frames.seq[0] == first.seq[0] + 1
     device_rate = (len(frames) - 1) / ((frames.t_device_us[-1] - frames.t_device_us[0]) / 1e6)
-    host_rate = len(frames) / elapsed
+    # by the frames' own arrival times: frames already buffered when the clock started would otherwise be
+    # counted as if they had come after it (a loaded machine reads the first frame late)
+    host_rate = (len(frames) - 1) / (frames.t_arrival[-1] - frames.t_arrival[0])
     assert abs(device_rate - rate) / rate < 0.01
     assert abs(host_rate - rate) / rate < 0.01
     assert frames.raw.shape == (1200, 28) and frames.raw.std(0).min() > 0  # every sensor is alive
