@@ -52,15 +52,15 @@ PY_PKGS := host:telefmg hil_sim:hil_sim model_export:model_export teleop:teleop 
 PY_SRC := host/src/telefmg hil_sim/src/hil_sim model_export/src/model_export teleop/src/teleop dashboard/src/telefmg_dashboard
 CPP_SRC := $(wildcard firmware/core/*.[ch]pp firmware/ports/*/*.[ch]pp firmware/tests/*.[ch]pp firmware/fuzz/*.cpp bench/*.cpp)
 lint: setup  ## ruff (lint + format check), mypy, clang-format on the firmware
-	$(VENV)/bin/ruff check $(PY_SRC) tests bench tools protocol
-	$(VENV)/bin/ruff format --check $(PY_SRC) tests bench tools protocol
+	$(VENV)/bin/ruff check $(PY_SRC) tests bench tools protocol research
+	$(VENV)/bin/ruff format --check $(PY_SRC) tests bench tools protocol research
 	@for p in $(PY_PKGS); do d=$${p%%:*}; echo "mypy $$d"; $(VENV)/bin/mypy --config-file $$d/pyproject.toml $$d/src/$${p##*:} || exit 1; done
 	@command -v clang-format >/dev/null || { echo "clang-format missing: apt-get install clang-format"; exit 1; }
 	clang-format --dry-run --Werror $(CPP_SRC)
 
 format: setup  ## apply ruff format and clang-format
-	$(VENV)/bin/ruff check --fix $(PY_SRC) tests bench tools protocol
-	$(VENV)/bin/ruff format $(PY_SRC) tests bench tools protocol
+	$(VENV)/bin/ruff check --fix $(PY_SRC) tests bench tools protocol research
+	$(VENV)/bin/ruff format $(PY_SRC) tests bench tools protocol research
 	clang-format -i $(CPP_SRC)
 
 system-deps-test:  ## the Debian packages make test needs (tools/system-deps.sh), installed when run as root
@@ -124,10 +124,10 @@ model: setup native  ## regenerate the shipped demo model (ONNX in host/src/tele
 	  --val-session 15 --onnx-out $(abspath host/src/telefmg/assets) --checkpoint-out $(abspath model_export/src/model_export/assets/tcn_demo.pt)
 
 calibrate-sim: setup native  ## fit the emulator's one severity to the paper's FC-NN error (13.3 deg); writes hil_sim/src/hil_sim/calibration.json
-	$(VENV)/bin/telefmg sim-calibrate --out hil_sim/src/hil_sim/calibration.json
+	$(VPY) -m research.sim_calibration --out hil_sim/src/hil_sim/calibration.json
 
 new-users: setup native  ## zero-shot multi-user model, glove-free calibration, paper's fine-tuning -> bench/results.json, docs
-	$(VENV)/bin/telefmg new-users --work build/new-users --results bench/results.json
+	$(VPY) -m research.new_users --work build/new-users --results bench/results.json
 
 table3: setup native  ## the paper's Table III in simulation: 20 attempts per task, 5 users, before/after fine-tuning -> docs/TABLE3.md
 	MUJOCO_GL=$${MUJOCO_GL:-osmesa} $(VENV)/bin/telefmg table3 --out docs \
@@ -149,7 +149,7 @@ $(BUILD)/bench_frame_cost: bench/frame_cost.cpp $(CORE_SRC) $(wildcard firmware/
 	$(CXX) $(CXXFLAGS_COMMON) -O2 -g bench/frame_cost.cpp $(CORE_SRC) -o $@
 
 bench: setup native $(BUILD)/bench_frame_cost  ## print every benchmark figure, write bench/results.json
-	$(VPY) bench/run.py
+	PYTHONPATH=. $(VPY) bench/run.py
 
 QEMU_SRC := firmware/ports/qemu_m7/startup.cpp firmware/ports/qemu_m7/qemu_hal.cpp
 QEMU_LD := -T firmware/ports/qemu_m7/mps2_an500.ld -nostartfiles --specs=nano.specs --specs=nosys.specs -Wl,--gc-sections

@@ -231,9 +231,9 @@ def bench_pose_lag() -> None:
 
     from model_export.config import TrainConfig
     from model_export.data import Normalizer, load_recordings
-    from model_export.lag import pose_lag_ms
-    from model_export.registry import build_model, default_config, load_checkpoint, shipped_checkpoint
-    from model_export.train import predict, train_model
+    from model_export.registry import shipped_checkpoint
+    from model_export.trained import TrainedModel
+    from research.lag import pose_lag_ms
 
     cli = str(Path(sys.executable).with_name("telefmg"))
     with tempfile.TemporaryDirectory() as tmp:
@@ -245,9 +245,7 @@ def bench_pose_lag() -> None:
                 capture_output=True,
             )
         test40 = load_recordings([f"{tmp}/40/train.h5"], label="true_angles")[0]
-        model, cfg, norm_dict, _ = load_checkpoint(shipped_checkpoint())
-        norm = Normalizer.from_dict(norm_dict)
-        pred = norm.y_inverse(predict(model, cfg, norm.x(test40.x)))
+        pred = TrainedModel.load(shipped_checkpoint()).predict(test40.x)
         report("pose_lag_ms_40hz", pose_lag_ms(pred[64:], test40.y[64:], 40), "ms (shipped TCN, true angles)")
         glove = load_recordings([f"{tmp}/100/train.h5"])
         truth = load_recordings([f"{tmp}/100/train.h5"], label="true_angles")
@@ -255,18 +253,16 @@ def bench_pose_lag() -> None:
         glove_lag = np.median([pose_lag_ms(g.y, t.y, 100) for g, t in zip(train, truth[:4])])
         report("glove_lag_ms", float(glove_lag), "ms (the glove's labels behind the true angles, training sessions)")
         norm = Normalizer.fit(train)
-        cfg = default_config("tcn")
 
         def trained(lead_ms: float) -> tuple[float, float, float]:
             """(test lag, test error, validation lag), medians over two seeds."""
             runs = []
             for seed in (0, 1):
-                model = build_model(cfg, seed)
                 tcfg = TrainConfig(epochs=8, max_steps_per_epoch=150, seed=seed, label_lead_s=lead_ms / 1e3)
-                train_model(model, cfg, tcfg, train, val, norm, progress=False)
+                model = TrainedModel.fit("tcn", train, val, tcfg, norm)
                 scored = []
                 for s in (truth[4], truth[5], truth[6]):
-                    pred = norm.y_inverse(predict(model, cfg, norm.x(s.x)))
+                    pred = model.predict(s.x)
                     scored.append((pose_lag_ms(pred[64:], s.y[64:], 100), float(np.abs(pred[64:] - s.y[64:]).mean())))
                 test = np.mean(scored[1:], axis=0)
                 runs.append((test[0], test[1], scored[0][0]))

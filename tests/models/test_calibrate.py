@@ -13,10 +13,11 @@ import pytest
 import torch
 
 from model_export.calibrate import prompted_labels, prompts_end_s
-from model_export.cli_calibrate import BAND_ON_MIN_COUNTS, MAX_PROMPT_FIT_DEG, _check_band_on, checkpoint_for
-from model_export.data import Normalizer, Session
+from model_export.cli.calibration import BAND_ON_MIN_COUNTS, MAX_PROMPT_FIT_DEG, _check_band_on, checkpoint_for
+from model_export.data import Session
 from model_export.finetune import PAPER_BATCH, finetune
-from model_export.registry import build_model, default_config, shipped_checkpoint
+from model_export.registry import shipped_checkpoint
+from model_export.trained import TrainedModel
 from telefmg.errors import TeleFMGError
 from telefmg.inference import default_model_path as shipped_onnx
 from telefmg.poses import PROMPT_HOLD_S, PROMPT_MOVE_S, PROMPT_REST_S, PROMPTS, REST_POSE
@@ -54,16 +55,14 @@ def _bn_means(model):
 
 
 def test_frozen_batch_norm_keeps_the_base_statistics_and_the_weights_still_move():
-    cfg = default_config("tcn")
-    model = build_model(cfg, seed=0)
     data = _sessions()
-    norm = Normalizer.fit(data)
-    base_bn = _bn_means(model)
-    frozen = finetune(model, cfg, data, norm, epochs=1, lr=1e-3, paper_epochs=True, freeze_batchnorm=True)
-    drifted = finetune(model, cfg, data, norm, epochs=1, lr=1e-3, paper_epochs=True, freeze_batchnorm=False)
-    assert all(torch.equal(a, b) for a, b in zip(base_bn, _bn_means(frozen)))
-    assert not all(torch.equal(a, b) for a, b in zip(base_bn, _bn_means(drifted)))
-    w0, w1 = model.state_dict(), frozen.state_dict()
+    model = TrainedModel.new("tcn", data, seed=0)
+    base_bn = _bn_means(model.net)
+    frozen = finetune(model, data, epochs=1, lr=1e-3, paper_epochs=True, freeze_batchnorm=True)
+    drifted = finetune(model, data, epochs=1, lr=1e-3, paper_epochs=True, freeze_batchnorm=False)
+    assert all(torch.equal(a, b) for a, b in zip(base_bn, _bn_means(frozen.net)))
+    assert not all(torch.equal(a, b) for a, b in zip(base_bn, _bn_means(drifted.net)))
+    w0, w1 = model.net.state_dict(), frozen.net.state_dict()
     assert any(not torch.equal(w0[k], w1[k]) for k in w0 if "running" not in k and "num_batches" not in k)
 
 
@@ -79,11 +78,10 @@ def test_the_paper_epoch_is_every_window_of_the_new_data_once(monkeypatch):
         return {}
 
     monkeypatch.setattr(ft, "train_model", fake_train)
-    cfg = default_config("tcn")
     data = _sessions(1, 3200)
-    ft.finetune(build_model(cfg), cfg, data, Normalizer.fit(data), paper_epochs=True)
+    ft.finetune(TrainedModel.new("tcn", data), data, paper_epochs=True)
     assert seen["steps"] == 3200 // PAPER_BATCH
-    ft.finetune(build_model(cfg), cfg, data, Normalizer.fit(data), paper_epochs=False)
+    ft.finetune(TrainedModel.new("tcn", data), data, paper_epochs=False)
     assert seen["steps"] <= 2  # the trainer's own epoch: a couple of big batches
 
 
@@ -108,14 +106,12 @@ def test_a_spread_share_holds_every_part_of_the_recording_and_in_order_the_first
 
 
 def test_fine_tuning_on_runs_shorter_than_the_receptive_field_is_refused_not_a_silent_no_op():
-    cfg = default_config("tcn", 4, 7, 10)
-    model = build_model(cfg, 0)
-    short = Session(
-        "s", "u", np.ones((cfg.receptive_field, 4, 7), np.float32), np.zeros((cfg.receptive_field, 10), np.float32)
-    )
-    norm = Normalizer.fit([short])
+    rf = 64  # the TCN's receptive field
+    short = Session("s", "u", np.ones((rf, 4, 7), np.float32), np.zeros((rf, 10), np.float32))
+    model = TrainedModel.new("tcn", [short], seed=0)
+    assert model.config.receptive_field == rf
     with pytest.raises(TeleFMGError, match="receptive field"):
-        finetune(model, cfg, [short], norm, epochs=1)
+        finetune(model, [short], epochs=1)
 
 
 def test_band_on_check_refuses_a_band_that_reads_nothing():
@@ -174,7 +170,7 @@ def test_calibrate_guides_the_user_to_a_model_that_infer_runs(tmp_path):
 @pytest.mark.emulator
 @pytest.mark.slow
 def test_new_users_runs_every_method_on_a_small_plan_and_reports_the_three_figures(tmp_path):
-    from model_export.new_users import FIGURES, Plan, run_new_users
+    from research.new_users import FIGURES, Plan, run_new_users
 
     plan = Plan(
         train_users=2,

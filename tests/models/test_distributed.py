@@ -12,8 +12,9 @@ import torch
 from model_export.config import TrainConfig
 from model_export.data import Normalizer, load_recordings
 from model_export.distributed import train_parallel
-from model_export.registry import build_model, default_config, load_checkpoint
+from model_export.registry import build_model, default_config
 from model_export.train import predict, train_model
+from model_export.trained import TrainedModel
 from telefmg.errors import TeleFMGError
 
 CLI = [str(Path(sys.executable).with_name("telefmg"))]
@@ -56,14 +57,14 @@ def test_the_command_trains_with_two_workers_and_refuses_more_workers_than_sessi
     ckpt = tmp_path / "m.pt"
     r = subprocess.run(
         CLI
-        + ["train", "--data", str(path), "--model", "fcnn", "--epochs", "2", "--max-steps", "10"]
+        + ["train", "--data", str(path), "--arch", "fcnn", "--epochs", "2", "--max-steps", "10"]
         + ["--nproc", "2", "--no-progress", "--out", str(ckpt)],
         capture_output=True,
         text=True,
         timeout=300,
     )
     assert r.returncode == 0, r.stderr
-    assert len(load_checkpoint(ckpt)[3]["history"]) == 2
+    assert len(TrainedModel.load(ckpt).meta["history"]) == 2
     with pytest.raises(TeleFMGError, match="--nproc 3 needs at least 3 training sessions"):
         cfg = default_config("fcnn")
         train_parallel(3, build_model(cfg, 0), cfg, TrainConfig(), s[:2], [], Normalizer.fit(s[:2]), progress=False)

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from model_export.lag import pose_lag_ms
+from research.lag import pose_lag_ms
 
 
 def test_pose_lag_finds_a_known_delay_to_a_fraction_of_a_frame():

@@ -1,12 +1,12 @@
-"""`telefmg sim-calibrate`: the bisection toward the paper's FC-NN error, on a stand-in for the
+"""`python -m research.sim_calibration`: the bisection toward the paper's FC-NN error, on a stand-in for the
 minute-long record-and-train step."""
 
 import json
 
 import pytest
 
-from model_export import sim_calibration
-from model_export.sim_calibration import PAPER_FCNN_DEG, PaperProtocol, calibrate
+from research import sim_calibration
+from research.sim_calibration import PAPER_FCNN_DEG, PaperProtocol, calibrate
 
 
 def _fake(error_at):

@@ -1,13 +1,13 @@
-"""`telefmg study`: variants trained side by side on one split, each scored per held-out session
+"""`python -m research.study`: variants trained side by side on one split, each scored per held-out session
 against the first."""
 
 import json
 
 import numpy as np
 
-from model_export import study
 from model_export.config import TrainConfig
 from model_export.data import Normalizer, Session
+from research import study
 
 
 def _sessions(n, rng):
@@ -42,13 +42,9 @@ def test_a_study_scores_every_variant_on_the_same_sessions_and_pairs_them(monkey
     assert rows["FC-NN"]["mean_deg"] < rows["mean"]["mean_deg"]  # the data has signal, the network finds it
 
 
-def test_the_cli_names_every_study_without_importing_torch():
+def test_building_the_cli_does_not_import_torch():
     import subprocess
     import sys
 
-    from model_export.cli_study import STUDY_NAMES
-    from model_export.study import STUDIES
-
-    assert list(STUDY_NAMES) == sorted(STUDIES)
     probe = "import sys, telefmg.cli; telefmg.cli.build_parser(); print('torch' in sys.modules)"
     assert subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True).stdout.strip() == "False"

@@ -8,8 +8,9 @@ from hil_sim.dataset import generate_dataset
 from model_export.config import TrainConfig
 from model_export.data import Normalizer, load_recordings, split_sessions
 from model_export.evaluate import angle_errors, stats_tests, table1
-from model_export.registry import build_model, default_config, load_checkpoint, save_checkpoint
+from model_export.registry import build_model, default_config
 from model_export.train import train_model
+from model_export.trained import TrainedModel
 from telefmg.errors import TeleFMGError
 
 pytestmark = pytest.mark.emulator  # drives the emulator itself (its ports, faults or truth)
@@ -51,18 +52,30 @@ def test_training_is_deterministic(sessions):
         assert torch.equal(pa, pb)
 
 
-def test_checkpoint_round_trip_and_foreign_files_refused(sessions, tmp_path):
-    train, _ = split_sessions(sessions, 1)
-    norm = Normalizer.fit(train)
-    cfg = default_config("cnn")
-    model = build_model(cfg)
-    save_checkpoint(tmp_path / "m.pt", model, cfg, norm.as_dict(), {"rate_hz": 40.0})
-    m2, cfg2, norm2, meta = load_checkpoint(tmp_path / "m.pt")
-    assert cfg2 == cfg and meta["rate_hz"] == 40.0
-    np.testing.assert_allclose(norm2["x_mean"], norm.x_mean)
+def test_a_trained_model_round_trips_with_its_normalisation_calibration_and_provenance(sessions, tmp_path):
+    train, test = split_sessions(sessions, 1)
+    model = TrainedModel.new("cnn", train, seed=0)
+    model.meta["rate_hz"] = 40.0
+    model.calibration = {"kind": "glove-free prompts", "frames": 123}
+    model.save(tmp_path / "m.pt")
+    back = TrainedModel.load(tmp_path / "m.pt")
+    assert back.config == model.config and back.meta["rate_hz"] == 40.0 and back.calibration == model.calibration
+    np.testing.assert_allclose(back.norm.x_mean, model.norm.x_mean)
+    np.testing.assert_allclose(back.predict(test[0].x), model.predict(test[0].x), atol=1e-5)
     (tmp_path / "bad.pt").write_bytes(b"not a checkpoint")
-    with pytest.raises(TeleFMGError, match="not a TeleFMG checkpoint"):
-        load_checkpoint(tmp_path / "bad.pt")
+    with pytest.raises(TeleFMGError, match="not a TeleFMG model"):
+        TrainedModel.load(tmp_path / "bad.pt")
+    with pytest.raises(TeleFMGError, match="no such model"):
+        TrainedModel.load(tmp_path / "missing.pt")
+
+
+def test_fit_records_where_the_model_came_from(sessions):
+    train, test = split_sessions(sessions, 1)
+    tcfg = TrainConfig(epochs=1, max_steps_per_epoch=3, seed=0)
+    model = TrainedModel.fit("fcnn", train, [], tcfg)
+    assert model.meta["train_frames"] == sum(len(s) for s in train)
+    assert model.meta["sessions"] == [s.name for s in train] and len(model.meta["history"]) == 1
+    assert model.errors(test).shape[1] == 10
 
 
 def test_tables_and_tests_are_computed():

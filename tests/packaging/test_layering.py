@@ -15,6 +15,7 @@ PACKAGES = {
     "model_export": REPO / "model_export" / "src" / "model_export",
     "teleop": REPO / "teleop" / "src" / "teleop",
     "telefmg_dashboard": REPO / "dashboard" / "src" / "telefmg_dashboard",
+    "research": REPO / "research",  # the studies: may use every package, and no package uses them
 }
 # The only teleop modules that run the emulator and the model tools: the demo and Table III (its
 # new-user columns in a module of their own).
@@ -31,6 +32,7 @@ def layer(module: str) -> str | None:
         "model_export": "models",
         "teleop": "teleop",
         "telefmg_dashboard": "dashboard",
+        "research": "research",
     }.get(top)
 
 
@@ -43,6 +45,7 @@ def allowed(importer: str) -> set[str]:
         "models": {"protocol", "driver", "models"},
         "teleop": {"protocol", "driver", "teleop"},
         "dashboard": {"protocol", "driver", "dashboard"},
+        "research": {"protocol", "driver", "emulator", "models", "teleop", "dashboard", "research"},
     }[own]
     if importer in SIM_APPS:
         base |= {"emulator", "models"}
@@ -109,6 +112,7 @@ def test_every_import_runs_down_the_layers():
             "hil_sim.dataset (emulator) imports model_export",
         ),
         ("teleop.retarget", "from hil_sim.scenarios import GRASPS\n", "teleop.retarget (teleop) imports hil_sim"),
+        ("model_export.train", "from research.lag import pose_lag_ms\n", "imports research.lag (research)"),
     ],
 )
 def test_a_wrong_arrow_is_found(tmp_path, module, source, expected):
@@ -122,7 +126,7 @@ def test_the_demo_may_run_the_emulator():
     assert "emulator" in allowed("teleop.demo") and "emulator" not in allowed("teleop.pipeline")
 
 
-RANK = {"protocol": 0, "driver": 1, "emulator": 2, "models": 2, "dashboard": 2, "teleop": 3}
+RANK = {"protocol": 0, "driver": 1, "emulator": 2, "models": 2, "dashboard": 2, "teleop": 3, "research": 4}
 
 
 def subprocess_edges(path: Path, module: str) -> list[str]:

@@ -66,17 +66,17 @@ def test_a_run_that_ends_mid_attempt_scores_what_it_covers(setup):
 @pytest.mark.slow
 def test_a_multi_user_model_gets_zero_shot_calibrated_and_fine_tuned_columns_per_new_user(setup):
     """The new-user columns run in one donning: prompts, protocol, then one attempt at every task."""
-    from model_export.data import Normalizer
-    from model_export.registry import load_checkpoint, shipped_checkpoint
+    from model_export.registry import shipped_checkpoint
+    from model_export.trained import TrainedModel
     from teleop.table3 import _emulated, _rates
     from teleop.table3_new_users import new_user_columns
 
     worlds, _ = setup
-    model, cfg, norm_d, _ = load_checkpoint(shipped_checkpoint())  # stands in for a multi-user model
+    model = TrainedModel.load(shipped_checkpoint())  # stands in for a multi-user model
     cols = new_user_columns(
         "user1",
         3,
-        (model, cfg, Normalizer.from_dict(norm_d)),
+        model,
         HAND,
         worlds,
         1,

@@ -1,7 +1,7 @@
 """The strengths of the emulator's non-idealities: each a sourced range, one severity in [0, 1] for all.
 
 A strength is `low + severity * (high - low)`; the severity is the one free number, fitted by
-`telefmg sim-calibrate` to the paper's FC-NN error and stored in calibration.json beside this file.
+`python -m research.sim_calibration` to the paper's FC-NN error and stored in calibration.json beside this file.
 Sources are listed in hil_sim/README.md ("Non-idealities").
 """
 

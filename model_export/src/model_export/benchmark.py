@@ -7,10 +7,8 @@ import time
 from pathlib import Path
 
 from .classical import CLASSICAL, CLASSICAL_NAMES, fit_predict
-from .data import data_hash
-from .evaluate import angle_errors, markdown_table1, markdown_table2, prediction_errors, stats_tests, table1, table2
-from .registry import build_model, default_config, load_checkpoint, save_checkpoint
-from .train import train_model
+from .evaluate import markdown_table1, markdown_table2, prediction_errors, stats_tests, table1, table2
+from .trained import TrainedModel
 
 __all__ = ["run_benchmark"]
 
@@ -28,12 +26,11 @@ NAMES = {
 def run_benchmark(args, train, test, norm, tcfg) -> str:
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    rows, cols = train[0].x.shape[1:]
     # Early stopping watches the last training session, never the held-out test sessions.
     train, val = (train[:-1], train[-1:]) if len(train) > 1 else (train, [])
     errors: dict = {}
     timings: dict[str, dict] = {}
-    for kind in args.models.split(","):
+    for kind in args.archs.split(","):
         if kind in CLASSICAL:  # trained on the same training sessions (the validation one left out too)
             t0 = time.perf_counter()
             errors[NAMES[kind]] = prediction_errors(fit_predict(kind, train, test, tcfg.seed), test)
@@ -41,28 +38,15 @@ def run_benchmark(args, train, test, norm, tcfg) -> str:
             continue
         ckpt = out / f"{kind}.pt"
         if getattr(args, "resume", False) and ckpt.exists():  # trained by an earlier, interrupted run
-            model, cfg, _, meta = load_checkpoint(ckpt)
-            timings[NAMES[kind]] = {"train_s": None, "epochs": len(meta.get("history", [])), "resumed": True}
-            errors[NAMES[kind]] = angle_errors(model, cfg, test, norm)
+            model = TrainedModel.load(ckpt)
+            timings[NAMES[kind]] = {"train_s": None, "epochs": len(model.meta.get("history", [])), "resumed": True}
+            errors[NAMES[kind]] = model.errors(test)
             continue
-        cfg = default_config(kind, rows, cols, train[0].y.shape[1])
-        model = build_model(cfg, tcfg.seed)
         t0 = time.perf_counter()
-        res = train_model(model, cfg, tcfg, train, val, norm, progress=not args.no_progress)
-        timings[NAMES[kind]] = {"train_s": time.perf_counter() - t0, "epochs": len(res["history"])}
-        save_checkpoint(
-            out / f"{kind}.pt",
-            model,
-            cfg,
-            norm.as_dict(),
-            {
-                "rate_hz": train[0].rate_hz,
-                "data_hash": data_hash(train),
-                "history": res["history"],
-                "train_frames": sum(len(s) for s in train),
-            },
-        )
-        errors[NAMES[kind]] = angle_errors(model, cfg, test, norm)
+        model = TrainedModel.fit(kind, train, val, tcfg, norm, progress=not args.no_progress)
+        timings[NAMES[kind]] = {"train_s": time.perf_counter() - t0, "epochs": len(model.meta["history"])}
+        model.save(ckpt)
+        errors[NAMES[kind]] = model.errors(test)
     t1 = table1(errors)
     tests = stats_tests(errors)
     t2 = table2(errors["TCN"]) if "TCN" in errors else {}

@@ -19,12 +19,13 @@ import numpy as np
 from telefmg.minjerk import min_jerk_path
 from telefmg.poses import PROMPT_HOLD_S, PROMPT_MOVE_S, PROMPT_REST_S, PROMPTS, REST_POSE
 
-from .data import Normalizer, Session
+from .data import Session
+from .trained import TrainedModel
 
 __all__ = ["prompted_labels", "calibration_session", "calibrate_model", "CALIBRATION", "prompts_end_s"]
 
 # how the model is adapted (recorded in the calibrated model's metadata); the pull toward no change
-# was chosen on development users never scored elsewhere (tools/calibration_dev.py, docs/RESULTS.md)
+# was chosen on development users never scored elsewhere (research/calibration_dev.py, docs/RESULTS.md)
 CALIBRATION = {"adapts": "per-sensor input gain and offset", "steps": 300, "lr": 0.02, "pull": 0.5}
 GAIN_RANGE = (0.5, 2.0)
 
@@ -53,15 +54,16 @@ def calibration_session(
     return Session(name, "", x_kept, prompted_labels(rel[keep]), rate_hz, np.asarray(t_s)[keep])
 
 
-def calibrate_model(model, cfg, norm: Normalizer, session: Session, settings: dict | None = None):
-    """(model, adapted normaliser): the per-sensor input gain and offset that fit the prompted
-    session best, L2-pulled toward no change, folded into a copy of `norm`."""
+def calibrate_model(trained: TrainedModel, session: Session, settings: dict | None = None) -> TrainedModel:
+    """The model with the per-sensor input gain and offset that fit the prompted session best,
+    L2-pulled toward no change, folded into a copy of its normaliser (the network is shared)."""
     import dataclasses
 
     import torch
 
     from .registry import MODE
 
+    model, cfg, norm = trained.net, trained.config, trained.norm
     st = {**CALIBRATION, **(settings or {})}
     model.eval()
     for p in model.parameters():
@@ -89,7 +91,7 @@ def calibrate_model(model, cfg, norm: Normalizer, session: Session, settings: di
     # (x - m) / s * g + o  ==  (x - (m - o * s / g)) / (s / g)
     x_std = (norm.x_std / g).astype(np.float32)
     x_mean = (norm.x_mean - o * norm.x_std / g).astype(np.float32)
-    return model, dataclasses.replace(norm, x_mean=x_mean, x_std=x_std)
+    return dataclasses.replace(trained, norm=dataclasses.replace(norm, x_mean=x_mean, x_std=x_std))
 
 
 def _forward(model, cfg, x):

@@ -15,11 +15,8 @@ from pathlib import Path
 
 from .augment import parse_augment
 from .config import TrainConfig
-from .data import Normalizer, data_hash, load_recordings
-from .evaluate import angle_errors
-from .export import export_onnx
-from .registry import build_model, default_config, save_checkpoint
-from .train import train_model
+from .data import load_recordings
+from .trained import TrainedModel
 
 
 def main(argv=None) -> int:
@@ -36,29 +33,16 @@ def main(argv=None) -> int:
     sessions = load_recordings(args.data)
     val = [sessions[args.val_session - 1]]
     train = [s for i, s in enumerate(sessions) if i != args.val_session - 1]
-    norm = Normalizer.fit(train)
-    cfg = default_config("tcn")
-    model = build_model(cfg, 0)
     augment = parse_augment(args.augment).as_dict()
     tcfg = TrainConfig(epochs=args.epochs, seed=0, augment=augment, label_lead_s=args.label_lead_ms / 1e3)
-    res = train_model(model, cfg, tcfg, train, val, norm)
-    val_err = float(angle_errors(model, cfg, val, norm).mean())
+    model = TrainedModel.new("tcn", train, seed=0)
+    res = model.train(tcfg, train, val, progress=True)
+    val_err = float(model.errors(val).mean())
     out = Path(args.onnx_out)
     out.mkdir(parents=True, exist_ok=True)
-    save_checkpoint(
-        args.checkpoint_out,
-        model,
-        cfg,
-        norm.as_dict(),
-        {"rate_hz": 40.0, "train_frames": sum(len(s) for s in train), "data_hash": data_hash(train)},
-    )
-    paths = export_onnx(
-        model,
-        cfg,
-        norm.as_dict(),
+    model.save(args.checkpoint_out)
+    paths = model.export(
         out,
-        40.0,
-        data_hash(train),
         "tcn_demo",
         {
             "trained_on": "hil_sim train user, protocol + tasks scenarios",

@@ -18,7 +18,7 @@ from .classical import CLASSICAL, fit_predict
 from .data import Normalizer, Session, cut_session
 from .external import INPUT_NORMS, Skipped, load_flexgrid_dir
 from .registry import build_model, default_config
-from .train import predict, train_model
+from .trained import TrainedModel
 from .tuned import fit_predict_tuned
 
 __all__ = ["run_external_check", "r2_score"]
@@ -40,10 +40,9 @@ def _neural(kind: str, train: list[Session], test: list[Session], tcfg, progress
     if kind == "tcn":
         cfg.kernel, cfg.dilations = 4, (1, 2, 4)  # ~9 Hz data: 22 frames = 2.4 s of history
         cfg.window = cfg.receptive_field
-    m = build_model(cfg, tcfg.seed)
-    tc = type(tcfg)(**{**tcfg.as_dict(), "chunk": 96, "batch_chunks": 8, "batch_windows": 128})
-    train_model(m, cfg, tc, train, [], norm, progress=progress)
-    return [norm.y_inverse(predict(m, cfg, norm.x(s.x))) for s in test]
+    m = TrainedModel(build_model(cfg, tcfg.seed), cfg, norm)
+    m.train(type(tcfg)(**{**tcfg.as_dict(), "chunk": 96, "batch_chunks": 8, "batch_windows": 128}), train, [], progress)
+    return [m.predict(s.x) for s in test]
 
 
 def _predict(kind: str, train, test, tcfg, progress) -> list[np.ndarray]:

@@ -1,22 +1,23 @@
 """New users: fine-tune a trained model on a small share of a new user's data (lr 1e-5, 8 epochs, as
 in the paper) and measure the error against the share. The paper's lr only works with the paper's
 count of steps (an epoch = every window of the new data once) and batch norm kept at the base
-statistics (finetune_study.py measured both)."""
+statistics (research/finetune_study.py measured both)."""
 
 from __future__ import annotations
-
-import copy
 
 import numpy as np
 
 from telefmg.errors import ErrorCode, TeleFMGError
 
 from .config import TrainConfig
-from .data import Normalizer, Session
-from .evaluate import angle_errors
+from .data import Session
 from .train import train_model
+from .trained import TrainedModel
 
-__all__ = ["take_fraction", "finetune", "finetune_curve", "plot_curve"]
+__all__ = ["take_fraction", "finetune", "finetune_curve", "plot_curve", "RECIPE"]
+
+# the paper's recipe (lr 1e-5, 8 epochs), made to work: its own count of steps, batch norm frozen
+RECIPE: dict = {"lr": 1e-5, "epochs": 8, "paper_epochs": True, "freeze_batchnorm": True}
 
 
 def take_fraction(sessions: list[Session], n_frames: int, pieces: int = 1) -> list[Session]:
@@ -48,22 +49,21 @@ PAPER_BATCH = 32  # windows per step; the paper does not give its batch, Keras's
 
 
 def finetune(
-    model,
-    cfg,
+    trained: TrainedModel,
     sessions: list[Session],
-    norm: Normalizer,
     epochs: int = 8,
     lr: float = 1e-5,
     seed: int = 0,
     progress: bool = False,
     paper_epochs: bool = False,
     freeze_batchnorm: bool = False,
-):
-    """A copy of `model` trained further on `sessions`. paper_epochs: an epoch is every window of the
+) -> TrainedModel:
+    """A copy of `trained` trained further on `sessions`. paper_epochs: an epoch is every window of the
     new data once, PAPER_BATCH windows a step (as the paper's recipe counts them); otherwise the
     trainer's own epoch (every frame once as a target, about 3,600 targets a step for the TCN, so
     8 epochs over 1 % of the data are a handful of steps). freeze_batchnorm: the batch-norm layers
     keep the base model's running statistics instead of drifting to each small batch."""
+    cfg = trained.config
     longest = max((len(s) for s in sessions), default=0)
     if longest <= cfg.receptive_field:  # no full window to train on: it would return the model unchanged
         raise TeleFMGError(
@@ -71,7 +71,7 @@ def finetune(
             f"the fine-tuning data's longest run is {longest} frames, no longer than the model's receptive field "
             f"({cfg.receptive_field}): give a larger share or take it in fewer runs (--spread)",
         )
-    m = copy.deepcopy(model)
+    m = trained.copy()
     if paper_epochs:
         # one chunk of RF + PAPER_BATCH - 1 frames is PAPER_BATCH overlapping windows, scored together
         chunk, batch_chunks, batch_windows = min(cfg.receptive_field + PAPER_BATCH - 1, longest), 1, PAPER_BATCH
@@ -89,14 +89,12 @@ def finetune(
         noise_std=0.0,
         freeze_batchnorm=freeze_batchnorm,
     )
-    train_model(m, cfg, tcfg, sessions, [], norm, progress=progress, lr=lr)
+    train_model(m.net, cfg, tcfg, sessions, [], m.norm, progress=progress, lr=lr)
     return m
 
 
 def finetune_curve(
-    model,
-    cfg,
-    norm: Normalizer,
+    trained: TrainedModel,
     base_frames: int,
     new_train: list[Session],
     new_test: list[Session],
@@ -109,7 +107,7 @@ def finetune_curve(
     """Error on new_test before and after fine-tuning on each share; paper_recipe: the paper's epoch
     and frozen batch norm (what makes lr 1e-5 work, docs/RESULTS.md), else the trainer's epoch;
     pieces: each share as take_fraction takes it (1: the first frames)."""
-    before = float(angle_errors(model, cfg, new_test, norm).mean())
+    before = float(trained.errors(new_test).mean())
     rows: list[dict] = [{"fraction": 0.0, "frames": 0, "error_deg": before}]
     available = sum(len(s) for s in new_train)
     for f in fractions:
@@ -118,8 +116,8 @@ def finetune_curve(
             rows.append({"fraction": f, "frames": n, "error_deg": None, "note": f"only {available} frames available"})
             continue
         opts = {"paper_epochs": paper_recipe, "freeze_batchnorm": paper_recipe}
-        m = finetune(model, cfg, take_fraction(new_train, n, pieces), norm, epochs, lr, **opts)
-        rows.append({"fraction": f, "frames": n, "error_deg": float(angle_errors(m, cfg, new_test, norm).mean())})
+        m = finetune(trained, take_fraction(new_train, n, pieces), epochs, lr, **opts)
+        rows.append({"fraction": f, "frames": n, "error_deg": float(m.errors(new_test).mean())})
     return {
         "before_deg": before,
         "rows": rows,

@@ -5,16 +5,16 @@ from __future__ import annotations
 
 import numpy as np
 
-from .data import Normalizer, Session
-from .evaluate import angle_errors
+from .data import Session
+from .trained import TrainedModel
 
 __all__ = ["permutation_importance", "importance_heatmap"]
 
 
-def permutation_importance(model, cfg, sessions: list[Session], norm: Normalizer, seed: int = 0) -> np.ndarray:
+def permutation_importance(model: TrainedModel, sessions: list[Session], seed: int = 0) -> np.ndarray:
     rng = np.random.default_rng(seed)
-    base = angle_errors(model, cfg, sessions, norm).mean()
-    rows, cols = cfg.grid_rows, cfg.grid_cols
+    base = model.errors(sessions).mean()
+    rows, cols = model.config.grid_rows, model.config.grid_cols
     out = np.zeros(rows * cols)
     for ch in range(rows * cols):
         r, c = divmod(ch, cols)
@@ -23,7 +23,7 @@ def permutation_importance(model, cfg, sessions: list[Session], norm: Normalizer
             x = s.x.copy()
             x[:, r, c] = x[rng.permutation(len(x)), r, c]
             shuffled.append(Session(s.name, s.user, x, s.y, s.rate_hz))
-        out[ch] = (angle_errors(model, cfg, shuffled, norm).mean() - base) / base * 100.0
+        out[ch] = (model.errors(shuffled).mean() - base) / base * 100.0
     return out.reshape(rows, cols)
 
 

@@ -17,7 +17,7 @@ import numpy as np
 from .config import TrainConfig
 from .data import Normalizer, Session, cut_session
 from .registry import build_model, default_config
-from .train import predict, train_model
+from .trained import TrainedModel
 
 __all__ = ["fit_predict_tuned", "CANDIDATES", "SEEDS"]
 
@@ -50,10 +50,10 @@ def _validation_split(train: list[Session], test: list[Session]) -> tuple[list[S
     return train[:-1], train[-1:]
 
 
-def _train(over: dict, sessions, val, norm, epochs: int, seed: int, progress: bool):
+def _train(over: dict, sessions, val, norm, epochs: int, seed: int, progress: bool) -> tuple[TrainedModel, dict]:
     rows, cols = sessions[0].x.shape[1:]
     cfg = dataclasses.replace(default_config("fcnn", rows, cols, sessions[0].y.shape[1]), **over)
-    model = build_model(cfg, seed)
+    model = TrainedModel(build_model(cfg, seed), cfg, norm)
     patience = PATIENCE if val else epochs + 1
     tcfg = TrainConfig(
         epochs=epochs,
@@ -63,8 +63,7 @@ def _train(over: dict, sessions, val, norm, epochs: int, seed: int, progress: bo
         weight_decay=WEIGHT_DECAY,
         noise_std=INPUT_NOISE,
     )
-    res = train_model(model, cfg, tcfg, sessions, val, norm, progress=progress)
-    return model, cfg, res
+    return model, model.train(tcfg, sessions, val, progress)
 
 
 def fit_predict_tuned(
@@ -77,7 +76,7 @@ def fit_predict_tuned(
     norm = Normalizer.fit(fit)
     best: tuple[float, dict, int] | None = None
     for over in CANDIDATES:
-        _, _, res = _train(over, fit, val, norm, MAX_EPOCHS, seed, progress)
+        _, res = _train(over, fit, val, norm, MAX_EPOCHS, seed, progress)
         losses = [h["val_loss"] for h in res["history"]]
         epochs = int(np.argmin(losses)) + 1
         if best is None or min(losses) < best[0]:
@@ -87,6 +86,6 @@ def fit_predict_tuned(
     norm = Normalizer.fit(train_q)
     preds = []
     for k in range(SEEDS):
-        model, cfg, _ = _train(over, train_q, [], norm, epochs, seed + k, progress)
-        preds.append([norm.y_inverse(predict(model, cfg, norm.x(s.x))) for s in test_q])
+        model, _ = _train(over, train_q, [], norm, epochs, seed + k, progress)
+        preds.append([model.predict(s.x) for s in test_q])
     return [np.mean([p[i] for p in preds], axis=0) for i in range(len(test))]

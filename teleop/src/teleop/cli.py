@@ -7,7 +7,7 @@ import sys
 from pathlib import Path
 
 from telefmg.cli_infer import add_model_args, start_band
-from telefmg.cliargs import SEED, number, whole
+from telefmg.cliargs import SEED, OldSpelling, number, whole
 from telefmg.errors import ErrorCode, TeleFMGError
 
 __all__ = ["register"]
@@ -69,7 +69,14 @@ def register(sub) -> None:
         help="task success in simulation (paper's Table III): gestures and grasps, "
         "5 users, before and after fine-tuning; takes minutes",
     )
-    p.add_argument("--checkpoint", default=None, help="base model (default: the shipped tcn_demo.pt)")
+    p.add_argument(
+        "--model",
+        "--checkpoint",
+        action=OldSpelling,
+        old=("--checkpoint",),
+        default=None,
+        help="the base model, a .pt from `telefmg train` (default: the shipped tcn_demo.pt)",
+    )
     p.add_argument(
         "--attempts",
         type=whole(1, 1000, "an attempt count"),
@@ -98,7 +105,7 @@ def register(sub) -> None:
     p.add_argument(
         "--new-user-model",
         default=None,
-        help="a multi-user checkpoint (`telefmg new-users` writes build/new-users/multi_user.pt): adds each new "
+        help="a multi-user model, .pt (`make new-users` writes build/new-users/multi_user.pt): adds each new "
         "user's zero-shot, calibrated and fine-tuned columns",
     )
     p.add_argument("--out", required=True, help="directory for TABLE3.md and table3.json")
@@ -140,12 +147,12 @@ def cmd_demo(args) -> int:
 
 
 def cmd_table3(args) -> int:
-    from .table3 import markdown_table3, run_table3_for_checkpoint
+    from .table3 import markdown_table3, run_table3_for_model
 
     if args.attempts < 1 or args.finetune_minutes <= 0:
         raise TeleFMGError(ErrorCode.BAD_ARGUMENT, "--attempts must be >= 1 and --finetune-minutes > 0")
-    res = run_table3_for_checkpoint(
-        args.checkpoint,
+    res = run_table3_for_model(
+        args.model,
         tuple(args.users.split(",")),
         args.attempts,
         args.finetune_minutes,
@@ -156,7 +163,7 @@ def cmd_table3(args) -> int:
     )
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    res["checkpoint"] = args.checkpoint or "shipped tcn_demo.pt (model_export)"  # no machine's path in the file
+    res["model"] = args.model or "shipped tcn_demo.pt (model_export)"  # no machine's path in the file
     (out / "table3.json").write_text(json.dumps(res, indent=1) + "\n")
     md = markdown_table3(res)
     (out / "TABLE3.md").write_text(md)

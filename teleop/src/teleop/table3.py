@@ -20,11 +20,11 @@ import numpy as np
 
 from hil_sim.dataset import run_session
 from hil_sim.scenarios import ATTEMPT, attempts_round_s, make_scenario
-from model_export.data import Normalizer, Session
+from model_export.data import Session
 from model_export.evaluate import WARMUP
 from model_export.finetune import finetune
-from model_export.registry import load_checkpoint, shipped_checkpoint
-from model_export.train import predict
+from model_export.registry import shipped_checkpoint
+from model_export.trained import TrainedModel
 from telefmg.poses import GESTURES, GRASPS
 from telefmg.protocol import Flag
 
@@ -32,7 +32,7 @@ from .retarget import load_hand
 from .taskeval import POSE_TOL_RAD, score_attempts
 from .taskworld import task_worlds
 
-__all__ = ["run_table3", "run_table3_for_checkpoint", "markdown_table3"]
+__all__ = ["run_table3", "run_table3_for_model", "markdown_table3"]
 
 RATE_HZ = 40
 
@@ -67,9 +67,7 @@ def _finetune_sessions(user: str, minutes: float, seed: int, scenarios=("protoco
 
 
 def run_table3(
-    model,
-    cfg,
-    norm: Normalizer,
+    model: TrainedModel,
     users=("train", "user1", "user2", "user3", "user4"),
     attempts: int = 20,
     finetune_minutes: float = 5.0,
@@ -78,7 +76,7 @@ def run_table3(
     seed: int = 7,
     scenarios=("protocol", "tasks"),
     log=lambda line: print(line, file=sys.stderr, flush=True),
-    multi=None,
+    multi: TrainedModel | None = None,
 ) -> dict:
     """Success counts per column and task, mean angle errors, settings and timings."""
     hand = load_hand("allegro")
@@ -95,7 +93,7 @@ def run_table3(
         if user != "train":
             log(f"table3: [{k + 1}/{len(users)}] {user}: recording {finetune_minutes:g} min and fine-tuning")
             pool = _finetune_sessions(user, finetune_minutes, 1000 + 10 * (seed + k), scenarios)
-            models["after"] = finetune(model, cfg, pool, norm, epochs=epochs, lr=lr, seed=seed)
+            models["after"] = finetune(model, pool, epochs=epochs, lr=lr, seed=seed)
         if multi is not None and user != "train":  # the multi-user model's columns
             from .table3_new_users import new_user_columns
 
@@ -105,7 +103,7 @@ def run_table3(
             for col, (rates, err) in cols.items():
                 table[col], errors[col] = rates, err
         for tag, m in models.items():
-            pred = norm.y_inverse(predict(m, cfg, norm.x(x)))
+            pred = m.predict(x)
             errors[f"{user} {tag}"] = float(np.abs(pred - truth)[WARMUP:].mean())
             table[f"{user} {tag}"] = _rates(score_attempts(t, pred, truth, scenario.segments, hand, worlds, ATTEMPT))
             log(
@@ -158,7 +156,7 @@ def markdown_table3(result: dict) -> str:
             f"{st['finetune_minutes']:g} min ({' + '.join(st['finetune_scenarios'])}) from another session, "
             f"{st['epochs']} epochs, lr {st['lr']:g}. `exact angles`: the user's own angles, no model. "
             + (
-                "`zero-shot`, `calibrated`, `fine-tuned`: the multi-user model (`telefmg new-users`) in one "
+                "`zero-shot`, `calibrated`, `fine-tuned`: the multi-user model (`make new-users`) in one "
                 "donning: as it is, after glove-free calibration on the prompts, after the paper's recipe "
                 "on 5 min of the protocol (teleop/table3_new_users.py). "
                 if st.get("multi_user_model")
@@ -169,7 +167,7 @@ def markdown_table3(result: dict) -> str:
     return "\n".join(lines) + "\n"
 
 
-def run_table3_for_checkpoint(
+def run_table3_for_model(
     checkpoint: str | None,
     users: tuple,
     attempts: int,
@@ -179,13 +177,8 @@ def run_table3_for_checkpoint(
     seed: int,
     new_user_model: str | None = None,
 ) -> dict:
-    """run_table3 on a checkpoint file (default: the shipped demo TCN), with the multi-user model's
-    columns when new_user_model names its checkpoint."""
-    model, cfg, norm_d, _ = load_checkpoint(checkpoint or shipped_checkpoint())
-    multi = None
-    if new_user_model:
-        m, c, n, _ = load_checkpoint(new_user_model)
-        multi = (m, c, Normalizer.from_dict(n))
-    return run_table3(
-        model, cfg, Normalizer.from_dict(norm_d), users, attempts, finetune_minutes, epochs, lr, seed, multi=multi
-    )
+    """run_table3 on a model file (default: the shipped demo TCN), with the multi-user model's
+    columns when new_user_model names its file."""
+    model = TrainedModel.load(checkpoint or shipped_checkpoint())
+    multi = TrainedModel.load(new_user_model) if new_user_model else None
+    return run_table3(model, users, attempts, finetune_minutes, epochs, lr, seed, multi=multi)

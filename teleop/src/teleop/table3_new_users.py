@@ -16,9 +16,8 @@ from hil_sim.scenarios import PROMPTED_POOL_MIN, attempts_round_s, make_scenario
 from model_export.calibrate import calibrate_model, calibration_session, prompts_end_s
 from model_export.data import Session
 from model_export.evaluate import WARMUP
-from model_export.finetune import finetune
-from model_export.new_users import RECIPE
-from model_export.train import predict
+from model_export.finetune import RECIPE, finetune
+from model_export.trained import TrainedModel
 from telefmg.poses import GESTURES, GRASPS
 
 from .taskeval import score_attempts
@@ -27,13 +26,22 @@ __all__ = ["new_user_columns"]
 
 
 def new_user_columns(
-    user: str, seed: int, multi, hand, worlds, attempts: int, emulated, rates, timing, log, effort: dict | None = None
+    user: str,
+    seed: int,
+    multi: TrainedModel,
+    hand,
+    worlds,
+    attempts: int,
+    emulated,
+    rates,
+    timing,
+    log,
+    effort: dict | None = None,
 ) -> dict:
     """{column: (success rates, angle error)} for one new user; `emulated(user, seed, minutes,
     scenario)` -> (t, x, truth) is Table III's own emulation. effort: {"calibration": settings,
     "recipe": overrides} (tests shorten both)."""
     effort = effort or {}
-    model, cfg, norm = multi
     minutes = prompts_end_s() / 60.0 + PROMPTED_POOL_MIN + (8.0 + attempts * attempts_round_s() + 1.0) / 60.0
     t, x, truth = emulated(user, seed, minutes, "prompted_attempts")
     scenario = make_scenario("prompted_attempts", minutes, seed)
@@ -43,12 +51,12 @@ def new_user_columns(
     pool_sel = (t > prompts_end_s()) & (t <= pool_end)
     pool = Session(f"{user}/pool", user, x[pool_sel], truth[pool_sel], 40.0)
     prompts = calibration_session(x, t, 0.0, f"{user}/prompts")
-    calibrated = calibrate_model(model, cfg, norm, prompts, effort.get("calibration"))
-    tuned = finetune(model, cfg, [pool], norm, seed=seed, **{**RECIPE, **effort.get("recipe", {})})
+    calibrated = calibrate_model(multi, prompts, effort.get("calibration"))
+    tuned = finetune(multi, [pool], seed=seed, **{**RECIPE, **effort.get("recipe", {})})
     out = {}
     after = t > pool_end  # the attempts: scored and errors counted there only
-    for tag, (m, n) in {"zero-shot": (model, norm), "calibrated": calibrated, "fine-tuned": (tuned, norm)}.items():
-        pred = n.y_inverse(predict(m, cfg, n.x(x)))
+    for tag, m in {"zero-shot": multi, "calibrated": calibrated, "fine-tuned": tuned}.items():
+        pred = m.predict(x)
         err = float(np.abs(pred - truth)[after][WARMUP:].mean())
         out[f"{user} {tag}"] = (rates(score_attempts(t, pred, truth, segments, hand, worlds, timing)), err)
         log(f"table3: {user} {tag} (multi-user model): error {err:.2f} deg")

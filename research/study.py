@@ -1,4 +1,4 @@
-"""Studies on one split, every variant trained and scored side by side (`telefmg study`):
+"""Studies on one split, every variant trained and scored side by side (`python -m research.study`):
 - `augment`: the TCN and the FC-NN without augmentation, with each physical transform alone
   (augment.py) and with all of them;
 - `tcn`: what the TCN's result depends on: receptive field (kernel, dilations), dilation itself,
@@ -17,12 +17,12 @@ from pathlib import Path
 
 import numpy as np
 
-from .augment import PHYSICS, Augment
-from .classical import CLASSICAL, fit_predict
-from .config import TrainConfig
-from .evaluate import WARMUP, angle_errors, prediction_errors
-from .registry import build_model, default_config
-from .train import train_model
+from model_export.augment import PHYSICS, Augment
+from model_export.classical import CLASSICAL, fit_predict
+from model_export.config import TrainConfig
+from model_export.evaluate import WARMUP, angle_errors, prediction_errors
+from model_export.registry import build_model, default_config
+from model_export.train import train_model
 
 __all__ = ["STUDIES", "run_study"]
 
@@ -110,3 +110,34 @@ def run_study(name: str, train, test, norm, tcfg: TrainConfig, out: str, progres
     text = "\n".join(md) + "\n"
     (path / f"study_{name}.md").write_text(text)
     return text
+
+
+def _args(p) -> None:
+    from model_export.cli.common import data_args, train_args
+
+    data_args(p, test_default=5)
+    train_args(p)
+    p.add_argument("--study", required=True, choices=tuple(STUDIES), help="which variants")
+    p.add_argument("--out", required=True, help="directory for the JSON and the table")
+
+
+def _main(args) -> int:
+    from model_export.cli.common import load_split, train_config
+
+    train, test, norm = load_split(args)
+    print(run_study(args.study, train, test, norm, train_config(args), args.out, progress=not args.no_progress))
+    return 0
+
+
+DESCRIPTION = (
+    "Trains every variant of the study on the same sessions (the last training session for early stopping) and "
+    "scores it on the held-out ones; writes study_NAME.json and .md into --out. The paper's recipe: --epochs 10 "
+    "--max-steps 300 (docs/RESULTS.md). --augment applies to the variants that set no augmentation of their own."
+)
+
+if __name__ == "__main__":
+    import sys
+
+    from .command import run
+
+    sys.exit(run("study", DESCRIPTION, _args, _main))

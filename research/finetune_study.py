@@ -9,7 +9,7 @@ Variants (each at 1, 2, 5, 10 % of the base data, scored on the new user's held-
   user's fine-tuning frames (needs no labels),
 - `trainer epochs at lr 1e-4`: what Table III used instead.
 
-Run: python -m model_export.finetune_study --checkpoint tcn.pt --base-frames N --user-data u1.h5 ... --out DIR
+Run: python -m research.finetune_study --model tcn.pt --base-frames N --user-data u1.h5 ... --out DIR
 """
 
 from __future__ import annotations
@@ -23,9 +23,9 @@ from pathlib import Path
 
 import numpy as np
 
-from .data import Normalizer, Session, load_recordings, split_sessions
-from .evaluate import angle_errors
-from .finetune import finetune, take_fraction
+from model_export.data import Normalizer, Session, load_recordings, split_sessions
+from model_export.finetune import finetune, take_fraction
+from model_export.trained import TrainedModel
 
 __all__ = ["VARIANTS", "run_study", "user_input_norm"]
 
@@ -49,29 +49,27 @@ def user_input_norm(norm: Normalizer, sessions: list[Session]) -> Normalizer:
     return dataclasses.replace(norm, x_mean=fitted.x_mean, x_std=fitted.x_std)
 
 
-def run_study(model, cfg, norm, base_frames: int, users: dict, fractions, variants=VARIANTS, log=print) -> dict:
+def run_study(model: TrainedModel, base_frames: int, users: dict, fractions, variants=VARIANTS, log=print) -> dict:
     """users: name -> (fine-tuning pool, test sessions). Returns variant -> user -> rows."""
     out: dict = {}
     for vname, v in variants.items():
         out[vname] = {}
         for user, (pool, test) in users.items():
-            before = float(angle_errors(model, cfg, test, norm).mean())
+            before = float(model.errors(test).mean())
             rows = [{"fraction": 0.0, "error_deg": before}]
             for f in fractions:
                 t0 = time.perf_counter()
                 data = take_fraction(pool, int(round(f * base_frames)))
-                n = user_input_norm(norm, data) if v["user_norm"] else norm
+                base = dataclasses.replace(model, norm=user_input_norm(model.norm, data)) if v["user_norm"] else model
                 m = finetune(
-                    model,
-                    cfg,
+                    base,
                     data,
-                    n,
                     epochs=8,
                     lr=v["lr"],
                     paper_epochs=v["paper_epochs"],
                     freeze_batchnorm=v["freeze_batchnorm"],
                 )
-                err = float(angle_errors(m, cfg, test, n).mean())
+                err = float(m.errors(test).mean())
                 rows.append({"fraction": f, "error_deg": err, "seconds": time.perf_counter() - t0})
                 log(f"{vname} | {user} | {f:.0%}: {before:.2f} -> {err:.2f} deg ({time.perf_counter() - t0:.0f} s)")
             out[vname][user] = rows
@@ -91,17 +89,15 @@ def markdown(study: dict, fractions) -> str:
 
 
 def main(argv=None) -> int:
-    from .registry import load_checkpoint
-
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--checkpoint", required=True)
+    p.add_argument("--model", required=True, help="the base model (.pt)")
     p.add_argument("--base-frames", type=int, required=True, help="frames the base model was trained on")
     p.add_argument("--user-data", nargs="+", required=True, help="one HDF5 per new user; its last session is the test")
     p.add_argument("--fractions", default="0.01,0.02,0.05,0.1")
     p.add_argument("--variants", default=",".join(VARIANTS), help="comma-separated names from the docstring")
     p.add_argument("--out", required=True)
     a = p.parse_args(argv)
-    model, cfg, norm_d, _ = load_checkpoint(a.checkpoint)
+    model = TrainedModel.load(a.model)
     users = {}
     for path in a.user_data:
         sessions = load_recordings([path], label="angles")
@@ -110,8 +106,6 @@ def main(argv=None) -> int:
     chosen = {k: VARIANTS[k] for k in a.variants.split(",")}
     study = run_study(
         model,
-        cfg,
-        Normalizer.from_dict(norm_d),
         a.base_frames,
         users,
         fractions,

@@ -1,11 +1,11 @@
-"""Issue 17: does the band's drift end glove-free calibration's gain, or the protocol's later phases?
+"""Does the band's drift end glove-free calibration's gain, or the protocol's later phases?
 The unseen users' donnings of `make new-users` (pop100.., 18 min: prompts, then the protocol) are made
 again with the same seeds and the emulator's slow drifts off (FSR creep, skin warming, sweat, band
 migration; everything else as calibrated), and both sets are scored in 4-minute spans after the
 prompts: the multi-user model as it is and after calibration on that donning's prompts. If the late
 spans' cut comes back with the drifts off, drift ended it. Needs `make new-users`' checkpoint.
 
-Usage: .venv/bin/python tools/calibration_drift.py [WORK] [USERS]   (WORK default build/new-users)
+Usage: .venv/bin/python -m research.calibration_drift [WORK] [USERS]   (WORK default build/new-users)
 """
 
 from __future__ import annotations
@@ -19,7 +19,8 @@ import numpy as np
 from hil_sim import dataset
 from model_export.calibrate import calibrate_model, prompts_end_s
 from model_export.data import Session, load_recordings
-from model_export.new_users import Plan, load_trained, mean_error_deg, split_unseen
+
+from .new_users import Plan, load_trained, mean_error_deg, split_unseen
 
 DRIFTS = ("fsr_creep_per_decade", "skin_warming_k", "sweat_drift_sd", "migration_cm_per_hour")
 SPAN_MIN = 4.0
@@ -46,7 +47,7 @@ def _spans(s: Session) -> list[Session]:
 
 
 def main(work: str = "build/new-users", users: str = ",".join(f"pop{k}" for k in range(100, 110))) -> None:
-    (model, cfg, norm, _), plan = load_trained(work), Plan()
+    model, plan = load_trained(work), Plan()
     cuts: dict[str, list[list[float]]] = {"drifts on": [], "drifts off": []}
     for user in users.split(","):
         paths = {
@@ -56,11 +57,8 @@ def main(work: str = "build/new-users", users: str = ",".join(f"pop{k}" for k in
         for label, path in paths.items():
             (session,) = load_recordings([path])
             calib = split_unseen(session, plan.test_min)[0]
-            _, c_norm = calibrate_model(model, cfg, norm, calib)
-            errs = [
-                (mean_error_deg(model, cfg, [sp], norm), mean_error_deg(model, cfg, [sp], c_norm))
-                for sp in _spans(session)
-            ]
+            calibrated = calibrate_model(model, calib)
+            errs = [(mean_error_deg(model, [sp]), mean_error_deg(calibrated, [sp])) for sp in _spans(session)]
             cuts[label].append([100 * (1 - c / z) for z, c in errs])
             print(json.dumps({"user": user, label: [[round(z, 2), round(c, 2)] for z, c in errs]}), flush=True)
     summary = {k: [round(float(np.mean(col)), 1) for col in zip(*v)] for k, v in cuts.items()}

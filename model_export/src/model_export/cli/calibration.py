@@ -63,7 +63,7 @@ def register(sub) -> None:
 def checkpoint_for(model: str | None) -> Path:
     """The checkpoint to adapt: a .pt as given; for an ONNX model, the .pt beside it or, for the
     shipped ONNX, the shipped checkpoint."""
-    from .registry import shipped_checkpoint
+    from ..registry import shipped_checkpoint
 
     if model is None:
         return shipped_checkpoint()
@@ -198,15 +198,13 @@ def _prompts_from_band(port: str, source: Path, cfg, rate: float, max_spread: in
 
 
 def cmd_calibrate(args) -> int:
-    from .calibrate import CALIBRATION, calibrate_model, calibration_session
-    from .data import Normalizer, data_hash
-    from .evaluate import angle_errors
-    from .export import export_onnx
-    from .registry import load_checkpoint, save_checkpoint
+    from ..calibrate import CALIBRATION, calibrate_model, calibration_session
+    from ..data import data_hash
+    from ..trained import TrainedModel
 
     source = checkpoint_for(args.model)
-    model, cfg, norm_d, meta = load_checkpoint(source)
-    rate = float(meta.get("rate_hz", 40.0))
+    model = TrainedModel.load(source)
+    cfg, rate = model.config, model.rate_hz
     if args.recording:
         x, t_dev, rest_start = prompts_from_recording(args.recording, rate, cfg.grid_rows * cfg.grid_cols)
     else:
@@ -214,11 +212,10 @@ def cmd_calibrate(args) -> int:
     grid = x.reshape(len(x), cfg.grid_rows, cfg.grid_cols)
     _check_band_on(x, t_dev - rest_start)
     session = calibration_session(grid, t_dev, rest_start, rate_hz=rate)
-    norm = Normalizer.from_dict(norm_d)
-    before = float(angle_errors(model, cfg, [session], norm).mean())
+    before = float(model.errors([session]).mean())
     _say(f"adapting {source.name} to the {len(session)} prompted frames ...")
-    adapted, adapted_norm = calibrate_model(model, cfg, norm, session)
-    after = float(angle_errors(adapted, cfg, [session], adapted_norm).mean())
+    adapted = calibrate_model(model, session)
+    after = float(adapted.errors([session]).mean())
     if after > MAX_PROMPT_FIT_DEG:
         raise TeleFMGError(
             ErrorCode.BAD_ARGUMENT,
@@ -236,18 +233,10 @@ def cmd_calibrate(args) -> int:
     }
     out = Path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)
-    new_norm = adapted_norm.as_dict()
-    save_checkpoint(out.with_suffix(".pt"), adapted, cfg, new_norm, {**meta, "calibration": record})
-    paths = export_onnx(
-        adapted,
-        cfg,
-        new_norm,
-        out.parent,
-        rate,
-        meta.get("data_hash", data_hash([session])),
-        out.name,
-        extra={"calibration": record},
-    )
+    adapted.calibration = record
+    adapted.meta.setdefault("data_hash", data_hash([session]))
+    adapted.save(out.with_suffix(".pt"))
+    paths = adapted.export(out.parent, out.name)
     summary = {
         "checkpoint": str(out.with_suffix(".pt")),
         **{k: str(v) for k, v in paths.items()},

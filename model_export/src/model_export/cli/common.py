@@ -1,10 +1,10 @@
-"""Arguments and loading shared by the model commands (cli.py, cli_study.py)."""
+"""Arguments and loading shared by the model commands (and the studies in research/)."""
 
 from __future__ import annotations
 
-from telefmg.cliargs import SEED, number, whole
+from telefmg.cliargs import SEED, OldSpelling, number, whole
 
-__all__ = ["EPOCHS", "LR", "data_args", "train_args", "load_split", "train_config"]
+__all__ = ["EPOCHS", "LR", "data_args", "train_args", "model_arg", "load_split", "train_config"]
 
 EPOCHS = whole(1, 10000, "an epoch count")
 LR = number(above=0, hi=1, what="a learning rate")
@@ -27,6 +27,11 @@ def data_args(p, test_default: int = 1) -> None:
     )
 
 
+def model_arg(p, what: str = "a .pt from `telefmg train`") -> None:
+    """--model: a trained model's file (the spelling every command uses for a file to run)."""
+    p.add_argument("--model", "--checkpoint", action=OldSpelling, old=("--checkpoint",), required=True, help=what)
+
+
 def train_args(p) -> None:
     p.add_argument("--epochs", type=EPOCHS, default=30, help="training epochs (early stopping may end sooner)")
     p.add_argument("--lr", type=LR, default=1e-3, help="learning rate")
@@ -46,7 +51,7 @@ def train_args(p) -> None:
 
 
 def load_split(args):
-    from .data import Normalizer, load_recordings, split_sessions
+    from ..data import Normalizer, load_recordings, split_sessions
 
     sessions = load_recordings(args.data, label=args.label)
     train, test = split_sessions(sessions, args.test_sessions)
@@ -54,8 +59,8 @@ def load_split(args):
 
 
 def train_config(args):
-    from .augment import parse_augment
-    from .config import TrainConfig
+    from ..augment import parse_augment
+    from ..config import TrainConfig
 
     return TrainConfig(
         epochs=args.epochs,

@@ -15,12 +15,13 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
-from .config import TrainConfig
-from .data import Normalizer, load_recordings, split_sessions
-from .evaluate import angle_errors
-from .registry import build_model, default_config
+from model_export.config import TrainConfig
+from model_export.data import Normalizer, load_recordings, split_sessions
+from model_export.evaluate import angle_errors
+from model_export.registry import build_model, default_config
+from model_export.train import train_model
+
 from .sim_command import sim_dataset
-from .train import train_model
 
 __all__ = ["PAPER_FCNN_DEG", "PaperProtocol", "fcnn_error", "calibrate"]
 
@@ -124,3 +125,30 @@ def calibrate(p: PaperProtocol, out: Path, iterations: int = 6, log=print) -> di
 
 def main_log(msg: str) -> None:
     print(msg, file=sys.stderr, flush=True)
+
+
+def _args(p) -> None:
+    from model_export.cli.common import EPOCHS
+    from telefmg.cliargs import whole
+
+    p.add_argument("--out", required=True, help="JSON to write (the shipped one: hil_sim/src/hil_sim/calibration.json)")
+    p.add_argument("--iterations", type=whole(1, 20, "an iteration count"), default=6, help="bisection steps")
+    p.add_argument("--epochs", type=EPOCHS, default=8, help="FC-NN training epochs per try")
+    p.add_argument("--jobs", type=whole(1, 64, "a job count"), default=2, help="sessions generated in parallel")
+
+
+def _main(args) -> int:
+    calibrate(PaperProtocol(epochs=args.epochs, jobs=args.jobs), Path(args.out), args.iterations, log=main_log)
+    return 0
+
+
+DESCRIPTION = (
+    "Records the paper's protocol on the emulator (train user, 15 + 5 sessions of 25,530 frames), trains the "
+    "FC-NN and bisects the one severity of the non-idealities toward 13.3 deg; prints the fitted parameters and "
+    "writes them as JSON. Needs telefmg-sim; about a minute a try."
+)
+
+if __name__ == "__main__":
+    from .command import run
+
+    sys.exit(run("sim_calibration", DESCRIPTION, _args, _main))

@@ -1,5 +1,5 @@
-"""`telefmg new-users`: a new user in a minute, measured on the emulator's population, side
-by side in one run:
+"""`python -m research.new_users` (`make new-users`): a new user in a minute, measured on the
+emulator's population, side by side in one run:
 
 - zero-shot: one TCN trained on many virtual users (pop0..), scored on users it never saw
   (pop100..) against its error on new donnings of users it trained on; beside it, a single-user TCN
@@ -17,22 +17,24 @@ Every method is scored on the same frames: the last TEST_MIN minutes of each uns
 from __future__ import annotations
 
 import json
+import sys
 import time
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
 import numpy as np
 
-from .calibrate import CALIBRATION, calibrate_model, calibration_session, prompts_end_s
-from .config import TrainConfig
-from .data import Normalizer, Session, load_recordings
-from .evaluate import angle_errors
-from .finetune import finetune, take_fraction
+from model_export.calibrate import CALIBRATION, calibrate_model, calibration_session, prompts_end_s
+from model_export.config import TrainConfig
+from model_export.data import Session, load_recordings
+from model_export.finetune import RECIPE, finetune, take_fraction
+from model_export.trained import TrainedModel
+
 from .sim_command import sim_dataset
 
 __all__ = ["FIGURES", "Plan", "load_trained", "mean_error_deg", "run_new_users", "split_unseen"]
 
-# what `telefmg new-users` writes into bench/results.json
+# what `make new-users` writes into bench/results.json
 FIGURES = (
     "zero_shot_ratio",
     "calib60_cut_percent",
@@ -40,7 +42,6 @@ FIGURES = (
     "finetune5_cut_percent",
     "finetune5_in_order_cut_percent",
 )
-RECIPE: dict = {"lr": 1e-5, "epochs": 8, "paper_epochs": True, "freeze_batchnorm": True}  # the paper's, made to work
 
 
 @dataclass(frozen=True)
@@ -73,30 +74,21 @@ def _sim(out: Path, user: str, sessions: int, minutes: float, seed: int, scenari
     return path
 
 
-def load_trained(work: str | Path, name: str = "multi_user"):
-    """A model this run trained (`multi_user` or `single_user`): (model, cfg, normaliser, train frames)."""
-    from .registry import load_checkpoint
-
-    model, cfg, norm_d, meta = load_checkpoint(Path(work) / f"{name}.pt")
-    return model, cfg, Normalizer.from_dict(norm_d), meta["train_frames"]
+def load_trained(work: str | Path, name: str = "multi_user") -> TrainedModel:
+    """A model this run trained (`multi_user` or `single_user`); meta["train_frames"] its data's size."""
+    return TrainedModel.load(Path(work) / f"{name}.pt")
 
 
-def _train(name: str, train: list[Session], val: list[Session], plan: Plan, work: Path, log):
-    from .registry import build_model, default_config, save_checkpoint
-    from .train import train_model
-
+def _train(name: str, train: list[Session], val: list[Session], plan: Plan, work: Path, log) -> TrainedModel:
     path = work / f"{name}.pt"
     if path.exists():
         return load_trained(work, name)
-    cfg = default_config("tcn", 4, 7, 10)
-    model, norm = build_model(cfg, plan.seed), Normalizer.fit(train)
     t0 = time.perf_counter()
     tcfg = TrainConfig(epochs=plan.epochs, max_steps_per_epoch=plan.max_steps, seed=plan.seed)
-    res = train_model(model, cfg, tcfg, train, val, norm, progress=False)
-    frames = sum(len(s) for s in train)
-    save_checkpoint(path, model, cfg, norm.as_dict(), {"train_frames": frames, "history": res["history"]})
-    log(f"new-users: trained {name} on {frames} frames in {time.perf_counter() - t0:.0f} s")
-    return model, cfg, norm, frames
+    model = TrainedModel.fit("tcn", train, val, tcfg)
+    model.save(path)
+    log(f"new-users: trained {name} on {model.meta['train_frames']} frames in {time.perf_counter() - t0:.0f} s")
+    return model
 
 
 def split_unseen(s: Session, test_min: float, soon_min: float = 0.0) -> tuple[Session, Session, Session, Session]:
@@ -116,8 +108,8 @@ def split_unseen(s: Session, test_min: float, soon_min: float = 0.0) -> tuple[Se
     return calib, pool, test, soon
 
 
-def mean_error_deg(model, cfg, sessions, norm) -> float:
-    return float(angle_errors(model, cfg, sessions, norm).mean())
+def mean_error_deg(model: TrainedModel, sessions: list[Session]) -> float:
+    return float(model.errors(sessions).mean())
 
 
 def run_new_users(work: str | Path, plan: Plan = Plan(), log=print) -> dict:
@@ -147,35 +139,31 @@ def run_new_users(work: str | Path, plan: Plan = Plan(), log=print) -> dict:
     single = load_recordings([single_path])
     multi = _train("multi_user", multi_train, multi_val, plan, work, log)
     one = _train("single_user", single[:-4], single[-4:], plan, work, log)
-    m_model, cfg, m_norm, base_frames = multi
-    s_model, _, s_norm, _ = one
+    base_frames, rf = int(multi.meta["train_frames"]), multi.config.receptive_field
     rows: dict = {}
     for j, u in enumerate(unseen):
         (sess,) = load_recordings([unseen_paths[u]])
         calib, pool, test, soon = split_unseen(sess, plan.test_min, plan.soon_min)
-        row = {
-            "single_user": mean_error_deg(s_model, cfg, [test], s_norm),
-            "zero_shot": mean_error_deg(m_model, cfg, [test], m_norm),
-        }
-        c_model, c_norm = calibrate_model(m_model, cfg, m_norm, calib)
-        row["calibrated"] = mean_error_deg(c_model, cfg, [test], c_norm)
-        row["zero_shot_soon"] = mean_error_deg(m_model, cfg, [soon], m_norm)
-        row["calibrated_soon"] = mean_error_deg(c_model, cfg, [soon], c_norm)
+        row = {"single_user": mean_error_deg(one, [test]), "zero_shot": mean_error_deg(multi, [test])}
+        calibrated = calibrate_model(multi, calib)
+        row["calibrated"] = mean_error_deg(calibrated, [test])
+        row["zero_shot_soon"] = mean_error_deg(multi, [soon])
+        row["calibrated_soon"] = mean_error_deg(calibrated, [soon])
         fractions = plan.fractions if j < plan.curve_users else (0.05,)
         for f in fractions:
             n = int(round(f * base_frames))
             if n > len(pool):
                 continue  # the donning holds too little for this share
-            runs = max(1, min(plan.share_pieces, n // (2 * cfg.receptive_field)))  # runs of 2 receptive fields or more
-            tuned = finetune(m_model, cfg, take_fraction([pool], n, runs), m_norm, seed=plan.seed, **RECIPE)
-            row[f"finetune_{f:g}"] = mean_error_deg(tuned, cfg, [test], m_norm)
+            runs = max(1, min(plan.share_pieces, n // (2 * rf)))  # runs of 2 receptive fields or more
+            tuned = finetune(multi, take_fraction([pool], n, runs), seed=plan.seed, **RECIPE)
+            row[f"finetune_{f:g}"] = mean_error_deg(tuned, [test])
             if f == 0.05:  # beside it, the share as the pool's first minutes (the protocol's easier phases)
-                tuned = finetune(m_model, cfg, take_fraction([pool], n), m_norm, seed=plan.seed, **RECIPE)
-                row["finetune_0.05_in_order"] = mean_error_deg(tuned, cfg, [test], m_norm)
+                tuned = finetune(multi, take_fraction([pool], n), seed=plan.seed, **RECIPE)
+                row["finetune_0.05_in_order"] = mean_error_deg(tuned, [test])
         rows[u] = row
         log(f"new-users: {u}: " + ", ".join(f"{k} {v:.2f}" for k, v in row.items()))
-    trained_err = mean_error_deg(m_model, cfg, trained_test, m_norm)
-    single_own = mean_error_deg(s_model, cfg, single[-4:], s_norm)
+    trained_err = mean_error_deg(multi, trained_test)
+    single_own = mean_error_deg(one, single[-4:])
 
     def mean(key):
         return float(np.mean([r[key] for r in rows.values() if key in r]))
@@ -202,3 +190,38 @@ def run_new_users(work: str | Path, plan: Plan = Plan(), log=print) -> dict:
     }
     (work / "new_users.json").write_text(json.dumps(result, indent=1))
     return result
+
+
+def _args(p) -> None:
+    from telefmg.cliargs import whole
+
+    p.add_argument("--work", default="build/new-users", help="data, models and new_users.json")
+    p.add_argument("--unseen", type=whole(1, 1000, "a user count"), default=10, help="unseen users")
+    p.add_argument("--results", default="bench/results.json", help="the figures are merged into this JSON")
+
+
+def _main(args) -> int:
+    res = run_new_users(args.work, Plan(unseen=args.unseen), log=lambda s: print(s, file=sys.stderr, flush=True))
+    path = Path(args.results)
+    figures = json.loads(path.read_text()) if path.exists() else {}
+    for k in FIGURES:
+        figures[k] = round(res[k], 3)
+        print(f"{k}: {res[k]:.3f}")
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(json.dumps(figures, indent=1) + "\n")
+    return 0
+
+
+DESCRIPTION = (
+    "Generates the emulator's population data, trains a multi-user and a single-user TCN, and scores both, "
+    "calibration and fine-tuning on users never seen (docs/RESULTS.md). Writes zero_shot_ratio, "
+    "calib60_cut_percent (on the test frames every method shares, the donning's last minutes), "
+    "calib60_cut_percent_soon (the 12 minutes right after the calibration), finetune5_cut_percent (5 % of the "
+    "base data, spread over the donning) and finetune5_in_order_cut_percent (its first minutes) into "
+    "bench/results.json. Reuses what WORK already holds; about 30 minutes on 2 cores from nothing."
+)
+
+if __name__ == "__main__":
+    from .command import run
+
+    sys.exit(run("new_users", DESCRIPTION, _args, _main))

@@ -1,0 +1,135 @@
+"""`telefmg train | finetune | export`: a model from recordings, adapted to a new user, made runnable."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+from telefmg.cliargs import OldSpelling, whole
+
+from ..config import MODEL_KINDS
+from .common import EPOCHS, LR, data_args, load_split, model_arg, train_args, train_config
+
+__all__ = ["register"]
+
+
+def register(sub) -> None:
+    p = sub.add_parser("train", help="train a model on recordings")
+    data_args(p)
+    train_args(p)
+    p.add_argument(
+        "--arch",
+        "--model",
+        action=OldSpelling,
+        old=("--model",),
+        default="tcn",
+        choices=MODEL_KINDS,
+        help="architecture",
+    )
+    p.add_argument("--out", required=True, help="the trained model (.pt)")
+    p.add_argument(
+        "--nproc",
+        type=whole(1, 256, "a process count"),
+        default=1,
+        help="data-parallel workers (DistributedDataParallel: gloo on CPU, NCCL on GPUs), each on its share of "
+        "the sessions and of every batch; under torchrun, the group torchrun started",
+    )
+    p.set_defaults(func=cmd_train)
+
+    p = sub.add_parser("finetune", help="fine-tune on a new user: error against 1, 2, 5, 10 %% of the base data")
+    model_arg(p, "the base model (.pt)")
+    p.add_argument(
+        "--base-frames", type=whole(1, None, "a frame count"), required=True, help="frames in the base training set"
+    )
+    p.add_argument("--user-data", nargs="+", required=True, help="new user's recordings; last session is the test")
+    p.add_argument("--fractions", default="0.01,0.02,0.05,0.1", help="comma-separated shares of the base data")
+    p.add_argument("--epochs", type=EPOCHS, default=8, help="fine-tuning epochs")
+    p.add_argument("--lr", type=LR, default=1e-5, help="fine-tuning learning rate")
+    p.add_argument("--label", default="angles", choices=["angles", "true_angles"], help="which labels to fit")
+    p.add_argument(
+        "--trainer-epochs",
+        action="store_true",
+        help="count epochs as the trainer does (a few big batches) and let batch norm follow the new data, "
+        "as the first fine-tuning did; default: the paper's epoch (every window once, 32 a step), batch norm frozen",
+    )
+    p.add_argument(
+        "--spread",
+        type=whole(1, 1000, "a run count"),
+        default=1,
+        metavar="RUNS",
+        help="take each share as RUNS equal runs spread over the recordings, so that it holds every phase "
+        "of the protocol (1: the first frames, in order)",
+    )
+    p.add_argument("--out", required=True, help="directory for the JSON and the PNG")
+    p.set_defaults(func=cmd_finetune)
+
+    p = sub.add_parser("export", help="export a model to ONNX (window model; TCN also a streaming step model)")
+    model_arg(p)
+    p.add_argument("--out", required=True, help="directory")
+    p.add_argument("--name", default="model", help="file name stem: NAME.window.onnx, NAME.step.onnx")
+    p.set_defaults(func=cmd_export)
+
+
+def cmd_train(args) -> int:
+    import os
+
+    from ..distributed import train_parallel, under_torchrun
+    from ..trained import TrainedModel
+
+    train, test, norm = load_split(args)
+    model = TrainedModel.new(args.arch, train, args.seed, norm)
+    if args.nproc > 1 or under_torchrun():
+        result = train_parallel(
+            args.nproc, model.net, model.config, train_config(args), train, test, norm, not args.no_progress
+        )
+        if int(os.environ.get("RANK", "0")) != 0:
+            return 0  # under torchrun, rank 0 writes the model
+        model.record_training(train, result["history"])
+    else:
+        result = model.train(train_config(args), train, test, progress=not args.no_progress)
+    model.save(args.out)
+    print(
+        json.dumps(
+            {
+                "model": args.out,
+                "best_val_loss": result["best_val_loss"],
+                "epochs": len(result["history"]),
+                "device": result["device"],
+            }
+        )
+    )
+    return 0
+
+
+def cmd_finetune(args) -> int:
+    from ..data import load_recordings, split_sessions
+    from ..finetune import finetune_curve, plot_curve
+    from ..trained import TrainedModel
+
+    sessions = load_recordings(args.user_data, label=args.label)
+    new_train, new_test = split_sessions(sessions, 1)
+    curve = finetune_curve(
+        TrainedModel.load(args.model),
+        args.base_frames,
+        new_train,
+        new_test,
+        tuple(float(f) for f in args.fractions.split(",")),
+        args.epochs,
+        args.lr,
+        paper_recipe=not args.trainer_epochs,
+        pieces=args.spread,
+    )
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "finetune.json").write_text(json.dumps(curve, indent=1))
+    plot_curve({sessions[0].user or "new user": curve}, str(out / "finetune.png"))
+    print(json.dumps(curve))
+    return 0
+
+
+def cmd_export(args) -> int:
+    from ..trained import TrainedModel
+
+    paths = TrainedModel.load(args.model).export(args.out, args.name)
+    print(json.dumps({k: str(v) for k, v in paths.items()}))
+    return 0

@@ -1,0 +1,151 @@
+"""`TrainedModel`: a network with everything needed to run it again - its architecture's config, the
+input and output normalisation, how it was calibrated and where it came from - fitted, scored, saved,
+loaded and exported in one object (the estimator style of scikit-learn)."""
+
+from __future__ import annotations
+
+import copy
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import torch
+from torch import nn
+
+from telefmg.errors import ErrorCode, TeleFMGError
+
+from .config import ModelConfig, TrainConfig
+from .data import Normalizer, Session, data_hash
+from .registry import build_model, default_config
+
+__all__ = ["TrainedModel", "FORMAT"]
+
+FORMAT = "telefmg-model"
+
+
+@dataclass
+class TrainedModel:
+    net: nn.Module
+    config: ModelConfig
+    norm: Normalizer
+    # provenance: rate_hz, data_hash, train_frames, sessions, history (what `train` saw and did)
+    meta: dict = field(default_factory=dict)
+    calibration: dict | None = None  # how it was adapted to a person after training (`telefmg calibrate`)
+
+    @classmethod
+    def new(
+        cls, arch: str, sessions: list[Session], seed: int | None = 0, norm: Normalizer | None = None
+    ) -> TrainedModel:
+        """An untrained `arch` sized for these sessions' grid and labels, normalised on them."""
+        rows, cols = sessions[0].x.shape[1:]
+        cfg = default_config(arch, rows, cols, sessions[0].y.shape[1])
+        return cls(build_model(cfg, seed), cfg, norm or Normalizer.fit(sessions))
+
+    @classmethod
+    def fit(
+        cls,
+        arch: str,
+        train: list[Session],
+        val: list[Session],
+        tcfg: TrainConfig,
+        norm: Normalizer | None = None,
+        progress: bool = False,
+    ) -> TrainedModel:
+        """Train `arch` on `train`, early-stopping on `val` (never the test sessions)."""
+        model = cls.new(arch, train, tcfg.seed, norm)
+        model.train(tcfg, train, val, progress=progress)
+        return model
+
+    def train(self, tcfg: TrainConfig, train: list[Session], val: list[Session], progress: bool = False) -> dict:
+        """Train (or go on training) in place; the provenance records the data and the history."""
+        from .train import train_model
+
+        result = train_model(self.net, self.config, tcfg, train, val, self.norm, progress=progress)
+        self.record_training(train, result["history"])
+        return result
+
+    def record_training(self, train: list[Session], history: list[dict]) -> None:
+        """The provenance of a training on `train` (also for one run elsewhere, e.g. data-parallel)."""
+        self.meta.update(
+            rate_hz=float(train[0].rate_hz),
+            data_hash=data_hash(train),
+            train_frames=sum(len(s) for s in train),
+            sessions=[s.name for s in train],
+            history=history,
+        )
+
+    def predict(self, x: np.ndarray) -> np.ndarray:
+        """Raw (T, rows, cols) frames of one session -> (T, outputs) angles in degrees, causal."""
+        from .train import predict
+
+        return self.norm.y_inverse(predict(self.net, self.config, self.norm.x(x)))
+
+    def errors(self, sessions: list[Session]) -> np.ndarray:
+        """Absolute errors (frames, outputs) in degrees over these sessions, past each one's warm-up."""
+        from .evaluate import prediction_errors
+
+        return prediction_errors([self.predict(s.x) for s in sessions], sessions)
+
+    def copy(self) -> TrainedModel:
+        return copy.deepcopy(self)
+
+    @property
+    def rate_hz(self) -> float:
+        return float(self.meta.get("rate_hz", 40.0))
+
+    def save(self, path: str | Path) -> Path:
+        meta = dict(self.meta)
+        if self.calibration is not None:
+            meta["calibration"] = self.calibration
+        torch.save(
+            {
+                "format": FORMAT,
+                "version": 1,
+                "config": self.config.as_dict(),
+                "state_dict": self.net.state_dict(),
+                "norm": {k: torch.as_tensor(v) for k, v in self.norm.as_dict().items()},
+                "meta": meta,
+            },
+            path,
+        )
+        return Path(path)
+
+    @classmethod
+    def load(cls, path: str | Path) -> TrainedModel:
+        """A checkpoint from `save` (weights only: no pickled code is run)."""
+        try:
+            ck = torch.load(path, map_location="cpu", weights_only=True)
+        except FileNotFoundError:
+            raise TeleFMGError(ErrorCode.BAD_FILE, f"no such model {path}") from None
+        except Exception as e:
+            raise TeleFMGError(
+                ErrorCode.BAD_FILE,
+                f"{path} is not a TeleFMG model ({type(e).__name__}); make one with `telefmg train`",
+            ) from None
+        if not isinstance(ck, dict) or ck.get("format") != FORMAT:
+            raise TeleFMGError(ErrorCode.BAD_FILE, f"{path} is not a TeleFMG model; make one with `telefmg train`")
+        cfg = ModelConfig.from_dict(ck["config"])
+        net = build_model(cfg)
+        net.load_state_dict(ck["state_dict"])
+        net.eval()
+        meta = dict(ck.get("meta", {}))
+        calibration = meta.pop("calibration", None)
+        norm = Normalizer.from_dict({k: v.numpy() for k, v in ck["norm"].items()})
+        return cls(net, cfg, norm, meta, calibration)
+
+    def export(self, out_dir: str | Path, name: str = "model", notes: dict | None = None) -> dict[str, Path]:
+        """NAME.window.onnx and, for the TCN, NAME.step.onnx (the streaming model) into out_dir; notes
+        (and the calibration) go into the files' metadata."""
+        from .export import export_onnx
+
+        extra = {**(notes or {}), **({"calibration": self.calibration} if self.calibration is not None else {})}
+        return export_onnx(
+            self.net,
+            self.config,
+            self.norm.as_dict(),
+            out_dir,
+            self.rate_hz,
+            str(self.meta.get("data_hash", "")),
+            name,
+            extra=extra or None,
+        )
