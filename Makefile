@@ -121,7 +121,7 @@ model: setup native  ## regenerate the shipped demo model (ONNX in host/src/tele
 	$(VENV)/bin/telefmg sim-dataset --out $(MODEL_DATA)/protocol --user train --sessions 15 --minutes 10.6375 --seed 100 --jobs 2
 	$(VENV)/bin/telefmg sim-dataset --out $(MODEL_DATA)/tasks --user train --sessions 3 --minutes 5 --scenario tasks --seed 200 --jobs 2
 	cd $(MODEL_DATA) && $(abspath $(VPY)) -m model_export.demo_model --data protocol/train.h5 tasks/train.h5 \
-	  --val-session 15 --onnx-out $(abspath host/src/telefmg/assets) --checkpoint-out $(abspath model_export/src/model_export/assets/tcn_demo.pt)
+	  --val-session 15 --onnx-out $(abspath host/src/telefmg/assets) --model-out $(abspath model_export/src/model_export/assets/tcn_demo.pt)
 
 calibrate-sim: setup native  ## fit the emulator's one severity to the paper's FC-NN error (13.3 deg); writes hil_sim/src/hil_sim/calibration.json
 	$(VPY) -m research.sim_calibration --out hil_sim/src/hil_sim/calibration.json

@@ -230,11 +230,11 @@ def test_view_refuses_a_busy_http_port_a_busy_band_and_a_model_for_another_grid(
     band_pty = sim.stdout.readline().split(": ")[1].strip()
     glove_pty = sim.stdout.readline().split(": ")[1].strip()
     port = free_port()
-    first, _ = serve(["--port", band_pty, "--model", "none", "--data-dir", str(tmp_path)], port)
+    first, _ = serve(["--port", band_pty, "--no-model", "--data-dir", str(tmp_path)], port)
     try:
         for args, words in (
             (["--port", "sim://?minutes=1", "--http-port", str(port)], "http port"),
-            (["--port", band_pty, "--model", "none", "--http-port", str(free_port())], "busy"),
+            (["--port", band_pty, "--no-model", "--http-port", str(free_port())], "busy"),
             (["--port", glove_pty, "--http-port", str(free_port())], "grid 4x7 vs device 2x5"),
         ):
             r = subprocess.run(

@@ -23,7 +23,8 @@ def register(sub) -> None:
     )
     p.add_argument("--port", required=True, help="the band: a device path, any pyserial URL, or sim://")
     p.add_argument("--glove", default=None, help="the glove's port, to show its angles beside the model's")
-    p.add_argument("--model", default=None, help="ONNX model (default: the shipped TCN; 'none' for no model)")
+    p.add_argument("--model", default=None, help="ONNX model (default: the shipped TCN)")
+    p.add_argument("--no-model", action="store_true", help="run no model: the band, the link and the glove only")
     p.add_argument("--hand", default="allegro", choices=["allegro", "five"], help="the hand drawn")
     p.add_argument(
         "--rate", type=RATE_HZ, default=None, help="Hz to stream at (default: the model's, else the device's)"
@@ -106,7 +107,11 @@ def cmd_view(args) -> int:
         data_dir.mkdir(parents=True, exist_ok=True)
     except OSError as e:
         raise TeleFMGError(ErrorCode.BAD_ARGUMENT, f"--data-dir {args.data_dir}: {e.strerror}") from None
-    model_path = None if args.model == "none" else str(args.model or default_model_path())
+    if args.model == "none":  # the old spelling of --no-model
+        note = "telefmg: note: --model none is now --no-model; the old spelling goes in the next release"
+        print(note, file=sys.stderr)
+        args.no_model = True
+    model_path = None if args.no_model else str(args.model or default_model_path())
     runner = None if model_path is None else make_runner(model_path)
     band = open_device(args.port)  # batched reads: the page redraws at 30 Hz, whatever the stream rate
     glove = None

@@ -27,7 +27,7 @@ def main(argv=None) -> int:
     ap.add_argument("--augment", default="none", help="augment.py: 'none' (default; see above), 'physics' or key=value")
     ap.add_argument("--label-lead-ms", type=float, default=0.0, help="label lead (train.lead_labels); default 0")
     ap.add_argument("--onnx-out", required=True, help="directory for tcn_demo.{window,step}.onnx and tcn_demo.json")
-    ap.add_argument("--checkpoint-out", required=True, help="tcn_demo.pt to write")
+    ap.add_argument("--model-out", required=True, help="tcn_demo.pt to write")
     args = ap.parse_args(argv)
     t0 = time.time()
     sessions = load_recordings(args.data)
@@ -40,7 +40,7 @@ def main(argv=None) -> int:
     val_err = float(model.errors(val).mean())
     out = Path(args.onnx_out)
     out.mkdir(parents=True, exist_ok=True)
-    model.save(args.checkpoint_out)
+    model.save(args.model_out)
     paths = model.export(
         out,
         "tcn_demo",
