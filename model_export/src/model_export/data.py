@@ -100,7 +100,7 @@ class Normalizer:
     def fit(cls, sessions: list[Session]) -> Normalizer:
         x = np.concatenate([s.x.reshape(len(s), -1) for s in sessions])
         y = np.concatenate([s.y for s in sessions])
-        return cls(x.mean(0), spread_floor(x.std(0)), y.mean(0), y.std(0) + 1e-3)
+        return cls(x.mean(0), spread_floor(x.std(0)), np.nanmean(y, 0), np.nanstd(y, 0) + 1e-3)  # NaN: held out
 
     def as_dict(self) -> dict:
         return {"x_mean": self.x_mean, "x_std": self.x_std, "y_mean": self.y_mean, "y_std": self.y_std}

@@ -23,12 +23,14 @@ import numpy as np
 from telefmg.errors import ErrorCode, TeleFMGError
 
 from .data import Session, spread_floor
+from .donning import donning_stats, standardise
 
 __all__ = ["load_flexgrid_csv", "load_flexgrid_dir", "Skipped", "MIN_ROWS", "INPUT_NORMS"]
 
-# per-session input normalisation: raw counts, the paper's relaxed baseline subtracted, or each cell
-# standardised over the session (its spread floored like the models' normaliser)
-INPUT_NORMS = ("none", "baseline", "standardise")
+# per-session input normalisation: raw counts, the paper's relaxed baseline subtracted, each cell
+# standardised over the session (its spread floored like the models' normaliser), or standardised by
+# the session's first minute only (the unsupervised donning adaptation, donning.py: causal after it)
+INPUT_NORMS = ("none", "baseline", "standardise", "first_minute")
 
 _CELL = re.compile(r"^R(\d+)C(\d+)$")
 MIN_ROWS = 50
@@ -105,6 +107,8 @@ def load_flexgrid_csv(path: str | Path, input_norm: str = "baseline") -> Session
     y = (y - y.mean(0)) / (y.std(0) + 1e-6)
     dt = np.diff(ts)
     rate = float(1.0 / np.median(dt[dt > 0])) if (dt > 0).any() else 9.0
+    if input_norm == "first_minute":
+        x = standardise(x, donning_stats(x, rate))
     return Session(path.stem, "openmuscle", x, y.astype(np.float32), rate)
 
 

@@ -80,12 +80,21 @@ def _step_loss(model, cfg: ModelConfig, tcfg: TrainConfig, data: Prepared, rng, 
         warm = cfg.receptive_field - 1
         if tcfg.noise_std:
             xb = xb + tcfg.noise_std * torch.randn_like(xb)
-        return loss_fn(model(xb)[:, warm:], yb[:, warm:])
+        return loss_fn(model(xb)[:, warm:], yb[:, warm:])  # a label left out (NaN) counts for nothing
     xb, yb = data.windows(rng, tcfg.batch_windows, cfg.window)
     xb = data.augmented(xb, aug, gen)
     if tcfg.noise_std:
         xb = xb + tcfg.noise_std * torch.randn_like(xb)
     return loss_fn(model(xb)[:, -1], yb)
+
+
+def masked_mse(pred: torch.Tensor, target: torch.Tensor) -> torch.Tensor:
+    """Mean squared error over the labelled entries: a NaN label is a frame held out of training (a
+    random frame split, ladder.py) whose input the model still sees."""
+    keep = torch.isfinite(target)
+    if bool(keep.all()):
+        return torch.mean((pred - target) ** 2)
+    return torch.mean((pred - torch.nan_to_num(target))[keep] ** 2)
 
 
 def steps_per_epoch(cfg: ModelConfig, tcfg: TrainConfig, frames: int) -> int:
@@ -136,7 +145,7 @@ def _val_loss(model, cfg, sessions: list[Session], norm: Normalizer, device) -> 
     for s in sessions:
         p = predict(model, cfg, norm.x(s.x), device)
         skip = min(64, len(s) // 4)  # the warm-up; a short session (real data at 9 Hz) keeps 3/4 of itself
-        errs.append(np.mean((p[skip:] - norm.y(s.y)[skip:]) ** 2))
+        errs.append(np.nanmean((p[skip:] - norm.y(s.y)[skip:]) ** 2))
     return float(np.mean(errs))
 
 
@@ -163,7 +172,7 @@ def train_model(
     data = Prepared(train[rank::world], norm, device)  # under DDP each worker has its shard of sessions
     net = nn.parallel.DistributedDataParallel(model) if parallel else model
     opt = torch.optim.AdamW(model.parameters(), lr=lr or tcfg.lr, weight_decay=tcfg.weight_decay)
-    loss_fn = nn.MSELoss()
+    loss_fn = masked_mse
     rng = np.random.default_rng(tcfg.seed + rank)
     aug, gen = Augment.from_dict(tcfg.augment), torch.Generator().manual_seed(tcfg.seed + rank)
     steps = steps_per_epoch(cfg, tcfg, sum(len(s) for s in train))

@@ -16,11 +16,22 @@ from telefmg.errors import ErrorCode, TeleFMGError
 
 from .config import ModelConfig, TrainConfig
 from .data import Normalizer, Session, data_hash
+from .donning import ADAPT_S, adabn, donning_stats, standardise, standardise_sessions
 from .registry import build_model, default_config
 
-__all__ = ["TrainedModel", "FORMAT"]
+__all__ = ["TrainedModel", "FORMAT", "ADAPTATIONS"]
 
 FORMAT = "telefmg-model"
+ADAPTATIONS = ("donning", "adabn")
+
+
+def _adaptation(kind: str | None) -> dict | None:
+    if kind in (None, "none"):
+        return None
+    if kind not in ADAPTATIONS:
+        choose = ", ".join(ADAPTATIONS)
+        raise TeleFMGError(ErrorCode.BAD_ARGUMENT, f"unknown adaptation {kind!r}; choose none, {choose}")
+    return {"kind": kind, "seconds": ADAPT_S}
 
 
 @dataclass
@@ -31,15 +42,27 @@ class TrainedModel:
     # provenance: rate_hz, data_hash, train_frames, sessions, history (what `train` saw and did)
     meta: dict = field(default_factory=dict)
     calibration: dict | None = None  # how it was adapted to a person after training (`telefmg calibrate`)
+    # how it adapts to each new donning from its unlabeled first minute (donning.py): None, or
+    # {"kind": "donning" | "adabn", "seconds": 60}
+    adaptation: dict | None = None
 
     @classmethod
     def new(
-        cls, arch: str, sessions: list[Session], seed: int | None = 0, norm: Normalizer | None = None
+        cls,
+        arch: str,
+        sessions: list[Session],
+        seed: int | None = 0,
+        norm: Normalizer | None = None,
+        adaptation: str | None = None,
     ) -> TrainedModel:
-        """An untrained `arch` sized for these sessions' grid and labels, normalised on them."""
+        """An untrained `arch` sized for these sessions' grid and labels, normalised on them;
+        adaptation "donning" trains it on per-donning standardised frames (donning.py)."""
         rows, cols = sessions[0].x.shape[1:]
         cfg = default_config(arch, rows, cols, sessions[0].y.shape[1])
-        return cls(build_model(cfg, seed), cfg, norm or Normalizer.fit(sessions))
+        adapt = _adaptation(adaptation)
+        if adapt is not None and adapt["kind"] == "donning" and norm is None:
+            norm = Normalizer.fit(standardise_sessions(sessions, adapt["seconds"]))
+        return cls(build_model(cfg, seed), cfg, norm or Normalizer.fit(sessions), adaptation=adapt)
 
     @classmethod
     def fit(
@@ -50,9 +73,10 @@ class TrainedModel:
         tcfg: TrainConfig,
         norm: Normalizer | None = None,
         progress: bool = False,
+        adaptation: str | None = None,
     ) -> TrainedModel:
         """Train `arch` on `train`, early-stopping on `val` (never the test sessions)."""
-        model = cls.new(arch, train, tcfg.seed, norm)
+        model = cls.new(arch, train, tcfg.seed, norm, adaptation)
         model.train(tcfg, train, val, progress=progress)
         return model
 
@@ -60,7 +84,10 @@ class TrainedModel:
         """Train (or go on training) in place; the provenance records the data and the history."""
         from .train import train_model
 
-        result = train_model(self.net, self.config, tcfg, train, val, self.norm, progress=progress)
+        seen, seen_val = train, val
+        if self.adaptation is not None and self.adaptation["kind"] == "donning":
+            seen, seen_val = (standardise_sessions(s, self.adaptation["seconds"]) for s in (train, val))
+        result = train_model(self.net, self.config, tcfg, seen, seen_val, self.norm, progress=progress)
         self.record_training(train, result["history"])
         return result
 
@@ -74,17 +101,25 @@ class TrainedModel:
             history=history,
         )
 
-    def predict(self, x: np.ndarray) -> np.ndarray:
-        """Raw (T, rows, cols) frames of one session -> (T, outputs) angles in degrees, causal."""
+    def predict(self, x: np.ndarray, rate_hz: float | None = None) -> np.ndarray:
+        """Raw (T, rows, cols) frames of one donning -> (T, outputs) angles in degrees, causal except
+        for an adapting model, which reads the donning's first minute (unlabeled) before it answers."""
         from .train import predict
 
-        return self.norm.y_inverse(predict(self.net, self.config, self.norm.x(x)))
+        net, norm = self.net, self.norm
+        if self.adaptation is not None:
+            rate, seconds = rate_hz or self.rate_hz, self.adaptation["seconds"]
+            if self.adaptation["kind"] == "donning":
+                x = standardise(x, donning_stats(x, rate, seconds))
+            else:
+                net, norm = adabn(net, self.config, norm, x[: max(2, int(round(seconds * rate)))])
+        return norm.y_inverse(predict(net, self.config, norm.x(x)))
 
     def errors(self, sessions: list[Session]) -> np.ndarray:
         """Absolute errors (frames, outputs) in degrees over these sessions, past each one's warm-up."""
         from .evaluate import prediction_errors
 
-        return prediction_errors([self.predict(s.x) for s in sessions], sessions)
+        return prediction_errors([self.predict(s.x, s.rate_hz) for s in sessions], sessions)
 
     def copy(self) -> TrainedModel:
         return copy.deepcopy(self)
@@ -97,6 +132,8 @@ class TrainedModel:
         meta = dict(self.meta)
         if self.calibration is not None:
             meta["calibration"] = self.calibration
+        if self.adaptation is not None:
+            meta["adaptation"] = self.adaptation
         torch.save(
             {
                 "format": FORMAT,
@@ -130,15 +167,20 @@ class TrainedModel:
         net.eval()
         meta = dict(ck.get("meta", {}))
         calibration = meta.pop("calibration", None)
+        adaptation = meta.pop("adaptation", None)
         norm = Normalizer.from_dict({k: v.numpy() for k, v in ck["norm"].items()})
-        return cls(net, cfg, norm, meta, calibration)
+        return cls(net, cfg, norm, meta, calibration, adaptation)
 
     def export(self, out_dir: str | Path, name: str = "model", notes: dict | None = None) -> dict[str, Path]:
         """NAME.window.onnx and, for the TCN, NAME.step.onnx (the streaming model) into out_dir; notes
         (and the calibration) go into the files' metadata."""
         from .export import export_onnx
 
-        extra = {**(notes or {}), **({"calibration": self.calibration} if self.calibration is not None else {})}
+        extra = dict(notes or {})
+        if self.calibration is not None:
+            extra["calibration"] = self.calibration
+        if self.adaptation is not None:  # the host standardises each donning's frames before the graph
+            extra["adaptation"] = self.adaptation
         return export_onnx(
             self.net,
             self.config,

@@ -1,4 +1,4 @@
-"""`telefmg evaluate | benchmark | importance | external-check`: how good models are, on held-out
+"""`telefmg evaluate | benchmark | importance | ladder | external-check`: how good models are, on held-out
 sessions of the recordings and on external FlexGrid data."""
 
 from __future__ import annotations
@@ -6,11 +6,14 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from telefmg.cliargs import OldSpelling
+from telefmg.cliargs import OldSpelling, whole
 
 from .common import data_args, load_split, model_arg, train_args, train_config
 
 __all__ = ["register"]
+
+# ladder.py's PLAIN + ADAPTED, written here so that building the CLI does not import torch
+LADDER_KINDS = "mean,ridge,rf,gbm,fcnn,tcn,ridge+donning,rf+donning,fcnn+donning,tcn+donning,tcn+adabn"
 
 
 def register(sub) -> None:
@@ -43,6 +46,33 @@ def register(sub) -> None:
     model_arg(p)
     p.add_argument("--out", required=True, help="directory")
     p.set_defaults(func=cmd_importance)
+
+    p = sub.add_parser(
+        "ladder",
+        help="every model on a random split, a temporal split, new donnings and new users, the donning "
+        "adaptation beside them",
+        description="The generalisation ladder (model_export/ladder.py): a random 30 %% of the frames, the last "
+        "30 %% of each training donning, donnings never trained on, other users; each model's error with its "
+        "s.d. over donnings and Tukey's HSD per row; the oracle that also trains on the test donnings' first "
+        "70 %%; the unsupervised adaptations, one chosen on the validation donnings. Writes ladder.json and "
+        "ladder.md; --results merges the figures into a JSON. Real data: `telefmg external-check`.",
+    )
+    p.add_argument("--data", required=True, help="one user's recording (HDF5), one session a donning")
+    p.add_argument("--new-users", nargs="*", default=[], help="other users' recordings, scored only")
+    donnings = whole(1, 1000, "a donning count")
+    p.add_argument("--val-donnings", type=donnings, default=2, help="donnings for early stopping and the choice")
+    p.add_argument("--test-donnings", type=donnings, default=5, help="the last N donnings held out")
+    p.add_argument("--archs", default=LADDER_KINDS, help="comma-separated models; NAME+donning and NAME+adabn adapt")
+    p.add_argument(
+        "--label",
+        default="angles",
+        choices=["angles", "true_angles"],
+        help="glove angles (default) or, for emulator data, the virtual hand's exact angles",
+    )
+    train_args(p)
+    p.add_argument("--out", required=True, help="directory for ladder.json and ladder.md")
+    p.add_argument("--results", default=None, help="merge the figures into this JSON (e.g. bench/results.json)")
+    p.set_defaults(func=cmd_ladder)
 
     p = sub.add_parser(
         "external-check", help="the models on external FlexGrid CSVs beside the mean, ridge and tree ensembles"
@@ -98,6 +128,44 @@ def cmd_importance(args) -> int:
     lines += [f"| {r} | " + " | ".join(f"{v:.1f}" for v in imp[r]) + " |" for r in range(imp.shape[0])]
     (out / "importance.md").write_text("\n".join(lines) + "\n")
     print("\n".join(lines))
+    return 0
+
+
+def cmd_ladder(args) -> int:
+    import sys
+
+    from telefmg.errors import ErrorCode, TeleFMGError
+
+    from ..data import load_recordings
+    from ..ladder import FIGURES, run_ladder
+
+    sessions = load_recordings([args.data], label=args.label)
+    n_test, n_val = args.test_donnings, args.val_donnings
+    if len(sessions) < n_test + n_val + 2:
+        raise TeleFMGError(
+            ErrorCode.BAD_ARGUMENT,
+            f"{args.data} holds {len(sessions)} donnings; the ladder needs at least 2 to train on beside "
+            f"--val-donnings {n_val} and --test-donnings {n_test}: record more sessions or hold out fewer",
+        )
+    train, val, test = sessions[: -n_test - n_val], sessions[-n_test - n_val : -n_test], sessions[-n_test:]
+    new_users = load_recordings(args.new_users, label=args.label) if args.new_users else []
+    res = run_ladder(
+        train,
+        val,
+        test,
+        new_users,
+        train_config(args),
+        args.out,
+        tuple(args.archs.split(",")),
+        log=lambda s: print(s, file=sys.stderr, flush=True),
+        progress=not args.no_progress,
+    )
+    print((Path(args.out) / "ladder.md").read_text())
+    if args.results:
+        path = Path(args.results)
+        figures = json.loads(path.read_text()) if path.exists() else {}
+        figures.update({k: round(res[k], 3) for k in FIGURES if k in res})
+        path.write_text(json.dumps(figures, indent=1) + "\n")
     return 0
 
 

@@ -1,0 +1,98 @@
+"""Unsupervised adaptation to a new donning of the band: how the band sits today, read from its own
+unlabeled frames (no glove, no prompts).
+
+- `DonningStats`: each cell's mean and spread over the donning's first ADAPT_S seconds (spread floored
+  as the models' normaliser floors it, so a dead cell reads 0, not noise blown up).
+- Donning normalisation, trained in (`adaptation = {"kind": "donning"}`): every training donning's
+  frames are standardised by that donning's own first-minute statistics, so the network learns on
+  inputs from which each donning's per-cell gain and offset (contact, strap tension, fat layer, where
+  each FSR landed) is removed; a new donning is standardised by its own first minute the same way.
+- AdaBN (Li et al. 2016; for inter-session sEMG, Du et al. 2017): a model trained as usual gets its
+  input normalisation and every batch-norm layer's statistics re-estimated on the new donning's first
+  minute; no weight moves.
+
+Why not a tracker that follows the activity: the first minute's statistics are taken once and kept,
+so holding a fist later cannot pull them (a running mean of |pressure| did, research/calibration_drift.py);
+the live path's slow-drift tracking (live_adapt in the driver) follows only the rest level."""
+
+from __future__ import annotations
+
+import copy
+import dataclasses
+from dataclasses import dataclass
+
+import numpy as np
+
+from .data import Normalizer, Session, spread_floor
+
+__all__ = ["ADAPT_S", "DonningStats", "donning_stats", "standardise", "standardise_sessions", "adabn"]
+
+ADAPT_S = 60.0  # seconds of a donning's unlabeled frames the adaptation reads
+
+
+@dataclass(frozen=True)
+class DonningStats:
+    mean: np.ndarray  # (cells,)
+    std: np.ndarray  # (cells,), floored
+    frames: int
+
+    def as_dict(self) -> dict:
+        return {"mean": self.mean.tolist(), "std": self.std.tolist(), "frames": self.frames}
+
+
+def donning_stats(x: np.ndarray, rate_hz: float, seconds: float = ADAPT_S) -> DonningStats:
+    """The statistics of a donning's first `seconds` (all of it when shorter) of raw (T, rows, cols) frames."""
+    n = max(2, min(len(x), int(round(seconds * rate_hz))))
+    first = np.asarray(x[:n], np.float64).reshape(n, -1)
+    return DonningStats(first.mean(0).astype(np.float32), spread_floor(first.std(0)).astype(np.float32), n)
+
+
+def standardise(x: np.ndarray, stats: DonningStats) -> np.ndarray:
+    shape = x.shape
+    return ((x.reshape(*shape[:-2], -1) - stats.mean) / stats.std).reshape(shape).astype(np.float32)
+
+
+def standardise_sessions(sessions: list[Session], seconds: float = ADAPT_S) -> list[Session]:
+    """Each session's frames standardised by its own first `seconds` (a session is one donning)."""
+    return [dataclasses.replace(s, x=standardise(s.x, donning_stats(s.x, s.rate_hz, seconds))) for s in sessions]
+
+
+def adabn(net, config, norm: Normalizer, x_first: np.ndarray):
+    """(network, normaliser) re-estimated on a donning's first frames (raw, (T, rows, cols)): the input
+    normaliser's mean and spread from those frames, each batch-norm layer's running statistics from one
+    pass over them (cumulative average, not the training momentum). The given network is not changed."""
+    import torch
+
+    flat = np.asarray(x_first, np.float64).reshape(len(x_first), -1)
+    new_norm = dataclasses.replace(
+        norm, x_mean=flat.mean(0).astype(np.float32), x_std=spread_floor(flat.std(0)).astype(np.float32)
+    )
+    net = copy.deepcopy(net)
+    layers = [m for m in net.modules() if isinstance(m, torch.nn.modules.batchnorm._BatchNorm)]
+    if layers:
+        for m in layers:
+            m.reset_running_stats()
+            m.momentum = None  # cumulative: every frame of the first minute counts the same
+        net.train()
+        for m in net.modules():  # dropout stays off: only the statistics are re-estimated
+            if isinstance(m, torch.nn.Dropout):
+                m.eval()
+        with torch.no_grad():
+            _forward_all(net, config, new_norm.x(x_first))
+        net.eval()
+    return net, new_norm
+
+
+def _forward_all(net, config, x_norm: np.ndarray) -> None:
+    import torch
+
+    from .registry import MODE
+    from .train import frame_windows
+
+    x = torch.from_numpy(np.ascontiguousarray(x_norm))
+    if MODE[config.kind] == "sequence":
+        net(x[None])
+    elif config.window == 1:
+        net(x[:, None])
+    else:
+        net(frame_windows(x, config.window))
