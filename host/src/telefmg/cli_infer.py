@@ -48,7 +48,7 @@ def start_band(args):
     from .device import open as open_device
     from .inference import check_against_device, make_runner, stale_calibration_note
 
-    runner = make_runner(args.model)
+    runner = make_runner(args.model, args.rate)
     note = stale_calibration_note(runner.meta)
     if note:
         print(note, file=sys.stderr)
@@ -78,10 +78,26 @@ def cmd_infer(args) -> int:
     # joint names in full (thumb_mcp, thumb_pip, ...) so MCP and PIP columns read apart
     width = max(len(n) for n in JOINT_NAMES)
 
+    from .donning_adapt import DonningAdapter
+
+    adapter = runner if isinstance(runner, DonningAdapter) else None  # a model that adapts to each donning
+    said = {"state": ""}
+
+    def say_state() -> None:  # on stderr, every 10 s while adapting and once when done
+        if adapter is None:
+            return
+        state, every = adapter.state, int(10 * adapter.rate_hz)
+        if state != said["state"] and (not adapter.adapting or adapter.frames % every == 1):
+            print(state, file=sys.stderr, flush=True)
+            said["state"] = state
+
     def show(part, i, angles):
         warming = runner.warming_up  # history not yet full: flagged, not a pose
+        say_state()
         if fmt == "jsonl":
             row = {"seq": int(part.seq[i]), "t_host": float(part.t_host[i]), "warming_up": warming}
+            if adapter is not None:
+                row["adapting"] = adapter.adapting
             print(json.dumps({**row, **{n: round(float(a), 2) for n, a in zip(JOINT_NAMES, angles)}}))
         else:
             mark = "w" if warming else " "

@@ -234,7 +234,21 @@ def stale_calibration_note(meta: dict, now_s: float | None = None) -> str | None
     )
 
 
-def make_runner(path: str | Path):
+def make_runner(path: str | Path, rate_hz: float | None = None):
+    """The runner for an ONNX model; a model that adapts to each donning comes wrapped in a
+    DonningAdapter reading the stream at rate_hz (default: the model's rate)."""
     sess, meta = load_model(path)
     _check_input_shape(sess, meta, path)
-    return (StepRunner if meta["telefmg_model"] == "step" else WindowRunner)(sess, meta)
+    runner = (StepRunner if meta["telefmg_model"] == "step" else WindowRunner)(sess, meta)
+    adaptation = meta.get("adaptation")
+    if not adaptation:
+        return runner
+    if not isinstance(adaptation, dict) or adaptation.get("kind") != "donning":
+        raise TeleFMGError(
+            ErrorCode.BAD_FILE,
+            f"{path} adapts by {adaptation!r}, which needs torch at run time; export a model trained with "
+            "`telefmg train --adapt donning` to run it live",
+        )
+    from .donning_adapt import DonningAdapter
+
+    return DonningAdapter(runner, rate_hz or float(meta["sample_rate_hz"]))

@@ -8,18 +8,10 @@ from pathlib import Path
 
 import numpy as np
 
+from telefmg.donning_adapt import spread_floor
 from telefmg.errors import ErrorCode, TeleFMGError
 
 __all__ = ["Session", "load_recordings", "Normalizer", "data_hash", "split_sessions", "spread_floor", "cut_session"]
-
-SPREAD_FLOOR_SHARE = 0.1  # no channel's spread counts as less than a tenth of the typical channel's
-
-
-def spread_floor(std: np.ndarray) -> np.ndarray:
-    """Per-channel spread for standardising, floored relative to the typical channel: a cell dead in
-    every training session (spread ~0) but live later would otherwise turn into inputs of |z| ~ 1e5."""
-    typical = float(np.median(std[std > 0])) if (std > 0).any() else 1.0
-    return np.maximum(std, max(SPREAD_FLOOR_SHARE * typical, 1e-3))
 
 
 @dataclass

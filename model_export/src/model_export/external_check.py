@@ -21,7 +21,7 @@ from .registry import build_model, default_config
 from .trained import TrainedModel
 from .tuned import fit_predict_tuned
 
-__all__ = ["run_external_check", "r2_score"]
+__all__ = ["run_external_check", "r2_score", "flexgrid_loso_r2"]
 
 NEURAL = ("tcn", "fcnn", "cnn", "fcnn_tuned")
 PER_FOLD_NEURAL = ("tcn", "fcnn", "fcnn_tuned")  # the per-session and leave-one-out splits train many models
@@ -125,6 +125,26 @@ def _alignment(sessions: list[Session], tcfg) -> list[dict]:
     return out
 
 
+RANDOM_KINDS = (*CLASSICAL, "fcnn")  # one-frame models: a random frame split leaves the others no sequences
+
+
+def _random_frames(sessions: list[Session], seed: int, share: float = 0.3) -> tuple[list[Session], list[Session]]:
+    """A random `share` of every session's frames held out (the ladder's optimistic first row)."""
+    rng = np.random.default_rng(seed)
+    train, test = [], []
+    for s in sessions:
+        held = rng.random(len(s)) < share
+        train.append(Session(s.name, s.user, s.x[~held], s.y[~held], s.rate_hz))
+        test.append(Session(s.name, s.user, s.x[held], s.y[held], s.rate_hz))
+    return train, test
+
+
+def flexgrid_loso_r2(result: dict) -> float:
+    """The best leave-one-session-out R^2 (median over folds) among the donning-adapted models
+    (inputs standardised by each session's first minute, donning.py)."""
+    return max(r["leave_one_out"] for r in result["input_normalisation"] if r["input_norm"] == "first_minute")
+
+
 def run_external_check(directory: str, out: str, tcfg, progress: bool = False) -> str:
     skipped: list[Skipped] = []
     sessions = load_flexgrid_dir(directory, skipped)
@@ -138,6 +158,9 @@ def run_external_check(directory: str, out: str, tcfg, progress: bool = False) -
         "grid": list(sessions[0].x.shape[1:]),
         "labels": int(sessions[0].y.shape[1]),
         "splits": {
+            "random frames, pooled (30 % held out)": _pooled(
+                RANDOM_KINDS, *_random_frames(sessions, tcfg.seed), tcfg, progress
+            ),
             "within session, pooled": _pooled(kinds, [a for a, _ in cuts], [b for _, b in cuts], tcfg, progress),
             "within session, per session": _folds(fold_kinds, [([a], b) for a, b in cuts], tcfg, progress),
             "across sessions (last 3)": _pooled(kinds, sessions[:-3], sessions[-3:], tcfg, progress),
@@ -147,6 +170,7 @@ def run_external_check(directory: str, out: str, tcfg, progress: bool = False) -
         },
     }
     result["input_normalisation"] = _compare_input_norms(directory, result["splits"], tcfg, progress)
+    result["flexgrid_loso_r2"] = flexgrid_loso_r2(result)
     result["label_alignment"] = _alignment(sessions, tcfg)
     Path(out).mkdir(parents=True, exist_ok=True)
     (Path(out) / "external_check.json").write_text(json.dumps(result, indent=1))
@@ -166,6 +190,8 @@ def run_external_check(directory: str, out: str, tcfg, progress: bool = False) -
     lines.append("|---|---|---|---|")
     for r in result["input_normalisation"]:
         lines.append(f"| {r['input_norm']} | {r['model']} | {r['within_pooled']:.3f} | {r['leave_one_out']:.3f} |")
+    loso = result["flexgrid_loso_r2"]
+    lines += ["", f"flexgrid_loso_r2 (the best first-minute-adapted model, leave one session out): {loso:.3f}"]
     best = max(result["label_alignment"], key=lambda r: r["rf_r2"])
     lines += [
         "",

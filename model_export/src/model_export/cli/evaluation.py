@@ -79,6 +79,7 @@ def register(sub) -> None:
     )
     p.add_argument("--dir", required=True, help="a folder of OpenMuscle FlexGrid CSVs")
     p.add_argument("--out", required=True, help="directory for the JSON and the table")
+    p.add_argument("--results", default=None, help="merge flexgrid_loso_r2 into this JSON (e.g. bench/results.json)")
     train_args(p)
     p.set_defaults(func=cmd_external)
 
@@ -162,10 +163,7 @@ def cmd_ladder(args) -> int:
     )
     print((Path(args.out) / "ladder.md").read_text())
     if args.results:
-        path = Path(args.results)
-        figures = json.loads(path.read_text()) if path.exists() else {}
-        figures.update({k: round(res[k], 3) for k in FIGURES if k in res})
-        path.write_text(json.dumps(figures, indent=1) + "\n")
+        _merge(args.results, {k: round(res[k], 3) for k in FIGURES if k in res})
     return 0
 
 
@@ -173,4 +171,15 @@ def cmd_external(args) -> int:
     from ..external_check import run_external_check
 
     print(run_external_check(args.dir, args.out, train_config(args), progress=not args.no_progress))
+    if args.results:
+        res = json.loads((Path(args.out) / "external_check.json").read_text())
+        _merge(args.results, {"flexgrid_loso_r2": round(res["flexgrid_loso_r2"], 3)})
     return 0
+
+
+def _merge(path: str, figures: dict) -> None:
+    p = Path(path)
+    merged = json.loads(p.read_text()) if p.exists() else {}
+    merged.update(figures)
+    p.parent.mkdir(parents=True, exist_ok=True)
+    p.write_text(json.dumps(merged, indent=1) + "\n")

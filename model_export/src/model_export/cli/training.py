@@ -26,6 +26,14 @@ def register(sub) -> None:
         choices=MODEL_KINDS,
         help="architecture",
     )
+    p.add_argument(
+        "--adapt",
+        default="none",
+        choices=["none", "donning", "adabn"],
+        help="how the model adapts to each new donning from its unlabeled first minute: donning "
+        "(per-donning standardisation trained in; runs live), adabn (normalisation and batch norm "
+        "re-estimated; offline only) or none (model_export/donning.py, docs/RESULTS.md)",
+    )
     p.add_argument("--out", required=True, help="the trained model (.pt)")
     p.add_argument(
         "--nproc",
@@ -77,10 +85,16 @@ def cmd_train(args) -> int:
     from ..trained import TrainedModel
 
     train, test, norm = load_split(args)
-    model = TrainedModel.new(args.arch, train, args.seed, norm)
+    adapt = None if args.adapt == "none" else args.adapt
+    model = TrainedModel.new(args.arch, train, args.seed, None if adapt == "donning" else norm, adapt)
     if args.nproc > 1 or under_torchrun():
+        seen, seen_test = train, test
+        if adapt == "donning":  # what TrainedModel.train feeds the network, here for the workers
+            from ..donning import standardise_sessions
+
+            seen, seen_test = standardise_sessions(train), standardise_sessions(test)
         result = train_parallel(
-            args.nproc, model.net, model.config, train_config(args), train, test, norm, not args.no_progress
+            args.nproc, model.net, model.config, train_config(args), seen, seen_test, model.norm, not args.no_progress
         )
         if int(os.environ.get("RANK", "0")) != 0:
             return 0  # under torchrun, rank 0 writes the model

@@ -1,0 +1,74 @@
+"""Live adaptation to how the band sits today, for a model trained on per-donning standardised frames
+(its ONNX metadata says `adaptation: {"kind": "donning", "seconds": 60}`, model_export/donning.py): each
+cell is standardised by its mean and spread over the donning's first minute, read from the stream as
+it comes (running statistics until the minute is full, then fixed), so no labels, no prompts and no
+torch are needed. `make_runner` wraps such a model in `DonningAdapter` for infer, teleop and the view.
+
+The statistics are fixed after the first minute: holding a fist later cannot move them, where a tracker
+of the activity would follow the person (the failure of the tracker tried with glove-free calibration)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = ["spread_floor", "SPREAD_FLOOR_SHARE", "DonningAdapter"]
+
+SPREAD_FLOOR_SHARE = 0.1  # no channel's spread counts as less than a tenth of the typical channel's
+
+
+def spread_floor(std: np.ndarray) -> np.ndarray:
+    """Per-channel spread for standardising, floored relative to the typical channel: a dead cell
+    (spread ~0) would otherwise turn into inputs of |z| ~ 1e5 once it reads anything."""
+    typical = float(np.median(std[std > 0])) if (std > 0).any() else 1.0
+    return np.maximum(std, max(SPREAD_FLOOR_SHARE * typical, 1e-3))
+
+
+class DonningAdapter:
+    """A runner (`step(frame) -> angles`) whose frames are standardised by the donning's first minute."""
+
+    def __init__(self, runner, rate_hz: float) -> None:
+        self.inner, self.meta = runner, runner.meta
+        self.seconds = float(self.meta["adaptation"]["seconds"])
+        self.rate_hz = float(rate_hz)
+        self.needed = max(2, int(round(self.seconds * self.rate_hz)))
+        cells = int(self.meta["grid_rows"]) * int(self.meta["grid_cols"])
+        self._sum = np.zeros(cells)
+        self._sumsq = np.zeros(cells)
+        self.frames = 0
+        self.mean = np.zeros(cells, np.float32)
+        self.std = np.ones(cells, np.float32)
+
+    @property
+    def adapting(self) -> bool:
+        """True while the first minute is being read: the outputs rest on part of it."""
+        return self.frames < self.needed
+
+    @property
+    def warming_up(self) -> bool:
+        return bool(self.inner.warming_up)
+
+    @property
+    def state(self) -> str:
+        if self.adapting:
+            return f"adapting: {self.frames / self.rate_hz:.0f} s of {self.seconds:.0f}"
+        return f"adapted to this donning ({self.seconds:.0f} s read)"
+
+    def reset(self) -> None:
+        """A new donning: the statistics start again."""
+        self.inner.reset()
+        self._sum[:] = 0
+        self._sumsq[:] = 0
+        self.frames = 0
+
+    def step(self, frame: np.ndarray) -> np.ndarray:
+        flat = np.asarray(frame, np.float64).reshape(-1)
+        if self.adapting:
+            self._sum += flat
+            self._sumsq += flat * flat
+            self.frames += 1
+            mean = self._sum / self.frames
+            var = np.maximum(self._sumsq / self.frames - mean * mean, 0.0)
+            self.mean = mean.astype(np.float32)
+            self.std = spread_floor(np.sqrt(var)).astype(np.float32)
+        z = (flat - self.mean) / self.std
+        return self.inner.step(z.astype(np.float32))

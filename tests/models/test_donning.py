@@ -1,0 +1,136 @@
+"""Unsupervised donning adaptation: a donning's per-cell gain and offset are gone after its first-minute
+standardisation, AdaBN re-estimates the statistics and moves no weight, an adapting model keeps its
+adaptation through save, load and ONNX, and the live runner (no torch) gives the offline answers once
+the first minute is read, holds them through a long fist, and survives a dead cell."""
+
+import dataclasses
+
+import numpy as np
+import pytest
+import torch
+
+from model_export.config import TrainConfig
+from model_export.data import Session
+from model_export.donning import ADAPT_S, adabn, donning_stats, standardise
+from model_export.trained import TrainedModel
+from telefmg.donning_adapt import DonningAdapter
+from telefmg.errors import TeleFMGError
+from telefmg.inference import make_runner
+
+RATE = 40.0
+
+
+def _donning(seed: int, frames: int = 4000, dead: int | None = None) -> Session:
+    """One donning: the same hand signal read through this donning's own per-cell gain and offset."""
+    rng = np.random.default_rng(seed)
+    t = np.arange(frames) / RATE
+    y = np.stack([30 + 25 * np.sin(2 * np.pi * (0.2 + 0.03 * j) * t + j) for j in range(10)], 1)
+    mix = np.random.default_rng(99).normal(0, 1, (10, 28))  # how the hand presses the cells: fixed
+    pressure = 400 + (y - 30) @ mix * 4
+    gain, offset = rng.uniform(0.5, 1.6, 28), rng.normal(0, 150, 28)
+    x = pressure * gain + offset + rng.normal(0, 3, pressure.shape)
+    if dead is not None:
+        x[:, dead] = 0.0
+    return Session(f"d{seed}", "u", x.reshape(frames, 4, 7).astype(np.float32), y.astype(np.float32), RATE)
+
+
+def test_a_donnings_gain_and_offset_are_gone_after_its_first_minute_standardisation():
+    a = _donning(1)
+    x = a.x.reshape(len(a), -1)
+    gain, offset = np.linspace(0.6, 1.8, 28), np.linspace(-200, 300, 28)
+    b = (x * gain + offset).reshape(a.x.shape)
+    za = standardise(a.x, donning_stats(a.x, RATE))
+    zb = standardise(b, donning_stats(b, RATE))
+    assert donning_stats(a.x, RATE).frames == int(ADAPT_S * RATE)
+    np.testing.assert_allclose(za, zb, atol=1e-3)
+
+
+def test_a_dead_cell_reads_zero_not_noise_blown_up():
+    s = _donning(2, dead=5)
+    z = standardise(s.x, donning_stats(s.x, RATE)).reshape(len(s), -1)
+    assert np.all(np.isfinite(z)) and np.abs(z[:, 5]).max() == 0.0
+
+
+def test_donning_normalisation_beats_the_plain_model_on_a_new_donning():
+    train = [_donning(k) for k in range(6)]
+    test = [_donning(k) for k in (50, 51, 52)]
+    tcfg = TrainConfig(epochs=4, max_steps_per_epoch=80, seed=0)
+    plain = TrainedModel.fit("fcnn", train, [], tcfg)
+    adapted = TrainedModel.fit("fcnn", train, [], tcfg, adaptation="donning")
+    assert adapted.errors(test).mean() < 0.7 * plain.errors(test).mean()
+
+
+def test_adabn_re_estimates_the_statistics_and_moves_no_weight():
+    s = _donning(3)
+    model = TrainedModel.new("tcn", [s], seed=0)
+    before = {k: v.clone() for k, v in model.net.state_dict().items()}
+    net, norm = adabn(model.net, model.config, model.norm, s.x[:2400] * 1.5 + 40)
+    after = net.state_dict()
+    moved = [k for k in before if "running_mean" in k and not torch.equal(before[k], after[k])]
+    assert moved, "no batch-norm statistics were re-estimated"
+    weights = [k for k in before if "running" not in k and "num_batches" not in k]
+    assert all(torch.equal(before[k], after[k]) for k in weights)
+    assert all(torch.equal(before[k], v) for k, v in model.net.state_dict().items())  # the model is untouched
+    assert not np.allclose(norm.x_mean, model.norm.x_mean)
+
+
+def test_an_unknown_adaptation_is_refused_with_the_choices():
+    with pytest.raises(TeleFMGError, match="choose none, donning, adabn"):
+        TrainedModel.new("fcnn", [_donning(4)], adaptation="coral")
+
+
+@pytest.fixture(scope="module")
+def exported(tmp_path_factory):
+    train = [_donning(k) for k in range(3)]
+    model = TrainedModel.fit("tcn", train, [], TrainConfig(epochs=1, max_steps_per_epoch=5), adaptation="donning")
+    out = tmp_path_factory.mktemp("donning")
+    model.save(out / "m.pt")
+    return model, out / "m.pt", model.export(out, "m")
+
+
+def test_the_adaptation_survives_save_load_and_onnx(exported):
+    model, pt, paths = exported
+    assert TrainedModel.load(pt).adaptation == {"kind": "donning", "seconds": ADAPT_S}
+    runner = make_runner(paths["step"])
+    assert isinstance(runner, DonningAdapter) and runner.adapting and runner.state == "adapting: 0 s of 60"
+
+
+def test_the_live_runner_gives_the_offline_answers_once_the_first_minute_is_read(exported):
+    model, _, paths = exported
+    s = _donning(60, frames=3200)
+    offline = model.predict(s.x, RATE)
+    runner = make_runner(paths["step"])
+    live = np.array([runner.step(f) for f in s.x])
+    n = int(ADAPT_S * RATE)
+    assert not runner.adapting and runner.state.startswith("adapted to this donning")
+    past = n + model.config.receptive_field  # the history before it was standardised by part of the minute
+    np.testing.assert_allclose(live[past:], offline[past:], atol=2e-3)
+
+
+def test_a_fist_held_for_two_minutes_after_the_first_minute_does_not_move_the_adaptation(exported):
+    _, _, paths = exported
+    s = _donning(61, frames=int(ADAPT_S * RATE))
+    runner = make_runner(paths["step"])
+    for f in s.x:
+        runner.step(f)
+    mean, std = runner.mean.copy(), runner.std.copy()
+    fist = s.x[np.argmax(s.y.sum(1))]  # the most flexed frame of the minute, held
+    out = np.array([runner.step(fist) for _ in range(int(120 * RATE))])
+    np.testing.assert_array_equal(runner.mean, mean)
+    np.testing.assert_array_equal(runner.std, std)
+    np.testing.assert_allclose(out[-1], out[200], atol=1e-3)  # the angles stay where the fist put them
+
+
+def test_a_model_that_adapts_only_with_torch_is_refused_live(tmp_path):
+    model = TrainedModel.new("tcn", [_donning(5)], adaptation="adabn")
+    paths = model.export(tmp_path, "m")
+    with pytest.raises(TeleFMGError, match="needs torch at run time"):
+        make_runner(paths["step"])
+
+
+def test_a_random_frame_split_holds_labels_out_of_training():
+    s = _donning(6)
+    y = s.y.copy()
+    y[::3] = np.nan
+    model = TrainedModel.fit("fcnn", [dataclasses.replace(s, y=y)], [], TrainConfig(epochs=1, max_steps_per_epoch=10))
+    assert np.isfinite(model.norm.y_mean).all() and np.isfinite(model.meta["history"][0]["train_loss"])
