@@ -11,7 +11,7 @@ CXXFLAGS_COMMON := -std=c++17 $(WARN_FLAGS) -fno-exceptions -fno-rtti
 SAN := -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all
 
 PHONY_EXTRA := ros demo-banner fuzz-host lint format teensy teensy-core-check system-deps-test system-deps-demo
-.PHONY: $(PHONY_EXTRA) help setup test test-firmware test-python native firmware-check bench fuzz demo model qemu-test flash clean vectors table3 calibrate-sim new-users
+.PHONY: $(PHONY_EXTRA) help setup test test-firmware test-python native firmware-check bench fuzz demo model qemu-test flash clean vectors table3 calibrate-sim new-users ladder
 
 help:  ## list targets
 	@grep -hE '^[a-z0-9-]+:.*## ' $(MAKEFILE_LIST) | sed 's/:.*## /\t/'
@@ -128,6 +128,16 @@ calibrate-sim: setup native  ## fit the emulator's one severity to the paper's F
 
 new-users: setup native  ## zero-shot multi-user model, glove-free calibration, paper's fine-tuning -> bench/results.json, docs
 	$(VPY) -m research.new_users --work build/new-users --results bench/results.json
+
+LADDER := build/ladder
+ladder: setup native  ## the generalisation ladder on the emulator and on the shipped FlexGrid data -> build/ladder, bench/results.json
+	$(VENV)/bin/telefmg sim-dataset --out $(LADDER)/data --user train --sessions 16 --minutes 5 --seed 0 --jobs 2 --force
+	for u in 100 101 102 103 104; do $(VENV)/bin/telefmg sim-dataset --out $(LADDER)/data/new --user pop$$u \
+	  --sessions 1 --minutes 5 --seed 500 --jobs 2 --force || exit 1; done
+	$(VENV)/bin/telefmg ladder --data $(LADDER)/data/train.h5 --new-users $(LADDER)/data/new/pop10[0-4].h5 \
+	  --epochs 10 --max-steps 300 --no-progress --out $(LADDER)/emulator --results bench/results.json
+	$(VENV)/bin/telefmg external-check --dir datasets/flexgrid --epochs 15 --no-progress --out $(LADDER)/flexgrid \
+	  --results bench/results.json
 
 table3: setup native  ## the paper's Table III in simulation: 20 attempts per task, 5 users, before/after fine-tuning -> docs/TABLE3.md
 	MUJOCO_GL=$${MUJOCO_GL:-osmesa} $(VENV)/bin/telefmg table3 --out docs \

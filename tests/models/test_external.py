@@ -2,6 +2,7 @@
 spread floor, and the classical baselines every comparison carries."""
 
 import csv
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -131,3 +132,30 @@ def test_the_validated_network_learns_a_nonlinear_map_and_shrugs_off_a_wild_cell
     p = fit_predict_tuned(train, test)[0]
     assert p.shape == test[0].y.shape and np.isfinite(p).all()
     assert r2_score(test[0].y, p) > 0.5
+
+
+def test_the_shipped_flexgrid_sessions_load_from_a_clone_alone_with_their_licence():
+    from model_export.external import load_flexgrid_dir
+
+    shipped = Path(__file__).resolve().parents[2] / "datasets" / "flexgrid"
+    assert "MIT License" in (shipped / "LICENSE").read_text()
+    skipped: list = []
+    sessions = load_flexgrid_dir(shipped, skipped)
+    assert len(sessions) + len(skipped) == 12
+    assert len(sessions) >= 5 and all(s.x.shape[1:] == (4, 16) for s in sessions)
+    first = load_flexgrid_dir(shipped, input_norm="first_minute")
+    for s in first:  # standardised by its first minute: mean ~0 there
+        n = int(round(60 * s.rate_hz))
+        assert np.abs(s.x[:n].reshape(min(n, len(s)), -1).mean(0)).max() < 1e-3
+
+
+def test_the_random_frame_row_holds_out_a_share_of_every_session():
+    from model_export.external_check import _random_frames, flexgrid_loso_r2
+
+    x, y = np.zeros((1000, 4, 16), np.float32), np.zeros((1000, 4), np.float32)
+    sessions = [Session(f"s{k}", "u", x, y, 9.0) for k in range(3)]
+    train, test = _random_frames(sessions, seed=0)
+    for a, b in zip(train, test):
+        assert len(a) + len(b) == 1000 and 250 < len(b) < 350
+    rows = [{"input_norm": "first_minute", "leave_one_out": 0.07}, {"input_norm": "baseline", "leave_one_out": 0.2}]
+    assert flexgrid_loso_r2({"input_normalisation": rows}) == 0.07

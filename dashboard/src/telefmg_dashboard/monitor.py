@@ -143,6 +143,8 @@ class Monitor:
             "joints": list(JOINT_NAMES),
             "angles": angles,
             "warming_up": warming,
+            # a model that adapts to each donning: "adapting: 42 s of 60", then "adapted ..."
+            "adaptation": getattr(self.runner, "state", None),
             # re-read each time: a calibration fresh when the page opened goes stale while it is watched
             "model_note": None if self.runner is None else stale_calibration_note(self.runner.meta),
             "glove_angles": glove,
