@@ -51,13 +51,26 @@ def test_a_dead_cell_reads_zero_not_noise_blown_up():
     assert np.all(np.isfinite(z)) and np.abs(z[:, 5]).max() == 0.0
 
 
-def test_donning_normalisation_beats_the_plain_model_on_a_new_donning():
-    train = [_donning(k) for k in range(6)]
-    test = [_donning(k) for k in (50, 51, 52)]
-    tcfg = TrainConfig(epochs=4, max_steps_per_epoch=80, seed=0)
-    plain = TrainedModel.fit("fcnn", train, [], tcfg)
-    adapted = TrainedModel.fit("fcnn", train, [], tcfg, adaptation="donning")
-    assert adapted.errors(test).mean() < 0.7 * plain.errors(test).mean()
+@pytest.mark.slow
+def test_on_the_emulator_a_new_user_is_read_better_live_once_the_first_minute_is_adapted(tmp_path):
+    """The live path (ONNX through make_runner, no torch) on an unseen virtual user: the error after the
+    first minute with the donning adaptation against the same network trained without it."""
+    from hil_sim.dataset import generate_dataset
+    from model_export.data import load_recordings
+
+    train = load_recordings([generate_dataset(tmp_path / "t", "train", sessions=6, minutes=2.0, seed=0)])
+    (new,) = load_recordings([generate_dataset(tmp_path / "n", "pop105", sessions=1, minutes=2.5, seed=7)])
+    tcfg = TrainConfig(epochs=3, max_steps_per_epoch=60, seed=0)
+    errors = {}
+    for name, adapt in (("plain", None), ("adapted", "donning")):
+        model = TrainedModel.fit("fcnn", train, [], tcfg, adaptation=adapt)
+        runner = make_runner(model.export(tmp_path / name, name)["window"])
+        live = np.array([runner.step(f) for f in new.x])
+        errors[name] = float(np.abs(live - new.y)[int(ADAPT_S * RATE) :].mean())
+        if adapt:
+            assert runner.state.startswith("adapted to this donning")
+    print(errors)
+    assert errors["adapted"] < 0.95 * errors["plain"]
 
 
 def test_adabn_re_estimates_the_statistics_and_moves_no_weight():

@@ -99,6 +99,7 @@ class Ladder:
         self.tcfg, self.log, self.progress = tcfg, log, progress
         self.errors: dict[str, dict[str, list[np.ndarray]]] = {r: {} for r in ROWS}
         self.timings: dict[str, float] = {}
+        self.models_dir: Path | None = None
 
     def _fit(self, kind: str, train: list[Session]):
         """A fitted model: ('classical', kind, adaptation, train) or a TrainedModel."""
@@ -134,6 +135,8 @@ class Ladder:
                     fitted = self._fit(kind, [a for a, _ in split])
                     self._score(row, kind, fitted, [b for _, b in split])
             fitted = self._fit(kind, self.train)
+            if self.models_dir is not None and isinstance(fitted, TrainedModel):
+                fitted.save(self.models_dir / f"{kind}.pt")  # the new-donning row's models, for later checks
             self._score("new_donning", kind, fitted, new_donning)
             if new_user:
                 self._score("new_user", kind, fitted, new_user)
@@ -179,6 +182,8 @@ def run_ladder(
     """Runs every model on every row, the oracle and the figures; writes ladder.json and ladder.md."""
     t_start = time.perf_counter()
     lad = Ladder(train, val, test, new_users, tcfg, log, progress)
+    lad.models_dir = Path(out) / "models"
+    lad.models_dir.mkdir(parents=True, exist_ok=True)
     lad.run(kinds)
     plain = [k for k in kinds if "+" not in k]
     adapted = [k for k in kinds if "+" in k]

@@ -28,11 +28,11 @@ def register(sub) -> None:
     )
     p.add_argument(
         "--adapt",
-        default="none",
+        default="donning",
         choices=["none", "donning", "adabn"],
         help="how the model adapts to each new donning from its unlabeled first minute: donning "
-        "(per-donning standardisation trained in; runs live), adabn (normalisation and batch norm "
-        "re-estimated; offline only) or none (model_export/donning.py, docs/RESULTS.md)",
+        "(per-donning standardisation trained in, runs live; the ladder's choice on validation donnings), "
+        "adabn (normalisation and batch norm re-estimated; offline only) or none (docs/RESULTS.md)",
     )
     p.add_argument("--out", required=True, help="the trained model (.pt)")
     p.add_argument(
