@@ -16,10 +16,8 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from model_export.config import TrainConfig
-from model_export.data import Normalizer, load_recordings, split_sessions
-from model_export.evaluate import angle_errors
-from model_export.registry import build_model, default_config
-from model_export.train import train_model
+from model_export.data import load_recordings, split_sessions
+from model_export.trained import TrainedModel
 
 from .sim_command import sim_dataset
 
@@ -50,12 +48,8 @@ def fcnn_error(severity: float, p: PaperProtocol, workdir: Path, log=print) -> d
     sessions = load_recordings([path])
     train, test = split_sessions(sessions, p.test_sessions)
     train, val = train[:-1], train[-1:]
-    norm = Normalizer.fit(train)
-    cfg = default_config("fcnn")
-    model = build_model(cfg, p.seed)
     tcfg = TrainConfig(epochs=p.epochs, max_steps_per_epoch=p.max_steps, seed=p.seed)
-    train_model(model, cfg, tcfg, train, val, norm, progress=False)
-    err = float(angle_errors(model, cfg, test, norm).mean())
+    err = float(TrainedModel.fit("fcnn", train, val, tcfg).errors(test).mean())
     truth = load_recordings([path], label="true_angles")[-p.test_sessions :]  # the emulator's exact angles
     labels = [float(abs(s.y - t.y).mean()) for s, t in zip(test, truth, strict=True)]
     res = {

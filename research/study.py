@@ -20,9 +20,9 @@ import numpy as np
 from model_export.augment import PHYSICS, Augment
 from model_export.classical import CLASSICAL, fit_predict
 from model_export.config import TrainConfig
-from model_export.evaluate import WARMUP, angle_errors, prediction_errors
+from model_export.evaluate import WARMUP, prediction_errors
 from model_export.registry import build_model, default_config
-from model_export.train import train_model
+from model_export.trained import TrainedModel
 
 __all__ = ["STUDIES", "run_study"]
 
@@ -84,9 +84,9 @@ def run_study(name: str, train, test, norm, tcfg: TrainConfig, out: str, progres
             epochs = 0
         else:
             cfg = dataclasses.replace(default_config(kind, rows, cols, train[0].y.shape[1]), **model_over)
-            model = build_model(cfg, tcfg.seed)
-            res = train_model(model, cfg, dataclasses.replace(tcfg, **train_over), fit, val, norm, progress=progress)
-            err, epochs = angle_errors(model, cfg, test, norm), len(res["history"])
+            model = TrainedModel(build_model(cfg, tcfg.seed), cfg, norm)
+            res = model.train(dataclasses.replace(tcfg, **train_over), fit, val, progress)
+            err, epochs = model.errors(test), len(res["history"])
         results[label] = {
             "mean_deg": float(err.mean()),
             "per_session_deg": _session_means(err, test),

@@ -7,9 +7,8 @@ import torch
 from hil_sim.dataset import generate_dataset
 from model_export.config import TrainConfig
 from model_export.data import Normalizer, load_recordings, split_sessions
-from model_export.evaluate import angle_errors, stats_tests, table1
+from model_export.evaluate import stats_tests, table1
 from model_export.registry import build_model, default_config
-from model_export.train import train_model
 from model_export.trained import TrainedModel
 from telefmg.errors import TeleFMGError
 
@@ -26,19 +25,17 @@ def _train(kind, train, test, norm, epochs=3):
     cfg = default_config(kind)
     if kind == "transformer":  # the paper's five blocks train for minutes on CPU; one checks the code path
         cfg.tf_blocks = 1
-    model = build_model(cfg, seed=0)
-    train_model(
-        model, cfg, TrainConfig(epochs=epochs, max_steps_per_epoch=40, patience=10), train, test, norm, progress=False
-    )
-    return model, cfg
+    model = TrainedModel(build_model(cfg, seed=0), cfg, norm)
+    model.train(TrainConfig(epochs=epochs, max_steps_per_epoch=40, patience=10), train, test)
+    return model
 
 
 @pytest.mark.parametrize("kind", ["tcn", "fcnn", "cnn", "lstm", "fcnn5", "transformer"])
 def test_every_model_beats_predicting_the_mean(sessions, kind):
     train, test = split_sessions(sessions, 1)
     norm = Normalizer.fit(train)
-    model, cfg = _train(kind, train, test, norm, epochs={"transformer": 2, "lstm": 12}.get(kind, 4))
-    err = angle_errors(model, cfg, test, norm).mean()
+    model = _train(kind, train, test, norm, epochs={"transformer": 2, "lstm": 12}.get(kind, 4))
+    err = model.errors(test).mean()
     mean_err = np.abs(test[0].y - norm.y_mean).mean()
     assert err < 0.8 * mean_err
 
@@ -46,9 +43,9 @@ def test_every_model_beats_predicting_the_mean(sessions, kind):
 def test_training_is_deterministic(sessions):
     train, test = split_sessions(sessions, 1)
     norm = Normalizer.fit(train)
-    a, cfg = _train("tcn", train, [], norm, epochs=1)
-    b, _ = _train("tcn", train, [], norm, epochs=1)
-    for pa, pb in zip(a.state_dict().values(), b.state_dict().values()):
+    a = _train("tcn", train, [], norm, epochs=1)
+    b = _train("tcn", train, [], norm, epochs=1)
+    for pa, pb in zip(a.net.state_dict().values(), b.net.state_dict().values()):
         assert torch.equal(pa, pb)
 
 

@@ -7,10 +7,9 @@ import numpy as np
 
 from telefmg.joints import FINGERS
 
-from .data import Normalizer, Session
-from .train import predict
+from .data import Session
 
-__all__ = ["angle_errors", "prediction_errors", "table1", "table2", "stats_tests", "markdown_table1", "markdown_table2"]
+__all__ = ["prediction_errors", "table1", "table2", "stats_tests", "markdown_table1", "markdown_table2"]
 
 WARMUP = 64  # frames skipped at each session start, the same for every model
 
@@ -19,11 +18,6 @@ def prediction_errors(preds: list[np.ndarray], sessions: list[Session]) -> np.nd
     """Absolute errors (frames, outputs) of per-session predictions, each session past WARMUP: the
     frames every model, neural or classical, is scored on."""
     return np.concatenate([np.abs(p - s.y)[WARMUP:] for p, s in zip(preds, sessions, strict=True)])
-
-
-def angle_errors(model, cfg, sessions: list[Session], norm: Normalizer) -> np.ndarray:
-    """Absolute errors (frames, outputs) in degrees over all held-out sessions."""
-    return prediction_errors([norm.y_inverse(predict(model, cfg, norm.x(s.x))) for s in sessions], sessions)
 
 
 def table1(errors: dict[str, np.ndarray]) -> dict:
