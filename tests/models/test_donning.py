@@ -147,3 +147,36 @@ def test_a_random_frame_split_holds_labels_out_of_training():
     y[::3] = np.nan
     model = TrainedModel.fit("fcnn", [dataclasses.replace(s, y=y)], [], TrainConfig(epochs=1, max_steps_per_epoch=10))
     assert np.isfinite(model.norm.y_mean).all() and np.isfinite(model.meta["history"][0]["train_loss"])
+
+
+class _Echo:
+    """A stand-in runner that returns the frame it was given (what the adapter feeds the network)."""
+
+    def __init__(self, rows: int, cols: int, rate: float) -> None:
+        self.meta = {"grid_rows": rows, "grid_cols": cols, "adaptation": {"kind": "donning", "seconds": ADAPT_S}}
+        self.meta["sample_rate_hz"] = rate
+        self.warming_up = False
+
+    def step(self, frame):
+        return frame
+
+    def reset(self):
+        pass
+
+
+@pytest.mark.parametrize("rows, cols, rate", [(4, 7, 40.0), (4, 16, 9.0)])
+def test_the_live_adapter_reads_a_minute_at_any_rate_and_grid_and_a_dead_cell_stays_zero(rows, cols, rate):
+    rng = np.random.default_rng(0)
+    n = int(ADAPT_S * rate)
+    frames = rng.normal(300, 40, (n + 50, rows * cols)) * rng.uniform(0.5, 2, rows * cols)
+    frames[:, 3] = 0.0  # a dead cell
+    adapter = DonningAdapter(_Echo(rows, cols, rate), rate)
+    out = np.array([adapter.step(f) for f in frames])
+    assert adapter.frames == n and not adapter.adapting
+    z = out[n:]
+    expected = (frames[n:] - frames[:n].mean(0)) / np.maximum(frames[:n].std(0), 1e-3)
+    live = np.arange(rows * cols) != 3
+    np.testing.assert_allclose(z[:, live], expected[:, live], rtol=1e-3, atol=1e-3)
+    assert np.all(z[:, 3] == 0.0)
+    adapter.reset()
+    assert adapter.adapting and adapter.frames == 0
