@@ -130,12 +130,13 @@ new-users: setup native  ## zero-shot multi-user model, glove-free calibration, 
 	$(VPY) -m research.new_users --work build/new-users --results bench/results.json
 
 LADDER := build/ladder
-ladder: setup native  ## the generalisation ladder on the emulator and on the shipped FlexGrid data -> build/ladder, bench/results.json
-	$(VENV)/bin/telefmg sim-dataset --out $(LADDER)/data --user train --sessions 16 --minutes 5 --seed 0 --jobs 2 --force
+ladder: setup native  ## the generalisation ladder (paper protocol, emulator) and on the shipped FlexGrid data -> build/ladder, bench/results.json (about 35 min)
+	$(VENV)/bin/telefmg sim-dataset --out $(LADDER)/data --user train --sessions 20 --minutes 10.6375 --seed 0 --jobs 2 --force
 	for u in 100 101 102 103 104; do $(VENV)/bin/telefmg sim-dataset --out $(LADDER)/data/new --user pop$$u \
 	  --sessions 1 --minutes 5 --seed 500 --jobs 2 --force || exit 1; done
 	$(VENV)/bin/telefmg ladder --data $(LADDER)/data/train.h5 --new-users $(LADDER)/data/new/pop10[0-4].h5 \
-	  --epochs 10 --max-steps 300 --no-progress --out $(LADDER)/emulator --results bench/results.json
+	  --val-donnings 1 --test-donnings 5 --archs mean,ridge,rf,fcnn,tcn,ridge+donning,rf+donning,fcnn+donning,tcn+donning \
+	  --augment physics --epochs 10 --max-steps 300 --no-progress --out $(LADDER)/emulator --results bench/results.json
 	$(VENV)/bin/telefmg external-check --dir datasets/flexgrid --epochs 15 --no-progress --out $(LADDER)/flexgrid \
 	  --results bench/results.json
 
