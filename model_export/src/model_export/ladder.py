@@ -120,7 +120,8 @@ class Ladder:
         preds = self._predict(fitted, [sc.session for sc in scored])
         self.errors[row][kind] = _frame_errors(preds, scored)
 
-    def run(self, kinds: tuple[str, ...]) -> None:
+    def run(self, kinds: tuple[str, ...], within: bool = True) -> None:
+        """Every kind on the rows; within=False skips rows (a) and (b) (only new donnings and users)."""
         rng = np.random.default_rng(self.tcfg.seed)
         random_split = [_random_split(s, rng) for s in self.train]
         temporal = [_head_tail(s) for s in self.train]
@@ -130,7 +131,7 @@ class Ladder:
         self.val_errors: dict[str, float] = {}
         for kind in kinds:
             t0 = time.perf_counter()
-            if "+" not in kind:  # adapted models are measured where adaptation matters: rows c and d
+            if within and "+" not in kind:  # adapted models are measured where adaptation matters: c and d
                 for row, split in (("random", random_split), ("temporal", temporal)):
                     fitted = self._fit(kind, [a for a, _ in split])
                     self._score(row, kind, fitted, [b for _, b in split])

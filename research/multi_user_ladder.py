@@ -1,0 +1,56 @@
+"""A multi-user model on new donnings of its own users and on users it never saw, with and without the
+donning adaptation: the ladder's rows (c) and (d) for a model trained on many virtual users
+(`new_user_adapt_ratio`: unseen users' error over the training users' new-donning error).
+Data: pop0..pop15, 3 donnings of 4 minutes each (2 train, the third held out: 4 users' for validation,
+12 users' scored), unseen pop100..pop109, one 5-minute donning each.
+Usage: .venv/bin/python -m research.multi_user_ladder [WORK]   (build/multi-user-ladder; about 20 min)"""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+from model_export.augment import parse_augment
+from model_export.config import TrainConfig
+from model_export.data import load_recordings
+from model_export.ladder import Ladder
+
+from .sim_command import sim_dataset
+
+KINDS = ("tcn", "tcn+donning", "fcnn", "fcnn+donning")
+
+
+def _sim(out: Path, user: str, sessions: int, minutes: float, seed: int) -> Path:
+    path = out / f"{user}.h5"
+    if not path.exists():
+        sim_dataset(*("--out", str(out), "--user", user, "--sessions", str(sessions), "--minutes", str(minutes)),
+                    *("--seed", str(seed), "--jobs", "2"))  # fmt: skip
+    return path
+
+
+def main(work: str = "build/multi-user-ladder") -> None:
+    w = Path(work)
+    train, val, test = [], [], []
+    for k in range(16):
+        s = load_recordings([_sim(w / "pop", f"pop{k}", 3, 4.0, 0)])
+        train += s[:2]
+        (val if k >= 12 else test).append(s[2])
+    unseen = [load_recordings([_sim(w / "unseen", f"pop{k}", 1, 5.0, 500)])[0] for k in range(100, 110)]
+    tcfg = TrainConfig(epochs=10, max_steps_per_epoch=300, seed=0, augment=parse_augment("physics").as_dict())
+    lad = Ladder(train, val, test, unseen, tcfg, log=lambda m: print(m, file=sys.stderr, flush=True))
+    lad.run(KINDS, within=False)
+    out = {
+        k: {
+            "new_donnings_deg": lad.mean("new_donning", k),
+            "unseen_users_deg": lad.mean("new_user", k),
+            "new_user_adapt_ratio": lad.mean("new_user", k) / lad.mean("new_donning", k),
+        }
+        for k in KINDS
+    }
+    (w / "multi_user_ladder.json").write_text(json.dumps(out, indent=1))
+    print(json.dumps(out, indent=1))
+
+
+if __name__ == "__main__":
+    main(*sys.argv[1:])
