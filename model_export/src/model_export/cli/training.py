@@ -31,8 +31,9 @@ def register(sub) -> None:
         default="donning",
         choices=["none", "donning", "adabn"],
         help="how the model adapts to each new donning from its unlabeled first minute: donning "
-        "(per-donning standardisation trained in, runs live; the ladder's choice on validation donnings), "
-        "adabn (normalisation and batch norm re-estimated; offline only) or none (docs/RESULTS.md)",
+        "(per-donning standardisation trained in, runs live; the ladder's choice for one person's model), "
+        "adabn (normalisation and batch norm re-estimated; offline only) or none (better for a model of "
+        "many users; docs/RESULTS.md)",
     )
     p.add_argument("--out", required=True, help="the trained model (.pt)")
     p.add_argument(
