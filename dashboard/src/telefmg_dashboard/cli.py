@@ -108,8 +108,8 @@ def cmd_view(args) -> int:
     except OSError as e:
         raise TeleFMGError(ErrorCode.BAD_ARGUMENT, f"--data-dir {args.data_dir}: {e.strerror}") from None
     if args.model == "none":  # the old spelling of --no-model
-        note = "telefmg: note: --model none is now --no-model; the old spelling goes in the next release"
-        print(note, file=sys.stderr)
+        old_spelling = "telefmg: note: --model none is now --no-model; the old spelling goes in the next release"
+        print(old_spelling, file=sys.stderr)
         args.no_model = True
     model_path = None if args.no_model else str(args.model or default_model_path())
     runner = None if model_path is None else make_runner(model_path)
