@@ -3,7 +3,8 @@ donning adaptation: the ladder's rows (c) and (d) for a model trained on many vi
 (`new_user_adapt_ratio`: unseen users' error over the training users' new-donning error).
 Data: pop0..pop15, 3 donnings of 4 minutes each (2 train, the third held out: 4 users' for validation,
 12 users' scored), unseen pop100..pop109, one 5-minute donning each.
-Usage: .venv/bin/python -m research.multi_user_ladder [WORK]   (build/multi-user-ladder; about 20 min)"""
+Usage: .venv/bin/python -m research.multi_user_ladder [WORK] [UNSEEN_MINUTES]
+(build/multi-user-ladder, 5; about 12 min)"""
 
 from __future__ import annotations
 
@@ -29,14 +30,16 @@ def _sim(out: Path, user: str, sessions: int, minutes: float, seed: int) -> Path
     return path
 
 
-def main(work: str = "build/multi-user-ladder") -> None:
+def main(work: str = "build/multi-user-ladder", unseen_minutes: str = "5") -> None:
     w = Path(work)
     train, val, test = [], [], []
     for k in range(16):
         s = load_recordings([_sim(w / "pop", f"pop{k}", 3, 4.0, 0)])
         train += s[:2]
         (val if k >= 12 else test).append(s[2])
-    unseen = [load_recordings([_sim(w / "unseen", f"pop{k}", 1, 5.0, 500)])[0] for k in range(100, 110)]
+    minutes = float(unseen_minutes)  # the protocol's phases scale with a session's length (hil_sim/scenarios.py)
+    where = w / ("unseen" if minutes == 5.0 else f"unseen-{minutes:g}min")
+    unseen = [load_recordings([_sim(where, f"pop{k}", 1, minutes, 500)])[0] for k in range(100, 110)]
     tcfg = TrainConfig(epochs=10, max_steps_per_epoch=300, seed=0, augment=parse_augment("physics").as_dict())
     lad = Ladder(train, val, test, unseen, tcfg, log=lambda m: print(m, file=sys.stderr, flush=True))
     lad.run(KINDS, within=False)
@@ -48,7 +51,7 @@ def main(work: str = "build/multi-user-ladder") -> None:
         }
         for k in KINDS
     }
-    (w / "multi_user_ladder.json").write_text(json.dumps(out, indent=1))
+    (w / f"multi_user_ladder_unseen_{minutes:g}min.json").write_text(json.dumps(out, indent=1))
     print(json.dumps(out, indent=1))
 
 
