@@ -180,3 +180,25 @@ def test_the_live_adapter_reads_a_minute_at_any_rate_and_grid_and_a_dead_cell_st
     assert np.all(z[:, 3] == 0.0)
     adapter.reset()
     assert adapter.adapting and adapter.frames == 0
+
+
+def test_fine_tuning_and_calibration_feed_a_donning_model_its_standardised_frames(monkeypatch):
+    import model_export.finetune as ft
+    from model_export.calibrate import calibrate_model
+
+    s = _donning(7)
+    model = TrainedModel.new("fcnn", [s], adaptation="donning")
+    seen = {}
+
+    def fake_train(net, cfg, tcfg, train, val, norm, progress=False, lr=None):
+        seen["x"] = train[0].x
+        return {}
+
+    monkeypatch.setattr(ft, "train_model", fake_train)
+    ft.finetune(model, [s], epochs=1)
+    n = int(ADAPT_S * RATE)
+    assert np.abs(seen["x"][:n].reshape(n, -1).mean(0)).max() < 1e-3  # standardised by the minute, not raw
+    prompts = dataclasses.replace(s, x=s.x[:2400], y=s.y[:2400])
+    assert calibrate_model(model, prompts, {"steps": 2}).adaptation == model.adaptation
+    with pytest.raises(TeleFMGError, match="cannot be calibrated"):
+        calibrate_model(TrainedModel.new("fcnn", [s], adaptation="adabn"), prompts)

@@ -84,12 +84,17 @@ class TrainedModel:
         """Train (or go on training) in place; the provenance records the data and the history."""
         from .train import train_model
 
-        seen, seen_val = train, val
-        if self.adaptation is not None and self.adaptation["kind"] == "donning":
-            seen, seen_val = (standardise_sessions(s, self.adaptation["seconds"]) for s in (train, val))
+        seen, seen_val = self.seen(train), self.seen(val)
         result = train_model(self.net, self.config, tcfg, seen, seen_val, self.norm, progress=progress)
         self.record_training(train, result["history"])
         return result
+
+    def seen(self, sessions: list[Session]) -> list[Session]:
+        """The sessions as the network is trained on them: each donning standardised by its own first
+        minute for a donning model, as they are otherwise (fine-tuning and calibration use this too)."""
+        if self.adaptation is not None and self.adaptation["kind"] == "donning":
+            return standardise_sessions(sessions, self.adaptation["seconds"])
+        return sessions
 
     def record_training(self, train: list[Session], history: list[dict]) -> None:
         """The provenance of a training on `train` (also for one run elsewhere, e.g. data-parallel)."""
