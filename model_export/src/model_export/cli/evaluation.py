@@ -132,6 +132,29 @@ def cmd_importance(args) -> int:
     return 0
 
 
+def _check_ladder_kinds(kinds: tuple[str, ...]) -> None:
+    """Each kind an architecture or classical model, adapted by donning (any) or adabn (networks only),
+    and at least one plain model: the figures compare against the best of them."""
+    from telefmg.errors import ErrorCode, TeleFMGError
+
+    from ..config import MODEL_KINDS
+
+    classical = ("mean", "ridge", "rf", "gbm")
+    bad = []
+    for k in kinds:
+        arch, _, adapt = k.partition("+")
+        ok_adapt = adapt in ("", "donning") or (adapt == "adabn" and arch in MODEL_KINDS)
+        if arch not in (*MODEL_KINDS, *classical) or not ok_adapt:
+            bad.append(k)
+    if bad or not any("+" not in k for k in kinds):
+        raise TeleFMGError(
+            ErrorCode.BAD_ARGUMENT,
+            f"--archs {','.join(kinds)}: "
+            + (f"cannot run {', '.join(bad)}; " if bad else "no plain model to compare with; ")
+            + f"give plain models ({', '.join((*MODEL_KINDS, *classical))}) and NAME+donning or NETWORK+adabn",
+        )
+
+
 def cmd_ladder(args) -> int:
     import sys
 
@@ -140,6 +163,8 @@ def cmd_ladder(args) -> int:
     from ..data import load_recordings
     from ..ladder import FIGURES, run_ladder
 
+    kinds = tuple(k for k in args.archs.split(",") if k)
+    _check_ladder_kinds(kinds)
     sessions = load_recordings([args.data], label=args.label)
     n_test, n_val = args.test_donnings, args.val_donnings
     if len(sessions) < n_test + n_val + 2:
@@ -157,7 +182,7 @@ def cmd_ladder(args) -> int:
         new_users,
         train_config(args),
         args.out,
-        tuple(args.archs.split(",")),
+        kinds,
         log=lambda s: print(s, file=sys.stderr, flush=True),
         progress=not args.no_progress,
     )
