@@ -77,7 +77,7 @@ def test_adabn_re_estimates_the_statistics_and_moves_no_weight():
     s = _donning(3)
     model = TrainedModel.new("tcn", [s], seed=0)
     before = {k: v.clone() for k, v in model.net.state_dict().items()}
-    net, norm = adabn(model.net, model.config, model.norm, s.x[:2400] * 1.5 + 40)
+    net, norm = adabn(model.net, model.config, model.norm, s.x[:2400] * 1.5 + 40, RATE)
     after = net.state_dict()
     moved = [k for k in before if "running_mean" in k and not torch.equal(before[k], after[k])]
     assert moved, "no batch-norm statistics were re-estimated"

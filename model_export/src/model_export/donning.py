@@ -12,8 +12,8 @@ unlabeled frames (no glove, no prompts).
   minute; no weight moves.
 
 Why not a tracker that follows the activity: the first minute's statistics are taken once and kept,
-so holding a fist later cannot pull them (a running mean of |pressure| did, research/calibration_drift.py);
-the live path's slow-drift tracking (live_adapt in the driver) follows only the rest level."""
+so holding a fist later cannot pull them (a running mean of |pressure| did, research/calibration_drift.py).
+The live path (the driver's donning_adapt.DonningAdapter) reads the same minute as the stream comes."""
 
 from __future__ import annotations
 
@@ -36,9 +36,6 @@ class DonningStats:
     std: np.ndarray  # (cells,), floored
     frames: int
 
-    def as_dict(self) -> dict:
-        return {"mean": self.mean.tolist(), "std": self.std.tolist(), "frames": self.frames}
-
 
 def donning_stats(x: np.ndarray, rate_hz: float, seconds: float = ADAPT_S) -> DonningStats:
     """The statistics of a donning's first `seconds` (all of it when shorter) of raw (T, rows, cols) frames."""
@@ -57,16 +54,16 @@ def standardise_sessions(sessions: list[Session], seconds: float = ADAPT_S) -> l
     return [dataclasses.replace(s, x=standardise(s.x, donning_stats(s.x, s.rate_hz, seconds))) for s in sessions]
 
 
-def adabn(net, config, norm: Normalizer, x_first: np.ndarray):
-    """(network, normaliser) re-estimated on a donning's first frames (raw, (T, rows, cols)): the input
-    normaliser's mean and spread from those frames, each batch-norm layer's running statistics from one
-    pass over them (cumulative average, not the training momentum). The given network is not changed."""
+def adabn(net, config, norm: Normalizer, x: np.ndarray, rate_hz: float, seconds: float = ADAPT_S):
+    """(network, normaliser) re-estimated on a donning's first `seconds` of raw (T, rows, cols) frames:
+    the input normaliser's mean and spread from them (donning_stats), each batch-norm layer's running
+    statistics from one pass over them (cumulative average, not the training momentum). The given
+    network is not changed."""
     import torch
 
-    flat = np.asarray(x_first, np.float64).reshape(len(x_first), -1)
-    new_norm = dataclasses.replace(
-        norm, x_mean=flat.mean(0).astype(np.float32), x_std=spread_floor(flat.std(0)).astype(np.float32)
-    )
+    stats = donning_stats(x, rate_hz, seconds)
+    x_first = x[: stats.frames]
+    new_norm = dataclasses.replace(norm, x_mean=stats.mean, x_std=stats.std)
     net = copy.deepcopy(net)
     layers = [m for m in net.modules() if isinstance(m, torch.nn.modules.batchnorm._BatchNorm)]
     if layers:

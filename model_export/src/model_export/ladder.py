@@ -21,7 +21,8 @@ from pathlib import Path
 
 import numpy as np
 
-from .classical import CLASSICAL, CLASSICAL_NAMES, fit_predict
+from .classical import CLASSICAL, CLASSICAL_NAMES
+from .classical import fit as fit_classical
 from .config import TrainConfig
 from .data import Session
 from .donning import standardise_sessions
@@ -102,19 +103,21 @@ class Ladder:
         self.models_dir: Path | None = None
 
     def _fit(self, kind: str, train: list[Session]):
-        """A fitted model: ('classical', kind, adaptation, train) or a TrainedModel."""
+        """A fitted model: a TrainedModel, or for a classical model its predictor (classical.fit), fitted
+        once and reading each donning standardised when it adapts."""
         arch, _, adapt = kind.partition("+")
         if arch in CLASSICAL:
             if adapt not in ("", "donning"):
                 raise ValueError(f"{kind}: a classical model adapts by donning normalisation only")
-            return ("classical", arch, adapt, _labelled_only(standardise_sessions(train) if adapt else train))
+            seen = standardise_sessions if adapt else list
+            predictor = fit_classical(arch, _labelled_only(seen(train)), self.tcfg.seed)
+            return lambda sessions: predictor(seen(sessions))
         return TrainedModel.fit(arch, train, self.val, self.tcfg, progress=self.progress, adaptation=adapt or None)
 
     def _predict(self, fitted, sessions: list[Session]) -> list[np.ndarray]:
-        if isinstance(fitted, tuple):
-            _, arch, adapt, train = fitted
-            return fit_predict(arch, train, standardise_sessions(sessions) if adapt else sessions, self.tcfg.seed)
-        return [fitted.predict(s.x, s.rate_hz) for s in sessions]
+        if isinstance(fitted, TrainedModel):
+            return [fitted.predict(s.x, s.rate_hz) for s in sessions]
+        return fitted(sessions)
 
     def _score(self, row: str, kind: str, fitted, scored: list[Scored]) -> None:
         preds = self._predict(fitted, [sc.session for sc in scored])

@@ -117,7 +117,7 @@ class TrainedModel:
             if self.adaptation["kind"] == "donning":
                 x = standardise(x, donning_stats(x, rate, seconds))
             else:
-                net, norm = adabn(net, self.config, norm, x[: max(2, int(round(seconds * rate)))])
+                net, norm = adabn(net, self.config, norm, x, rate, seconds)
         return norm.y_inverse(predict(net, self.config, norm.x(x)))
 
     def errors(self, sessions: list[Session]) -> np.ndarray:

@@ -137,9 +137,9 @@ def _check_ladder_kinds(kinds: tuple[str, ...]) -> None:
     and at least one plain model: the figures compare against the best of them."""
     from telefmg.errors import ErrorCode, TeleFMGError
 
+    from ..classical import CLASSICAL as classical
     from ..config import MODEL_KINDS
 
-    classical = ("mean", "ridge", "rf", "gbm")
     bad = []
     for k in kinds:
         arch, _, adapt = k.partition("+")

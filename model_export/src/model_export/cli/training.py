@@ -89,11 +89,7 @@ def cmd_train(args) -> int:
     adapt = None if args.adapt == "none" else args.adapt
     model = TrainedModel.new(args.arch, train, args.seed, None if adapt == "donning" else norm, adapt)
     if args.nproc > 1 or under_torchrun():
-        seen, seen_test = train, test
-        if adapt == "donning":  # what TrainedModel.train feeds the network, here for the workers
-            from ..donning import standardise_sessions
-
-            seen, seen_test = standardise_sessions(train), standardise_sessions(test)
+        seen, seen_test = model.seen(train), model.seen(test)  # what TrainedModel.train feeds the network
         result = train_parallel(
             args.nproc, model.net, model.config, train_config(args), seen, seen_test, model.norm, not args.no_progress
         )
