@@ -54,3 +54,10 @@ def test_archs_the_ladder_cannot_run_are_refused_with_the_choices():
             [telefmg, "ladder", "--data", "none.h5", "--archs", archs, "--out", "x"], capture_output=True, text=True
         )
         assert r.returncode == 2 and why in r.stderr and "NAME+donning" in r.stderr and "Traceback" not in r.stderr
+
+
+def test_the_cli_default_names_every_model_the_ladder_runs():
+    from model_export.cli.evaluation import LADDER_KINDS
+    from model_export.ladder import ADAPTED, PLAIN
+
+    assert LADDER_KINDS == ",".join((*PLAIN, *ADAPTED))  # written out there so the CLI builds without torch
