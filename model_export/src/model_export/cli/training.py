@@ -72,10 +72,19 @@ def register(sub) -> None:
     p.add_argument("--out", required=True, help="directory for the JSON and the PNG")
     p.set_defaults(func=cmd_finetune)
 
-    p = sub.add_parser("export", help="export a model to ONNX (window model; TCN also a streaming step model)")
-    model_arg(p)
-    p.add_argument("--out", required=True, help="directory")
+    p = sub.add_parser(
+        "export",
+        help="export a model to ONNX (window model; TCN also a streaming step model), or with --on-device "
+        "a TCN as the blob the band runs itself",
+    )
+    model_arg(p, "a .pt from `telefmg train` (with --on-device also a NAME.step.onnx)")
+    p.add_argument("--out", required=True, help="directory (with --on-device: the blob's file, e.g. MODEL.fmgm)")
     p.add_argument("--name", default="model", help="file name stem: NAME.window.onnx, NAME.step.onnx")
+    p.add_argument(
+        "--on-device",
+        action="store_true",
+        help="write the model blob the band's firmware runs (protocol/PROTOCOL.md, 'Model blob') instead of ONNX",
+    )
     p.set_defaults(func=cmd_export)
 
 
@@ -139,6 +148,12 @@ def cmd_finetune(args) -> int:
 
 
 def cmd_export(args) -> int:
+    if args.on_device:
+        from ..device_blob import write_device_blob
+
+        out = Path(args.out)
+        print(json.dumps(write_device_blob(args.model, out / f"{args.name}.fmgm" if out.is_dir() else out)))
+        return 0
     from ..trained import TrainedModel
 
     paths = TrainedModel.load(args.model).export(args.out, args.name)

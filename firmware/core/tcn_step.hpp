@@ -1,0 +1,39 @@
+// One frame in, joint angles out: the streaming step of the TCN a model blob describes (the same
+// maths as the host's NAME.step.onnx). No heap: state and scratch live in a caller-owned arena.
+#pragma once
+#include <cstddef>
+#include <cstdint>
+
+#include "model_blob.hpp"
+
+namespace tf::model {
+
+// Floats of arena a model needs: its input normalisation (a RAM copy, so adaptation can rewrite
+// it), one ring of past features per dilated block, and the per-frame maps.
+size_t arena_floats(const Shape& s);
+
+class TcnStepper {
+ public:
+  // False (and unbound) if the arena is too small for the model.
+  bool bind(const ModelView& model, float* arena, size_t arena_len);
+  bool bound() const { return model_ != nullptr; }
+  const Shape& shape() const { return model_->shape; }
+  void reset();  // zero history, as after power-up: the first receptive field of frames warms up
+
+  // counts: shape().inputs() calibrated counts (raw - baseline) in the model's channel order;
+  // angles: shape().outputs values in degrees.
+  void step(const float* counts, float* angles);
+
+  // The input normalisation in use: map = count * scale + offset (the blob's until rewritten).
+  float* in_scale() { return scale_; }
+  float* in_offset() { return offset_; }
+
+ private:
+  const ModelView* model_ = nullptr;
+  float *scale_ = nullptr, *offset_ = nullptr;
+  float* ring_[kMaxDilations] = {};
+  uint16_t head_[kMaxDilations] = {};
+  float *map_ = nullptr, *a_ = nullptr, *b_ = nullptr, *h_ = nullptr, *y_ = nullptr;
+};
+
+}  // namespace tf::model

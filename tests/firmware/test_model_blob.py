@@ -1,0 +1,130 @@
+"""The band's own model: `telefmg export --on-device` writes the blob, the firmware core (built for the
+host by `make native`) runs it, and its angles match the ONNX step model the host runs."""
+
+import json
+import subprocess
+import sys
+import zlib
+from importlib import resources
+
+import numpy as np
+import onnxruntime as ort
+import pytest
+
+from hil_sim.dataset import run_session
+from hil_sim.native_model import NativeModel
+from model_export.config import ModelConfig
+from model_export.device_blob import blob_from_model, blob_from_step_onnx
+from model_export.export import export_onnx
+from model_export.tcn import TCN
+from telefmg.protocol.model_blob import BlobError, parse_blob
+
+STEP_ONNX = resources.files("telefmg") / "assets" / "tcn_demo.step.onnx"
+DEMO_PT = resources.files("model_export") / "assets" / "tcn_demo.pt"
+MAX_DEG = 0.05  # ondevice_vs_onnx_max_deg's target
+
+
+def onnx_steps(path, frames: np.ndarray) -> np.ndarray:
+    sess = ort.InferenceSession(str(path), providers=["CPUExecutionProvider"])
+    names = [i.name for i in sess.get_inputs()]
+    states = [np.zeros(i.shape, np.float32) for i in sess.get_inputs()[1:]]
+    out = []
+    for f in frames.astype(np.float32):
+        res = sess.run(None, {names[0]: f[None], **dict(zip(names[1:], states))})
+        out.append(res[0][0])
+        states = res[1:]
+    return np.array(out)
+
+
+@pytest.fixture(scope="module")
+def protocol_frames():
+    """10,000 calibrated frames of the emulator's protocol (4 min 10 s at 40 Hz)."""
+    band, _, _, _ = run_session("train", 3, 10000 / 40 / 60)
+    return band.calibrated.reshape(-1, 4, 7)[:10000]
+
+
+def test_the_shipped_model_on_the_core_matches_onnx_over_10000_protocol_frames(protocol_frames):
+    reference = onnx_steps(STEP_ONNX, protocol_frames)
+    for blob in (blob_from_step_onnx(STEP_ONNX), blob_from_model(_demo())):
+        got = NativeModel(blob).run(protocol_frames)
+        worst = float(np.abs(got - reference).max())
+        print(
+            f"\ncore vs ONNX over {len(got)} frames: max {worst:.2e} deg (angles up to {np.abs(reference).max():.0f})"
+        )
+        assert worst <= MAX_DEG
+
+
+def _demo():
+    from model_export.trained import TrainedModel
+
+    return TrainedModel.load(DEMO_PT)
+
+
+def test_a_64_cell_grid_runs_on_the_core_as_in_onnx(tmp_path):
+    cfg = ModelConfig(grid_rows=8, grid_cols=8, conv_channels=4, tcn_channels=16, dilations=(1, 3))
+    net = TCN(cfg).eval()
+    rng = np.random.default_rng(1)
+    for m in net.modules():  # batch norms as training leaves them, so the folding is tested
+        if hasattr(m, "running_var") and m.running_var is not None:
+            m.running_mean.copy_(torch_tensor(rng.normal(0, 0.5, m.running_mean.shape)))
+            m.running_var.copy_(torch_tensor(rng.uniform(0.5, 2, m.running_var.shape)))
+    norm = {
+        "x_mean": rng.normal(50, 10, 64),
+        "x_std": rng.uniform(20, 80, 64),
+        "y_mean": np.zeros(10),
+        "y_std": np.ones(10) * 30,
+    }
+    path = export_onnx(net, cfg, norm, tmp_path, 9.0, "test", "grid64")["step"]
+    frames = rng.normal(60, 40, (300, 8, 8)).astype(np.float32)
+    blob = blob_from_step_onnx(path)
+    shape, _ = parse_blob(blob)
+    assert (shape.rows, shape.cols, shape.gap_rows, shape.rate_hz) == (8, 8, 0, 9.0)
+    assert np.abs(NativeModel(blob).run(frames) - onnx_steps(path, frames)).max() <= MAX_DEG
+
+
+def torch_tensor(a):
+    import torch
+
+    return torch.as_tensor(a, dtype=torch.float32)
+
+
+def _reseal(data: bytearray) -> bytes:
+    data[-4:] = zlib.crc32(bytes(data[:-4])).to_bytes(4, "little")
+    return bytes(data)
+
+
+@pytest.mark.parametrize(
+    "damage, reason",
+    [
+        (lambda b: b[:-10], "too_short"),
+        (lambda b: b"XMGM" + b[4:], "bad_magic"),
+        (lambda b: _reseal(bytearray(b[:4] + b"\x02" + b[5:])), "bad_version"),
+        (lambda b: b[:5000] + bytes([b[5000] ^ 1]) + b[5001:], "bad_crc"),
+        (lambda b: _reseal(bytearray(b[:36] + b"\x05" + b[37:])), "bad_shape"),  # 5 outputs, sized for 10
+    ],
+)
+def test_a_damaged_blob_is_refused_by_the_core_and_the_host_alike(damage, reason):
+    bad = damage(blob_from_step_onnx(STEP_ONNX))
+    with pytest.raises(BlobError, match=reason):
+        NativeModel(bad)
+    with pytest.raises(BlobError):
+        parse_blob(bad)
+
+
+def test_export_on_device_writes_the_blob_and_refuses_what_the_band_cannot_run(tmp_path):
+    def telefmg(*args):
+        return subprocess.run([sys.executable, "-m", "telefmg.cli", *args], capture_output=True, text=True)
+
+    r = telefmg("export", "--on-device", "--model", str(DEMO_PT), "--out", str(tmp_path / "demo.fmgm"))
+    assert r.returncode == 0, r.stderr
+    info = json.loads(r.stdout)
+    data = (tmp_path / "demo.fmgm").read_bytes()
+    shape, _ = parse_blob(data)
+    assert info["bytes"] == len(data) and info["model_id"] == f"{shape.model_id:08x}"
+    assert (shape.rows, shape.cols, shape.gap_rows, shape.kernel, shape.dilations) == (4, 7, 3, 10, (1, 2, 4))
+    window = resources.files("telefmg") / "assets" / "tcn_demo.window.onnx"
+    r = telefmg("export", "--on-device", "--model", str(window), "--out", str(tmp_path / "w.fmgm"))
+    assert r.returncode == 2 and "not a TeleFMG streaming step model" in r.stderr
+    assert "Traceback" not in r.stderr and not (tmp_path / "w.fmgm").exists()
+    r = telefmg("export", "--on-device", "--model", str(tmp_path / "none.pt"), "--out", str(tmp_path / "n.fmgm"))
+    assert r.returncode == 2 and "no such model file" in r.stderr
