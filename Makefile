@@ -173,12 +173,16 @@ $(BUILD)/qemu/vectors.elf: $(ARM_OBJ) firmware/ports/qemu_m7/startup.cpp firmwar
 	@mkdir -p $(dir $@)
 	$(ARM_CXX) $(ARM_FLAGS) -Wno-conversion -I$(BUILD)/gen $(QEMU_LD) firmware/ports/qemu_m7/startup.cpp firmware/ports/qemu_m7/vector_main.cpp $(ARM_OBJ) -o $@
 
+$(BUILD)/qemu/model.elf: $(ARM_OBJ) firmware/ports/qemu_m7/startup.cpp firmware/ports/qemu_m7/model_main.cpp $(wildcard firmware/ports/qemu_m7/*.hpp)
+	@mkdir -p $(dir $@)
+	$(ARM_CXX) $(ARM_FLAGS) $(QEMU_LD) firmware/ports/qemu_m7/startup.cpp firmware/ports/qemu_m7/model_main.cpp $(ARM_OBJ) -o $@
+
 QEMU_PKG_IMAGE := hil_sim/src/hil_sim/_native/band_m7.elf
 $(QEMU_PKG_IMAGE): $(BUILD)/qemu/band.elf
 	@mkdir -p $(dir $@)
 	cp $< $@
 
-qemu-images: $(BUILD)/qemu/band.elf $(BUILD)/qemu/vectors.elf $(QEMU_PKG_IMAGE)
+qemu-images: $(BUILD)/qemu/band.elf $(BUILD)/qemu/vectors.elf $(BUILD)/qemu/model.elf $(QEMU_PKG_IMAGE)
 
 qemu-test: setup qemu-images  ## the core as Cortex-M7 code under qemu-system-arm: vectors, 500+ frames, sizes, stack
 	@echo "Cortex-M7 band image (text = flash, data + bss = RAM):"

@@ -33,7 +33,7 @@ class TcnStepper {
   float *scale_ = nullptr, *offset_ = nullptr;
   float* ring_[kMaxDilations] = {};
   uint16_t head_[kMaxDilations] = {};
-  float *map_ = nullptr, *a_ = nullptr, *b_ = nullptr, *h_ = nullptr, *y_ = nullptr;
+  float *map_ = nullptr, *a_ = nullptr, *b_ = nullptr, *features_ = nullptr, *h_ = nullptr, *y_ = nullptr;
 };
 
 }  // namespace tf::model
