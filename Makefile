@@ -159,7 +159,11 @@ $(BUILD)/bench_frame_cost: bench/frame_cost.cpp $(CORE_SRC) $(wildcard firmware/
 	@mkdir -p $(BUILD)
 	$(CXX) $(CXXFLAGS_COMMON) -O2 -g bench/frame_cost.cpp $(CORE_SRC) -o $@
 
-bench: setup native $(BUILD)/bench_frame_cost  ## print every benchmark figure, write bench/results.json
+$(BUILD)/bench_model_cost: bench/model_cost.cpp $(CORE_SRC) $(wildcard firmware/core/*.hpp)
+	@mkdir -p $(BUILD)
+	$(CXX) $(CXXFLAGS_COMMON) -O2 -g bench/model_cost.cpp $(CORE_SRC) -o $@
+
+bench: setup native qemu-images $(BUILD)/bench_frame_cost $(BUILD)/bench_model_cost  ## print every benchmark figure, write bench/results.json
 	PYTHONPATH=. $(VPY) bench/run.py
 
 QEMU_SRC := firmware/ports/qemu_m7/startup.cpp firmware/ports/qemu_m7/qemu_hal.cpp

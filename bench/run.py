@@ -38,6 +38,44 @@ def bench_core_instructions() -> None:
     report("core_instructions_per_data_frame", (counts[1] - counts[0]) / 2000, "instructions")
 
 
+def _callgrind_total(args: list[str], tag: str) -> int:
+    out = REPO / "build" / f"callgrind.{tag}.out"
+    subprocess.run(
+        ["valgrind", "--tool=callgrind", f"--callgrind-out-file={out}", *args], check=True, capture_output=True
+    )
+    return next(int(line.split()[1]) for line in out.read_text().splitlines() if line.startswith("summary:"))
+
+
+def bench_ondevice() -> None:
+    """The band's own TCN step: the core against the ONNX step model over 10,000 protocol frames, on the
+    native build and as Cortex-M7 code under QEMU, and its instructions a step on both."""
+    from importlib import resources
+
+    from hil_sim.dataset import run_session
+    from hil_sim.native_model import NativeModel
+    from hil_sim.qemu_model import run_on_m7
+    from model_export.device_blob import blob_from_step_onnx
+    from telefmg.inference import make_runner
+
+    step_onnx = resources.files("telefmg") / "assets" / "tcn_demo.step.onnx"
+    blob = blob_from_step_onnx(step_onnx)
+    band, _, _, _ = run_session("train", 3, 10000 / 40 / 60)
+    frames = band.calibrated[:10000].reshape(-1, 4, 7)
+    runner = make_runner(step_onnx)
+    reference = np.array([runner.step(f) for f in frames])
+    native = float(np.abs(NativeModel(blob).run(frames) - reference).max())
+    m7 = run_on_m7(REPO / "build" / "qemu" / "model.elf", blob, frames)
+    report("ondevice_vs_onnx_max_deg", max(native, float(np.abs(m7.angles - reference).max())), "deg (native and M7)")
+    report("ondevice_instructions_per_step", m7.instructions_mean, "Cortex-M7 instructions (QEMU -icount, SysTick)")
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / "demo.fmgm"
+        path.write_bytes(blob)
+        exe = str(REPO / "build" / "bench_model_cost")
+        counts = [_callgrind_total([exe, str(path), str(n)], f"model.{n}") for n in (0, 1000)]
+    report("ondevice_native_instructions_per_step", (counts[1] - counts[0]) / 1000, "x86-64 instructions (callgrind)")
+    report("ondevice_blob_bytes", len(blob), "bytes (float32)")
+
+
 def bench_sim() -> None:
     os.sched_setaffinity(0, {sorted(os.sched_getaffinity(0))[0]})  # one core
     from hil_sim.runner import SimConfig, Simulator
@@ -496,6 +534,7 @@ def main() -> int:
     only = set(sys.argv[1:])
     benches = [
         bench_core_instructions,
+        bench_ondevice,
         bench_sim,
         bench_paper_dataset,
         bench_decode,

@@ -1,0 +1,49 @@
+"""The band's own model as Cortex-M7 code under QEMU: the same angles as the ONNX step model over
+10,000 frames of the emulator's protocol, and the instructions a step costs (`make qemu-test`)."""
+
+import shutil
+from importlib import resources
+from pathlib import Path
+
+import numpy as np
+import onnxruntime as ort
+import pytest
+
+from hil_sim.dataset import run_session
+from hil_sim.qemu_model import KNOWN_LOOP_INSTRUCTIONS, run_on_m7
+from model_export.device_blob import blob_from_step_onnx
+
+IMAGE = Path(__file__).resolve().parents[2] / "build" / "qemu" / "model.elf"
+STEP_ONNX = resources.files("telefmg") / "assets" / "tcn_demo.step.onnx"
+
+pytestmark = [
+    pytest.mark.qemu,
+    pytest.mark.skipif(
+        shutil.which("qemu-system-arm") is None or not IMAGE.exists(),
+        reason="needs qemu-system-arm and build/qemu/model.elf from `make qemu-images`",
+    ),
+]
+
+
+def test_the_shipped_model_on_the_m7_matches_onnx_over_10000_protocol_frames():
+    band, _, _, _ = run_session("train", 3, 10000 / 40 / 60)
+    frames = band.calibrated[:10000].reshape(-1, 4, 7)
+    sess = ort.InferenceSession(str(STEP_ONNX), providers=["CPUExecutionProvider"])
+    names = [i.name for i in sess.get_inputs()]
+    states = [np.zeros(i.shape, np.float32) for i in sess.get_inputs()[1:]]
+    reference = []
+    for f in frames:
+        out = sess.run(None, {names[0]: f[None], **dict(zip(names[1:], states))})
+        reference.append(out[0][0])
+        states = out[1:]
+    run = run_on_m7(IMAGE, blob_from_step_onnx(STEP_ONNX), frames)
+    worst = float(np.abs(run.angles - np.array(reference)).max())
+    print(
+        f"\nCortex-M7 vs ONNX over {len(frames)} frames: max {worst:.2e} deg; instructions a step: mean "
+        f"{run.instructions_mean}, min {run.instructions_min}, max {run.instructions_max}"
+    )
+    assert worst <= 0.05
+    # the counter is right: a loop of known length reads as its length (one SysTick tick = 40 instructions)
+    assert abs(run.known_loop_counted - KNOWN_LOOP_INSTRUCTIONS) <= 40
+    # every step costs the same: no data-dependent path, nothing that grows with time
+    assert run.instructions_max - run.instructions_min <= 200
