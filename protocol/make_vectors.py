@@ -29,7 +29,7 @@ def glove_map():
 
 
 INFO_COMMON = dict(
-    protocol_version=1,
+    protocol_version=2,
     fw_major=1,
     fw_minor=0,
     fw_patch=0,
@@ -51,6 +51,10 @@ GOLDEN = [
     ("set_settle_us", MsgType.SET_SETTLE_US, {"settle_us": 100}),
     ("get_stats", MsgType.GET_STATS, {}),
     ("reset_stats", MsgType.RESET_STATS, {}),
+    ("model_begin", MsgType.MODEL_BEGIN, {"total_bytes": 600780}),
+    ("model_chunk", MsgType.MODEL_CHUNK, {"offset": 240, "data": list(range(0, 240, 3))}),
+    ("model_commit", MsgType.MODEL_COMMIT, {}),
+    ("set_output_angles", MsgType.SET_OUTPUT, {"output": 2}),
     (
         "data_band",
         MsgType.DATA,
@@ -104,6 +108,9 @@ GOLDEN = [
             grid_cols=7,
             n=28,
             sensors=band_map(),
+            model_id=0,
+            model_capacity=1 << 20,
+            output=1,
         ),
     ),
     (
@@ -114,12 +121,15 @@ GOLDEN = [
             device_kind=1,
             link=2,
             link_bytes_per_s=11520,
-            rate_link_max=138,
+            rate_link_max=272,
             settle_us=100,
             grid_rows=4,
             grid_cols=7,
             n=28,
             sensors=band_map(),
+            model_id=0x8A8A9DD2,
+            model_capacity=393216,
+            output=2,
         ),
     ),
     (
@@ -136,6 +146,9 @@ GOLDEN = [
             grid_cols=5,
             n=10,
             sensors=glove_map(),
+            model_id=0,
+            model_capacity=0,
+            output=1,
         ),
     ),
     (
@@ -155,6 +168,19 @@ GOLDEN = [
         MsgType.BASELINE,
         {"id": 2, "frames": 0, "valid": 0, "n": 28, "mean": [0] * 28, "spread": [0] * 28},
     ),
+    (
+        "angles",
+        MsgType.ANGLES,
+        {
+            "seq": 4321,
+            "t_us": 108025000,
+            "model_id": 0x8A8A9DD2,
+            "n": 10,
+            "centideg": [4512, 8033, -125, 0, 32767, -32768, 1, -1, 900, 12000],
+        },
+    ),
+    ("nak_model_rejected", MsgType.NAK, {"cmd_type": 0x0D, "code": 12, "detail": 4}),
+    ("nak_model_mismatch_grid", MsgType.NAK, {"cmd_type": 0x0D, "code": 13, "detail": (1 << 24) | (8 << 8) | 8}),
     ("ack_ping", MsgType.ACK, {"cmd_type": 0x01, "value": 0xDEADBEEF}),
     ("ack_start", MsgType.ACK, {"cmd_type": 0x03, "value": 40}),
     ("nak_rate_exceeds_link", MsgType.NAK, {"cmd_type": 0x03, "code": 4, "detail": 138}),

@@ -14,12 +14,16 @@ STRUCTS = {
     "NAK": "Nak",
     "LOG": "Log",
     "STATS": "Stats",
+    "ANGLES": "Angles",
 }
 COMMAND_MEMBERS = {
     "PING": "ping",
     "START": "start",
     "CAPTURE_BASELINE": "capture_baseline",
     "SET_SETTLE_US": "set_settle_us",
+    "MODEL_BEGIN": "model_begin",
+    "MODEL_CHUNK": "model_chunk",
+    "SET_OUTPUT": "set_output",
 }
 
 
@@ -62,7 +66,12 @@ def main(vectors_dir: str, out_path: str) -> None:
         if v["type"] not in STRUCTS:
             member = COMMAND_MEMBERS.get(v["type"])
             checks = [f"CHECK(c.type == tf::wire::MsgType::{enumerator(v['type'])});"]
-            checks += [f"CHECK(c.{member}.{k} == {val}u);" for k, val in v["fields"].items()]
+            for k, val in v["fields"].items():
+                if isinstance(val, list):  # MODEL_CHUNK's data: its length and every byte
+                    checks.append(f"CHECK(c.{member}.len == {len(val)}u);")
+                    checks += [f"CHECK(c.{member}.{k}[{i}] == {b}u);" for i, b in enumerate(val)]
+                else:
+                    checks.append(f"CHECK(c.{member}.{k} == {val}u);")
             out.append(f'  {{"{v["name"]}", "{v["hex"]}", [](const tf::msg::Command& c) {{ {" ".join(checks)} }}}},')
     out.append("};")
     out.append("const NegativeVector kNegative[] = {")

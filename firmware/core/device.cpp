@@ -33,7 +33,9 @@ void Device::begin() {
 
 uint16_t Device::max_rate_on_link() const {
   const uint64_t budget = static_cast<uint64_t>(hal_.link_info().bytes_per_s) * wire::kLinkBudgetPercent / 100;
-  const uint64_t fits = budget / msg::data_wire_size(board_.n_channels);
+  const size_t per_frame = ((output_ & wire::output::kData) ? msg::data_wire_size(board_.n_channels) : 0) +
+                           ((output_ & wire::output::kAngles) ? msg::angles_wire_size(model_.outputs()) : 0);
+  const uint64_t fits = budget / per_frame;
   return static_cast<uint16_t>(fits < board_.rate_max ? fits : board_.rate_max);
 }
 
@@ -116,14 +118,67 @@ void Device::handle(const msg::Command& c) {
       stats_ = msg::Stats{};
       ack(c.type);
       break;
+    case MsgType::kModelBegin:
+    case MsgType::kModelChunk:
+    case MsgType::kModelCommit:
+    case MsgType::kSetOutput:
+      handle_model(c);
+      break;
     default:
       ++stats_.rx_rejected;
       nak(static_cast<uint8_t>(c.type), NakCode::kUnknownType);
   }
 }
 
+void Device::handle_model(const msg::Command& c) {
+  switch (c.type) {
+    case MsgType::kModelBegin:
+      reply(c.type, model_.begin(c.model_begin.total_bytes));
+      break;
+    case MsgType::kModelChunk:
+      reply(c.type, model_.chunk(c.model_chunk.offset, c.model_chunk.data, c.model_chunk.len));
+      break;
+    case MsgType::kModelCommit:
+      reply(c.type, model_.commit(board_));
+      break;
+    default: {  // SET_OUTPUT
+      const uint8_t out = c.set_output.output;
+      const uint8_t known = wire::output::kData | wire::output::kAngles;
+      if (out == 0 || (out & ~known) != 0) {
+        reply(c.type, SlotResult::refuse(NakCode::kOutOfRange, known));
+      } else if ((out & wire::output::kAngles) && !model_.ready()) {
+        reply(c.type, SlotResult::refuse(NakCode::kNoModel, 0));
+      } else if (streaming_ && out != output_) {
+        reply(c.type, SlotResult::refuse(NakCode::kBusy, 0));  // the link budget was set at START
+      } else {
+        output_ = out;
+        reply(c.type, SlotResult::accept(output_));
+      }
+    }
+  }
+}
+
+void Device::reply(MsgType type, const SlotResult& r) {
+  if (r.ok) {
+    ack(type, r.value);
+  } else {
+    ++stats_.rx_rejected;
+    nak(static_cast<uint8_t>(type), r.code, r.value);
+  }
+}
+
 void Device::handle_start(const msg::Start& s) {
   const uint8_t type = static_cast<uint8_t>(MsgType::kStart);
+  if (output_ & wire::output::kAngles) {
+    if (!model_.ready()) {
+      reply(MsgType::kStart, SlotResult::refuse(NakCode::kNoModel, 0));
+      return;
+    }
+    if (s.rate_hz != model_.rate_hz()) {  // the model's dilations count frames at its own rate
+      reply(MsgType::kStart, SlotResult::refuse(NakCode::kModelMismatch, 2u << 24 | model_.rate_hz()));
+      return;
+    }
+  }
   if (s.rate_hz < board_.rate_min || s.rate_hz > board_.rate_max) {
     ++stats_.rx_rejected;
     nak(type, NakCode::kOutOfRange, board_.rate_max);
@@ -146,6 +201,7 @@ void Device::handle_start(const msg::Start& s) {
   }
   rate_hz_ = s.rate_hz;
   streaming_ = true;
+  model_.reset();  // a new stream: the model's history starts empty, as the host's step model does
   pending_dropped_ = 0;
   pending_overrun_ = false;
   update_timer();
@@ -218,21 +274,18 @@ void Device::scan_and_send(uint32_t missed) {
   const bool was_capturing = capture_.active();
   const bool capture_done = capture_.add(raw_);
   if (streaming_) {
-    msg::Data d;
-    d.seq = seq_;
-    d.t_us = t0;
-    d.baseline_id = baseline_.id;
-    d.n = board_.n_channels;
-    d.flags = baseline_.valid ? wire::flags::kBaselineApplied : 0;
-    if (was_capturing) d.flags |= wire::flags::kCapturing;
-    for (uint8_t i = 0; i < d.n; ++i) {
-      d.raw[i] = raw_[i];
-      if (raw_[i] >= kSaturationThreshold) d.flags |= wire::flags::kSaturated;
+    bool sent = true;
+    if (output_ & wire::output::kData) sent = send_data(t0, was_capturing);
+    if ((output_ & wire::output::kAngles) && model_.ready()) {
+      msg::Angles a;  // the model steps on every frame, sent or not: its history stays whole
+      a.seq = seq_;
+      a.t_us = t0;
+      a.model_id = model_.model_id();
+      a.n = model_.outputs();
+      model_.step(raw_, baseline_.valid ? baseline_.mean : nullptr, a.centideg);
+      sent = send(a) && sent;
     }
-    if (pending_dropped_ > 0) d.flags |= wire::flags::kOverflow;
-    if (pending_overrun_) d.flags |= wire::flags::kScanOverrun;
-    d.dropped = pending_dropped_;
-    if (send(d)) {
+    if (sent) {
       ++stats_.frames_sent;
       pending_dropped_ = 0;
       pending_overrun_ = false;
@@ -243,6 +296,24 @@ void Device::scan_and_send(uint32_t missed) {
   }
   if (streaming_) ++seq_;  // scans for a capture while stopped are not stream slots: no false gaps
   if (capture_done) finish_capture();
+}
+
+bool Device::send_data(uint32_t t0, bool was_capturing) {
+  msg::Data d;
+  d.seq = seq_;
+  d.t_us = t0;
+  d.baseline_id = baseline_.id;
+  d.n = board_.n_channels;
+  d.flags = baseline_.valid ? wire::flags::kBaselineApplied : 0;
+  if (was_capturing) d.flags |= wire::flags::kCapturing;
+  for (uint8_t i = 0; i < d.n; ++i) {
+    d.raw[i] = raw_[i];
+    if (raw_[i] >= kSaturationThreshold) d.flags |= wire::flags::kSaturated;
+  }
+  if (pending_dropped_ > 0) d.flags |= wire::flags::kOverflow;
+  if (pending_overrun_) d.flags |= wire::flags::kScanOverrun;
+  d.dropped = pending_dropped_;
+  return send(d);
 }
 
 void Device::update_timer() {
@@ -304,6 +375,9 @@ void Device::send_info() {
   info.grid_cols = board_.grid_cols;
   info.n = board_.n_channels;
   for (uint8_t i = 0; i < info.n; ++i) info.sensors[i] = board_.sensors[i];
+  info.model_id = model_.model_id();
+  info.model_capacity = static_cast<uint32_t>(model_.capacity());
+  info.output = output_;
   send(info);
 }
 

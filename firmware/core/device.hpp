@@ -8,6 +8,7 @@
 #include "cobs.hpp"
 #include "hal.hpp"
 #include "messages.hpp"
+#include "model_slot.hpp"
 #include "version.hpp"
 
 namespace tf {
@@ -29,6 +30,9 @@ class Device {
   const msg::Baseline& baseline() const { return baseline_; }
   const uint16_t* last_raw() const { return raw_; }
   uint16_t max_rate_on_link() const;
+  uint8_t output() const { return output_; }
+  // The port attaches the model's memory (and any model compiled into flash) before begin().
+  ModelSlot& model() { return model_; }
 
  private:
   void handle(const msg::Command& c);
@@ -36,6 +40,7 @@ class Device {
   void handle_capture(const msg::CaptureBaseline& c);
   void finish_capture();
   void scan_and_send(uint32_t missed);
+  bool send_data(uint32_t t0, bool was_capturing);
   void update_timer();
   template <class Message>
   bool send(const Message& m);
@@ -43,6 +48,8 @@ class Device {
   void nak(uint8_t type, wire::NakCode code, uint32_t detail = 0);
   void log(wire::LogLevel level, const char* text);
   void send_info();
+  void handle_model(const msg::Command& c);
+  void reply(wire::MsgType type, const SlotResult& r);
 
   const BoardConfig& board_;
   Hal& hal_;
@@ -59,6 +66,8 @@ class Device {
   uint16_t rate_hz_;
   uint16_t settle_us_;
   uint8_t oversampling_;
+  uint8_t output_ = wire::output::kData;
+  ModelSlot model_;
 };
 
 }  // namespace tf

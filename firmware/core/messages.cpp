@@ -23,6 +23,20 @@ DecodeError decode_command(const uint8_t* payload, size_t len, Command& out) {
     case MsgType::kSetSettleUs:
       out.set_settle_us.settle_us = r.u16();
       break;
+    case MsgType::kModelBegin:
+      out.model_begin.total_bytes = r.u32();
+      break;
+    case MsgType::kModelChunk: {
+      out.model_chunk.offset = r.u32();
+      if (len < 1 + 4 + 1 || len > 1 + 4 + wire::kMaxModelChunk) return DecodeError::kBadLength;
+      out.model_chunk.len = static_cast<uint8_t>(len - 5);
+      for (uint8_t i = 0; i < out.model_chunk.len; ++i) out.model_chunk.data[i] = r.u8();
+      break;
+    }
+    case MsgType::kSetOutput:
+      out.set_output.output = r.u8();
+      break;
+    case MsgType::kModelCommit:
     case MsgType::kGetInfo:
     case MsgType::kStop:
     case MsgType::kGetBaseline:
@@ -72,6 +86,9 @@ void encode(const Info& m, ByteWriter& w) {
     w.u8(m.sensors[i].row);
     w.u8(m.sensors[i].col);
   }
+  w.u32(m.model_id);
+  w.u32(m.model_capacity);
+  w.u8(m.output);
 }
 
 void encode(const Baseline& m, ByteWriter& w) {
@@ -108,6 +125,15 @@ void encode(const Stats& m, ByteWriter& w) {
   const uint32_t fields[] = {m.frames_scanned, m.frames_sent,   m.frames_dropped,    m.scan_overruns,
                              m.rx_frames,      m.rx_crc_errors, m.rx_framing_errors, m.rx_rejected};
   for (uint32_t f : fields) w.u32(f);
+}
+
+void encode(const Angles& m, ByteWriter& w) {
+  w.u8(static_cast<uint8_t>(MsgType::kAngles));
+  w.u32(m.seq);
+  w.u32(m.t_us);
+  w.u32(m.model_id);
+  w.u8(m.n);
+  for (uint8_t i = 0; i < m.n && i < wire::kMaxAngles; ++i) w.u16(static_cast<uint16_t>(m.centideg[i]));
 }
 
 }  // namespace tf::msg

@@ -26,12 +26,27 @@ struct SetSettleUs {
   uint16_t settle_us = 0;
 };
 
+struct ModelBegin {
+  uint32_t total_bytes = 0;
+};
+struct ModelChunk {
+  uint32_t offset = 0;
+  uint8_t len = 0;
+  uint8_t data[wire::kMaxModelChunk] = {};
+};
+struct SetOutput {
+  uint8_t output = 0;
+};
+
 struct Command {
   wire::MsgType type{};
   Ping ping;
   Start start;
   CaptureBaseline capture_baseline;
   SetSettleUs set_settle_us;
+  ModelBegin model_begin;
+  ModelChunk model_chunk;
+  SetOutput set_output;
 };
 
 enum class DecodeError : uint8_t { kOk, kUnknownType, kBadLength };
@@ -65,6 +80,9 @@ struct Info {
   uint8_t grid_rows = 0, grid_cols = 0;
   uint8_t n = 0;
   SensorPlace sensors[kMaxChannels] = {};
+  uint32_t model_id = 0;        // 0: no model
+  uint32_t model_capacity = 0;  // bytes MODEL_BEGIN may announce (0: no upload on this port)
+  uint8_t output = wire::output::kData;
 };
 
 struct Baseline {
@@ -92,6 +110,14 @@ struct Log {
   char text[wire::kMaxLogText] = {};
 };
 
+struct Angles {
+  uint32_t seq = 0;
+  uint32_t t_us = 0;
+  uint32_t model_id = 0;
+  uint8_t n = 0;
+  int16_t centideg[wire::kMaxAngles] = {};
+};
+
 struct Stats {
   uint32_t frames_scanned = 0, frames_sent = 0, frames_dropped = 0, scan_overruns = 0;
   uint32_t rx_frames = 0, rx_crc_errors = 0, rx_framing_errors = 0, rx_rejected = 0;
@@ -105,10 +131,16 @@ void encode(const Ack& m, ByteWriter& w);
 void encode(const Nak& m, ByteWriter& w);
 void encode(const Log& m, ByteWriter& w);
 void encode(const Stats& m, ByteWriter& w);
+void encode(const Angles& m, ByteWriter& w);
 
 // Size of one encoded DATA frame on the wire (COBS and delimiter included) for n channels.
 constexpr size_t data_wire_size(size_t n) {
   const size_t payload = 1 + 4 + 4 + 1 + 2 + 2 + 1 + 2 * n + 2;
+  return payload + payload / 254 + 1 + 1;
+}
+
+constexpr size_t angles_wire_size(size_t n) {
+  const size_t payload = 1 + 4 + 4 + 4 + 1 + 2 * n + 2;
   return payload + payload / 254 + 1 + 1;
 }
 

@@ -6,7 +6,7 @@
 
 namespace tf::wire {
 
-constexpr uint8_t kProtocolVersion = 1;
+constexpr uint8_t kProtocolVersion = 2;
 constexpr size_t kMaxChannels = 28;
 constexpr size_t kMaxPayload = 250;                                  // type + body + crc, before COBS
 constexpr size_t kMaxEncoded = kMaxPayload + kMaxPayload / 254 + 1;  // COBS, without delimiter
@@ -23,6 +23,10 @@ enum class MsgType : uint8_t {
   kSetSettleUs = 0x08,
   kGetStats = 0x09,
   kResetStats = 0x0A,
+  kModelBegin = 0x0B,
+  kModelChunk = 0x0C,
+  kModelCommit = 0x0D,
+  kSetOutput = 0x0E,
   kData = 0x81,
   kInfo = 0x82,
   kBaseline = 0x83,
@@ -30,6 +34,7 @@ enum class MsgType : uint8_t {
   kNak = 0x85,
   kLog = 0x86,
   kStats = 0x87,
+  kAngles = 0x88,
 };
 
 enum class NakCode : uint8_t {
@@ -43,7 +48,20 @@ enum class NakCode : uint8_t {
   kFrameTooLong = 8,
   kStorageFailed = 9,
   kBadFraming = 10,
+  kModelTooLarge = 11,  // detail = bytes the band can take
+  kModelRejected = 12,  // detail = the blob check that failed (model_blob.hpp BlobError)
+  kModelMismatch = 13,  // detail = reason << 24 | value: 1 grid (rows << 8 | cols), 2 rate (Hz), 3 memory
+  kNoModel = 14,        // angles asked for, no model loaded
 };
+
+// SET_OUTPUT bits: what a streaming band sends each frame.
+namespace output {
+constexpr uint8_t kData = 1u << 0;
+constexpr uint8_t kAngles = 1u << 1;
+}  // namespace output
+
+constexpr size_t kMaxModelChunk = 240;  // MODEL_CHUNK data bytes
+constexpr size_t kMaxAngles = 16;
 
 namespace flags {
 constexpr uint8_t kOverflow = 1u << 0;

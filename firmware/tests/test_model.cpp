@@ -69,7 +69,7 @@ TEST_CASE("a model blob parses in place, and its step looks back exactly (kernel
   CHECK(view.shape.model_id == 0xC0FFEE01u);
   CHECK(view.shape.rate_mhz == 40000u);
   CHECK(view.w.in_scale == reinterpret_cast<const float*>(blob.bytes + tf::model::kHeaderBytes));  // no copy
-  float arena[64];
+  float arena[128];
   tf::model::TcnStepper step;
   CHECK_FALSE(step.bind(view, arena, tf::model::arena_floats(view.shape) - 1));
   REQUIRE(step.bind(view, arena, sizeof(arena) / sizeof(arena[0])));

@@ -21,17 +21,19 @@ def cpp_enums() -> dict[str, dict[str, int]]:
         out[m.group(1)] = {snake(name): int(v, 0) for name, v in members}
     flags = HPP[HPP.index("namespace flags") : HPP.index("}  // namespace flags")]
     out["Flag"] = {snake(n): 1 << int(b) for n, b in re.findall(r"k(\w+) = 1u << (\d+);", flags)}
+    output = HPP[HPP.index("namespace output") : HPP.index("}  // namespace output")]
+    out["Output"] = {snake(n): 1 << int(b) for n, b in re.findall(r"k(\w+) = 1u << (\d+);", output)}
     return out
 
 
 def cpp_constants() -> dict[str, int]:
-    top = re.sub(r"namespace flags \{.*?\}  // namespace flags", "", HPP, flags=re.S)
+    top = re.sub(r"namespace (flags|output) \{.*?\}  // namespace (flags|output)", "", HPP, flags=re.S)
     return {snake(n): int(v, 0) for n, v in re.findall(r"constexpr \w+ k(\w+) = (0x[0-9A-Fa-f]+|\d+);", top)}
 
 
 def test_every_enum_matches_both_ways():
     enums = cpp_enums()
-    assert {"MsgType", "NakCode", "DeviceKind", "LinkKind", "LogLevel", "Flag"} <= set(enums)
+    assert {"MsgType", "NakCode", "DeviceKind", "LinkKind", "LogLevel", "Flag", "Output"} <= set(enums)
     for name, members in enums.items():
         py = getattr(wire, name)
         assert {m.name: m.value for m in py} == members, name

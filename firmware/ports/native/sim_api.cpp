@@ -6,10 +6,19 @@
 #include "native_hal.hpp"
 
 namespace {
+// The band's model memory as a Teensy 4.1 port would set it aside: the upload area and the step's arena.
+constexpr size_t kModelArea = 1u << 20, kModelArena = 16384;
+
 struct SimDevice {
-  explicit SimDevice(const tf::BoardConfig& b) : hal(b), dev(b, hal, tf::kFirmwareVersion) {}
+  explicit SimDevice(const tf::BoardConfig& b) : hal(b), dev(b, hal, tf::kFirmwareVersion) {
+    if (b.kind == tf::wire::DeviceKind::kBand) {
+      dev.model().attach(reinterpret_cast<uint8_t*>(model_area), sizeof(model_area), arena, kModelArena);
+    }
+  }
   tf::native::NativeHal hal;
   tf::Device dev;
+  float model_area[kModelArea / sizeof(float)] = {};  // floats, so the blob starts 4-byte aligned
+  float arena[kModelArena] = {};
 };
 }  // namespace
 

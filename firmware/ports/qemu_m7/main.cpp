@@ -12,6 +12,9 @@ extern "C" uint32_t stack_size_bytes();
 namespace {
 tf::qemu::QemuHal hal;
 tf::Device device(tf::band_board(), hal, tf::kFirmwareVersion);
+// the model's upload area and the step's arena (RAM is 4 MB here)
+alignas(8) uint8_t model_area[1u << 20];
+float model_arena[16384];
 
 void log_stack() {
   tf::msg::Log l;
@@ -31,6 +34,7 @@ extern "C" void SysTick_Handler() { hal.on_systick(); }
 
 int main() {
   hal.begin();
+  device.model().attach(model_area, sizeof(model_area), model_arena, sizeof(model_arena) / sizeof(float));
   device.begin();
   uint32_t last_log = hal.micros();
   for (;;) {

@@ -13,11 +13,21 @@ const tf::BoardConfig& board = tf::band_board();
 tf::teensy::TeensyHal hal(board);
 tf::Device device(board, hal, tf::kFirmwareVersion);
 
+#if !defined(TELEFMG_GLOVE)
+// The model's upload area in RAM2 (OCRAM, 512 KB; the USB and serial buffers take the rest) and the
+// step's arena in the fast DTCM. A float32 model over 384 KB is refused with MODEL_TOO_LARGE.
+DMAMEM alignas(8) uint8_t model_area[384u * 1024u];
+float model_arena[16384];
+#endif
+
 void on_rx(const uint8_t* data, size_t len, void*) { device.on_rx(data, len); }
 }  // namespace
 
 void setup() {
   hal.begin();
+#if !defined(TELEFMG_GLOVE)
+  device.model().attach(model_area, sizeof(model_area), model_arena, sizeof(model_arena) / sizeof(float));
+#endif
   device.begin();
 }
 

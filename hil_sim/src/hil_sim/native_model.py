@@ -8,14 +8,11 @@ import ctypes
 import numpy as np
 
 from telefmg.errors import ErrorCode, TeleFMGError
-from telefmg.protocol.model_blob import BlobError, parse_blob
+from telefmg.protocol.model_blob import BLOB_ERRORS, BlobError, parse_blob
 
 from .native import _load
 
 __all__ = ["NativeModel", "BLOB_ERRORS"]
-
-# firmware/core/model_blob.hpp BlobError, in order
-BLOB_ERRORS = ("ok", "too_short", "bad_magic", "bad_version", "bad_crc", "misaligned", "bad_shape")
 
 
 def _lib():

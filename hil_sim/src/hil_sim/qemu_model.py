@@ -43,6 +43,9 @@ def run_on_m7(image: str | Path, blob: bytes, frames: np.ndarray, timeout_s: flo
         if r.returncode != 0:
             raise TeleFMGError(ErrorCode.SIM_UNAVAILABLE, f"the M7 model image failed: {r.stdout.strip()} {r.stderr}")
         angles = np.fromfile(d / "angles.f32", "<f4")
-    loop = int(re.search(r"known loop: (\d+)", r.stdout).group(1))
-    mean, least, most = (int(x) for x in re.search(r"mean (\d+), min (\d+), max (\d+)", r.stdout).groups())
-    return M7Run(angles.reshape(len(frames), -1), mean, least, most, loop)
+    loop = re.search(r"known loop: (\d+)", r.stdout)
+    steps = re.search(r"mean (\d+), min (\d+), max (\d+)", r.stdout)
+    if loop is None or steps is None:
+        raise TeleFMGError(ErrorCode.SIM_UNAVAILABLE, f"the M7 model image printed no counts: {r.stdout.strip()}")
+    mean, least, most = (int(x) for x in steps.groups())
+    return M7Run(angles.reshape(len(frames), -1), mean, least, most, int(loop.group(1)))

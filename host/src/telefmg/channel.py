@@ -28,7 +28,12 @@ RETRIES = 3
 
 
 def nak_reason(m: Message) -> str:
+    from .on_device import model_nak_reason
+
     code, detail, cmd = m["code"], m["detail"], m["cmd_type"]
+    model = model_nak_reason(code, detail)
+    if model is not None:
+        return model
     if code == NakCode.RATE_EXCEEDS_LINK:
         return f"rate exceeds the link's budget; the highest rate that fits is {detail} Hz"
     if code == NakCode.BASELINE_MOVED:
@@ -43,6 +48,10 @@ def nak_reason(m: Message) -> str:
             return f"the rate must be 1..{detail} Hz" if detail else "that oversampling is not supported"
         if cmd == MsgType.SET_SETTLE_US:
             return f"the settle time must be at most {detail} us"
+        if cmd in (MsgType.MODEL_CHUNK, MsgType.MODEL_COMMIT):
+            return f"the upload is out of step: the band holds {detail} bytes; upload the model again"
+        if cmd == MsgType.SET_OUTPUT:
+            return f"unknown output bits (known: {detail})"
         return f"value out of range (limit {detail})"
     try:
         return NakCode(code).name.lower()
@@ -69,6 +78,10 @@ class CommandChannel:
         self.pump: Callable[[], None] | None = None  # set while nobody else reads the link
         self.reader_error: Callable[[], TeleFMGError | None] = lambda: None  # why no reply can come
         self._lock = threading.Lock()
+
+    def exclusive(self) -> threading.Lock:
+        """Hold while sending several commands and collecting their replies yourself (send + wait)."""
+        return self._lock
 
     def deliver(self, m: Message) -> None:
         self._replies.put(m)

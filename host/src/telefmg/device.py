@@ -15,7 +15,8 @@ from .errors import ErrorCode, TeleFMGError
 from .frames import Frames
 from .info import RELAXED_FRAMES, RELAXED_MAX_SPREAD, Baseline, DeviceInfo, HostStats
 from .link import Link, PortLost
-from .protocol import SUPPORTED_PROTOCOL_VERSIONS, DeviceKind, MsgType
+from .on_device import AngleFrames, AngleStream, upload_blob
+from .protocol import SUPPORTED_PROTOCOL_VERSIONS, DeviceKind, MsgType, Output
 from .reader import Listener, StreamReader
 
 __all__ = ["Device", "Band", "Glove", "open", "handshake"]
@@ -144,6 +145,31 @@ class Device:
 
     def reset_stats(self) -> None:
         self.channel.request(MsgType.RESET_STATS)
+
+    # ---- the band's own model ----
+    def upload_model(self, blob: bytes, progress=None) -> int:
+        """Send a model blob (telefmg export --on-device) and commit it; returns its model id. The band
+        keeps streaming meanwhile. TeleFMGError(NAK) names a refusal: too large, damaged, wrong grid or rate."""
+        model_id = upload_blob(self.channel, blob, progress)
+        self._refresh_info()
+        return model_id
+
+    def set_output(self, *, data: bool = True, angles: bool = False) -> None:
+        """What a stream carries from the next START: DATA frames, the band's ANGLES, or both."""
+        bits = (Output.DATA if data else 0) | (Output.ANGLES if angles else 0)
+        self.channel.request(MsgType.SET_OUTPUT, {"output": int(bits)})
+        self._refresh_info()
+
+    def read_angles(self, n: int, timeout: float | None = None) -> AngleFrames:
+        """Block until n ANGLES frames arrived (or timeout); up to n, oldest first, in degrees."""
+        return self._reader.angles.read(n, timeout, self.raise_if_failed)
+
+    @property
+    def angle_stream(self) -> AngleStream:
+        return self._reader.angles
+
+    def _refresh_info(self) -> None:
+        self._reader.info = DeviceInfo.from_message(self.channel.request(MsgType.GET_INFO, reply=MsgType.INFO))
 
     # ---- frames ----
     def _ring(self):

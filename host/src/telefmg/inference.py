@@ -9,6 +9,7 @@ from pathlib import Path
 import numpy as np
 
 from .errors import ErrorCode, TeleFMGError
+from .protocol.wire import DATA_COMPATIBLE_VERSIONS
 
 __all__ = [
     "load_model",
@@ -108,7 +109,10 @@ def check_against_device(meta: dict, info, rate_hz: float | None = None) -> None
     model_order = [(s["row"], s["col"]) for s in meta["sensor_order"]]
     if dev_order != model_order:
         problems.append("sensor order differs from the device's sensor map")
-    if meta.get("protocol_version") != info.protocol_version:
+    if (
+        meta.get("protocol_version") not in DATA_COMPATIBLE_VERSIONS
+        or info.protocol_version not in DATA_COMPATIBLE_VERSIONS
+    ):
         problems.append(f"protocol v{meta.get('protocol_version')} vs device v{info.protocol_version}")
     if rate_hz is not None and abs(float(meta["sample_rate_hz"]) - rate_hz) > 1e-6:
         problems.append(f"trained at {meta['sample_rate_hz']:g} Hz, streaming at {rate_hz:g} Hz")

@@ -47,6 +47,9 @@ class DeviceInfo:
     grid_cols: int
     n: int
     sensors: tuple[SensorPosition, ...]
+    model_id: int = 0  # the band's own model (0: none; protocol v2)
+    model_capacity: int = 0  # bytes of model it can take over the wire (0: none)
+    output: int = 1  # Output bits: what it sends each frame
 
     @classmethod
     def from_message(cls, m: Message) -> DeviceInfo:

@@ -14,6 +14,7 @@ from .errors import ErrorCode, TeleFMGError
 from .frames import FrameRing, Frames
 from .info import Baseline, DeviceInfo, HostStats
 from .link import Link, PortLost
+from .on_device import AngleStream
 from .protocol import Message, MsgType
 
 __all__ = ["StreamReader"]
@@ -44,6 +45,7 @@ class StreamReader:
         self.assembler.add_baseline(baseline)
         self.ring = FrameRing(max(1024, int(buffer_s * 1000)), info.n, info.grid_shape) if buffer_s > 0 else None
         self.listeners: list[Listener] = []
+        self.angles = AngleStream()  # the band's own model's output, when it sends ANGLES
         self.logs: list[str] = []
         self.error: TeleFMGError | None = None
         self.connected = True
@@ -70,7 +72,10 @@ class StreamReader:
         self.stats.crc_errors += d.corrupt
         self.stats.resyncs += d.corrupt
         for m in d.messages:
-            self._dispatch(m)
+            if m.type == MsgType.ANGLES:
+                self.angles.push(m, t_arrival)
+            else:
+                self._dispatch(m)
         if len(d.batch):
             frames, missing = self.assembler.build(d.batch, t_arrival)
             self.last_frame_t = float(frames.t_host[-1])

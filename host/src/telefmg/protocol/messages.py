@@ -7,7 +7,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from .framing import frame, unframe
-from .wire import MAX_CHANNELS, MAX_LOG_TEXT, MsgType
+from .wire import MAX_ANGLES, MAX_CHANNELS, MAX_LOG_TEXT, MAX_MODEL_CHUNK, MsgType
 
 __all__ = ["LAYOUTS", "Message", "encode", "decode", "encode_frame", "decode_frame", "ProtocolError", "field_offsets"]
 
@@ -29,6 +29,10 @@ LAYOUTS: dict[MsgType, list[tuple[str, str]]] = {
     MsgType.SET_SETTLE_US: [("settle_us", "H")],
     MsgType.GET_STATS: [],
     MsgType.RESET_STATS: [],
+    MsgType.MODEL_BEGIN: [("total_bytes", "I")],
+    MsgType.MODEL_CHUNK: [("offset", "I"), ("data", "bytes")],
+    MsgType.MODEL_COMMIT: [],
+    MsgType.SET_OUTPUT: [("output", "B")],
     MsgType.DATA: [
         ("seq", "I"),
         ("t_us", "I"),
@@ -57,11 +61,15 @@ LAYOUTS: dict[MsgType, list[tuple[str, str]]] = {
         ("grid_cols", "B"),
         ("n", "B"),
         ("sensors", "sensors[n]"),
+        ("model_id", "I"),
+        ("model_capacity", "I"),
+        ("output", "B"),
     ],
     MsgType.BASELINE: [("id", "H"), ("frames", "H"), ("valid", "B"), ("n", "B"), ("mean", "H[n]"), ("spread", "H[n]")],
     MsgType.ACK: [("cmd_type", "B"), ("value", "I")],
     MsgType.NAK: [("cmd_type", "B"), ("code", "B"), ("detail", "I")],
     MsgType.LOG: [("level", "B"), ("text", "text")],
+    MsgType.ANGLES: [("seq", "I"), ("t_us", "I"), ("model_id", "I"), ("n", "B"), ("centideg", "h[n]")],
     MsgType.STATS: [
         (name, "I")
         for name in (
@@ -85,7 +93,7 @@ def field_offsets(msg_type: MsgType) -> dict[str, tuple[int, str]]:
     out, pos = {}, 1
     for name, code in LAYOUTS[msg_type]:
         out[name] = (pos, code)
-        if code in ("H[n]", "sensors[n]", "text"):
+        if code in ("H[n]", "h[n]", "sensors[n]", "text", "bytes"):
             break
         pos += struct.calcsize("<" + code)
     return out
@@ -107,10 +115,14 @@ def encode(msg_type: MsgType | int, fields: dict[str, Any] | None = None) -> byt
     out = bytearray([msg_type])
     for name, code in LAYOUTS[msg_type]:
         value = fields[name]
-        if code == "H[n]":
+        if code in ("H[n]", "h[n]"):
             if len(value) != fields["n"]:
                 raise ProtocolError(f"{name} has {len(value)} values but n = {fields['n']}")
-            out += struct.pack(f"<{len(value)}H", *value)
+            out += struct.pack(f"<{len(value)}{code[0]}", *value)
+        elif code == "bytes":
+            if not 0 < len(value) <= MAX_MODEL_CHUNK:
+                raise ProtocolError(f"{name} has {len(value)} bytes (1 to {MAX_MODEL_CHUNK})")
+            out += bytes(value)
         elif code == "sensors[n]":
             for s in value:
                 out += bytes(s[k] for k in SENSOR_KEYS)
@@ -133,12 +145,18 @@ def decode(payload: bytes) -> Message:
     fields: dict[str, Any] = {}
     try:
         for name, code in LAYOUTS[msg_type]:
-            if code == "H[n]":
+            if code in ("H[n]", "h[n]"):
                 n = fields["n"]
-                if n > MAX_CHANNELS:
-                    raise ProtocolError(f"n = {n} exceeds {MAX_CHANNELS} channels")
-                fields[name] = list(struct.unpack_from(f"<{n}H", body, pos))
+                limit = MAX_CHANNELS if code == "H[n]" else MAX_ANGLES
+                if n > limit:
+                    raise ProtocolError(f"n = {n} exceeds {limit}")
+                fields[name] = list(struct.unpack_from(f"<{n}{code[0]}", body, pos))
                 pos += 2 * n
+            elif code == "bytes":
+                fields[name] = list(body[pos:])  # a list like every other array field
+                if not 0 < len(fields[name]) <= MAX_MODEL_CHUNK:
+                    raise ProtocolError(f"{msg_type.name} carries {len(fields[name])} bytes (1 to {MAX_MODEL_CHUNK})")
+                pos = len(body)
             elif code == "sensors[n]":
                 n = fields["n"]
                 if n > MAX_CHANNELS:

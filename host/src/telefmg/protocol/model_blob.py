@@ -10,7 +10,17 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-__all__ = ["MAGIC", "VERSION", "HEADER_BYTES", "BlobError", "BlobShape", "pack_blob", "parse_blob", "payload_layout"]
+__all__ = [
+    "MAGIC",
+    "VERSION",
+    "HEADER_BYTES",
+    "BLOB_ERRORS",
+    "BlobError",
+    "BlobShape",
+    "pack_blob",
+    "parse_blob",
+    "payload_layout",
+]
 
 MAGIC = b"FMGM"
 VERSION = 1
@@ -18,6 +28,8 @@ HEADER_BYTES = 64
 _HEAD = struct.Struct("<4sHHIIIBBBBHBB8sBB26x")  # 64 bytes
 assert _HEAD.size == HEADER_BYTES
 
+# firmware/core/model_blob.hpp BlobError, in order (a NAK MODEL_REJECTED's detail)
+BLOB_ERRORS = ("ok", "too_short", "bad_magic", "bad_version", "bad_crc", "misaligned", "bad_shape")
 LIMITS = {"inputs": 64, "dilations": 8, "outputs": 16, "conv_channels": 32, "tcn_channels": 256, "kernel": 16}
 
 
@@ -67,7 +79,7 @@ def payload_layout(s: BlobShape) -> list[tuple[str, tuple[int, ...]]]:
     """The payload's arrays in order, each float32 little-endian, C order."""
     c, cc, n = s.conv_channels, s.tcn_channels, s.inputs
     rows = s.rows + s.gap_rows
-    layout = [("in_scale", (n,)), ("in_offset", (n,))]
+    layout: list[tuple[str, tuple[int, ...]]] = [("in_scale", (n,)), ("in_offset", (n,))]
     for i in range(3):
         layout += [(f"conv{i + 1}.weight", (c, 1 if i == 0 else c, 3, 3)), (f"conv{i + 1}.bias", (c,))]
     layout += [("proj.weight", (cc, c * rows * s.cols)), ("proj.bias", (cc,))]

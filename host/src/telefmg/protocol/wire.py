@@ -20,10 +20,18 @@ __all__ = [
     "ADC_MAX",
     "LINK_BUDGET_PERCENT",
     "SUPPORTED_PROTOCOL_VERSIONS",
+    "DATA_COMPATIBLE_VERSIONS",
+    "Output",
+    "MAX_MODEL_CHUNK",
+    "MAX_ANGLES",
 ]
 
-PROTOCOL_VERSION = 1
-SUPPORTED_PROTOCOL_VERSIONS = (1,)
+PROTOCOL_VERSION = 2
+SUPPORTED_PROTOCOL_VERSIONS = (2,)
+# Versions whose DATA frames read the same: a model recorded or trained against any of them fits.
+DATA_COMPATIBLE_VERSIONS = (1, 2)
+MAX_MODEL_CHUNK = 240
+MAX_ANGLES = 16
 MAX_CHANNELS = 28
 MAX_PAYLOAD = 250
 MAX_LOG_TEXT = 200
@@ -43,6 +51,10 @@ class MsgType(IntEnum):
     SET_SETTLE_US = 0x08
     GET_STATS = 0x09
     RESET_STATS = 0x0A
+    MODEL_BEGIN = 0x0B
+    MODEL_CHUNK = 0x0C
+    MODEL_COMMIT = 0x0D
+    SET_OUTPUT = 0x0E
     DATA = 0x81
     INFO = 0x82
     BASELINE = 0x83
@@ -50,6 +62,7 @@ class MsgType(IntEnum):
     NAK = 0x85
     LOG = 0x86
     STATS = 0x87
+    ANGLES = 0x88
 
 
 class NakCode(IntEnum):
@@ -63,6 +76,17 @@ class NakCode(IntEnum):
     FRAME_TOO_LONG = 8
     STORAGE_FAILED = 9
     BAD_FRAMING = 10
+    MODEL_TOO_LARGE = 11
+    MODEL_REJECTED = 12
+    MODEL_MISMATCH = 13
+    NO_MODEL = 14
+
+
+class Output(IntFlag):
+    """SET_OUTPUT bits: what a streaming band sends each frame."""
+
+    DATA = 1 << 0
+    ANGLES = 1 << 1
 
 
 class Flag(IntFlag):

@@ -1,0 +1,132 @@
+"""The band runs the TCN itself (the emulator runs the same core): a blob uploaded over the wire,
+committed, named in INFO, its ANGLES beside DATA equal to the host's ONNX step model, and every
+refusal named while the band keeps streaming."""
+
+import struct
+import zlib
+from importlib import resources
+
+import numpy as np
+import pytest
+
+import telefmg
+from hil_sim.runner import SimConfig, Simulator
+from model_export.device_blob import blob_from_step_onnx
+from telefmg.errors import TeleFMGError
+from telefmg.inference import make_runner
+from telefmg.protocol import MsgType, NakCode, encode_frame
+
+pytestmark = pytest.mark.emulator
+
+STEP_ONNX = resources.files("telefmg") / "assets" / "tcn_demo.step.onnx"
+
+
+@pytest.fixture(scope="module")
+def blob():
+    return blob_from_step_onnx(STEP_ONNX)
+
+
+def with_rate(blob: bytes, hz: int) -> bytes:
+    """The same weights labelled for another rate (for link tests: what is sent, not what it means)."""
+    b = bytearray(blob)
+    b[16:20] = struct.pack("<I", hz * 1000)
+    b[-4:] = struct.pack("<I", zlib.crc32(bytes(b[:-4])))
+    return bytes(b)
+
+
+def test_an_uploaded_model_streams_angles_equal_to_the_onnx_step_model(blob):
+    with Simulator(SimConfig(seed=4, glove=False)) as sim, telefmg.open(sim.port("band"), timeout=3) as band:
+        assert band.info.model_id == 0 and band.info.model_capacity >= len(blob)
+        with pytest.raises(TeleFMGError, match="no model"):
+            band.set_output(data=True, angles=True)
+        model_id = band.upload_model(blob)
+        assert model_id == int.from_bytes(blob[12:16], "little") == band.info.model_id
+        band.set_output(data=True, angles=True)
+        band.start(40)
+        frames = band.read(400, timeout=20)
+        angles = band.read_angles(10**6, timeout=0.5)
+        band.stop()
+    both = np.intersect1d(frames.seq, angles.seq)
+    assert len(both) >= 380 and (angles.model_id == model_id).all()
+    # the host's step model over the same calibrated frames, from the stream's first frame
+    first = int(min(frames.seq.min(), angles.seq.min()))
+    assert frames.seq[0] == first  # the host saw the stream from its start, as the band's model did
+    runner = make_runner(STEP_ONNX)
+    host = np.array([runner.step(f) for f in frames.calibrated])
+    mine = angles.angles[np.isin(angles.seq, both)]
+    theirs = host[np.isin(frames.seq, both)]
+    assert np.abs(mine - theirs).max() <= 0.006  # hundredths of a degree on the wire
+
+
+def _nak(band, msg_type, fields=None) -> dict:
+    try:
+        band.channel.request(msg_type, fields)
+    except TeleFMGError as e:
+        return dict(e.nak.fields)
+    raise AssertionError(f"{msg_type.name} was accepted")
+
+
+def test_every_refusal_is_named_and_the_band_keeps_streaming(blob):
+    with Simulator(SimConfig(seed=5, glove=False)) as sim, telefmg.open(sim.port("band"), timeout=3) as band:
+        band.start(40)
+        before = band.read(40, timeout=5)
+        # a chunk damaged on the line: the frame's CRC catches it, the band asks for nothing, the host resends
+        band.channel.request(MsgType.MODEL_BEGIN, {"total_bytes": len(blob)})
+        good = encode_frame(MsgType.MODEL_CHUNK, {"offset": 0, "data": blob[:240]})
+        bad = bytearray(good)
+        bad[20] ^= 0x40
+        band.link.write(bytes(bad))
+        assert band.channel.request(MsgType.MODEL_CHUNK, {"offset": 0, "data": blob[:240]})["value"] == 240
+        # out of order
+        nak = _nak(band, MsgType.MODEL_CHUNK, {"offset": 4800, "data": blob[4800:5040]})
+        assert nak["code"] == NakCode.OUT_OF_RANGE and nak["detail"] == 240
+        # a blob damaged before it was sent: the band's CRC-32 check refuses it at commit
+        damaged = bytearray(blob)
+        damaged[5000] ^= 1
+        with pytest.raises(TeleFMGError, match="bad_crc"):
+            band.upload_model(bytes(damaged))
+        # too large for the upload area
+        nak = _nak(band, MsgType.MODEL_BEGIN, {"total_bytes": band.info.model_capacity + 1})
+        assert nak["code"] == NakCode.MODEL_TOO_LARGE and nak["detail"] == band.info.model_capacity
+        # a model for another grid
+        from hil_sim.native_model import NativeModel  # noqa: F401 (the core built: make native)
+
+        grid64 = _grid64_blob()
+        with pytest.raises(TeleFMGError, match="8x8 grid"):
+            band.upload_model(grid64)
+        assert band.info.model_id == 0
+        # a good one, then a stream at a rate it was not trained for
+        band.upload_model(blob)
+        band.stop()
+        band.set_output(data=False, angles=True)
+        with pytest.raises(TeleFMGError, match="runs at 40 Hz"):
+            band.start(50)
+        band.set_output(data=True, angles=False)
+        band.start(40)
+        after = band.read(40, timeout=5)
+        stats = band.device_stats()
+    assert len(before) == 40 and len(after) == 40
+    assert band.stats.frames_lost == 0 and stats["frames_dropped"] == 0
+
+
+def _grid64_blob() -> bytes:
+    from telefmg.protocol.model_blob import BlobShape, pack_blob, payload_layout
+
+    shape = BlobShape(8, 8, 0, 2, 8, 3, (1,), 10, 40.0)
+    rng = np.random.default_rng(0)
+    return pack_blob(shape, {n: rng.normal(0, 0.1, d) for n, d in payload_layout(shape)})
+
+
+def test_bluetooth_carries_angles_at_over_200_hz_without_a_drop(blob):
+    with Simulator(SimConfig(seed=6, faults="throttle=bt", glove=False)) as sim:
+        with telefmg.open(sim.port("band"), timeout=3) as band:
+            assert band.info.rate_link_max == 138  # DATA: 75 bytes a frame
+            band.upload_model(with_rate(blob, 250))
+            band.set_output(data=False, angles=True)
+            assert band.info.rate_link_max == 272  # ANGLES: 38 bytes a frame
+            band.start(250)
+            angles = band.read_angles(750, timeout=10)
+            stats = band.device_stats()
+    assert len(angles) == 750 and band.angle_stream.lost == 0 and stats["frames_dropped"] == 0
+    rate = (len(angles) - 1) / ((int(angles.t_device_us[-1]) - int(angles.t_device_us[0])) / 1e6)
+    assert abs(rate - 250) < 1
