@@ -33,6 +33,7 @@ class Device {
   uint8_t output() const { return output_; }
   // The port attaches the model's memory (and any model compiled into flash) before begin().
   ModelSlot& model() { return model_; }
+  const BoardConfig& board() const { return board_; }
 
  private:
   void handle(const msg::Command& c);

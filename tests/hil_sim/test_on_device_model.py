@@ -130,3 +130,22 @@ def test_bluetooth_carries_angles_at_over_200_hz_without_a_drop(blob):
     assert len(angles) == 750 and band.angle_stream.lost == 0 and stats["frames_dropped"] == 0
     rate = (len(angles) - 1) / ((int(angles.t_device_us[-1]) - int(angles.t_device_us[0])) / 1e6)
     assert abs(rate - 250) < 1
+
+
+def test_infer_on_device_prints_the_bands_own_angles_from_a_model_in_its_flash(blob, tmp_path):
+    import json
+    import subprocess
+    import sys
+
+    path = tmp_path / "demo.fmgm"
+    path.write_bytes(blob)
+    cmd = [sys.executable, "-m", "telefmg.cli", "infer", "--on-device", "--baseline-frames", "0", "--count", "80"]
+    r = subprocess.run(cmd + ["--format", "jsonl", "--port", f"sim://?model={path}"], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    rows = [json.loads(line) for line in r.stdout.splitlines()]
+    assert len(rows) == 80 and all(row["on_device"] for row in rows)
+    assert [row["seq"] for row in rows] == list(range(80))
+    assert json.loads(r.stderr.strip().splitlines()[-1]) == {"on_device": True, "frames_lost": 0}
+    # no model in the band: said, with the way to give it one
+    r = subprocess.run(cmd + ["--port", "sim://"], capture_output=True, text=True)
+    assert r.returncode == 2 and "upload-model" in r.stderr and "Traceback" not in r.stderr

@@ -1,6 +1,7 @@
 // C ABI over one simulated device (core + NativeHal), loaded by hil_sim with ctypes.
 #include <cstring>
 #include <new>
+#include <vector>
 
 #include "../../core/device.hpp"
 #include "native_hal.hpp"
@@ -19,6 +20,7 @@ struct SimDevice {
   tf::Device dev;
   float model_area[kModelArea / sizeof(float)] = {};  // floats, so the blob starts 4-byte aligned
   float arena[kModelArena] = {};
+  std::vector<float> flash_model;  // a model "compiled in" (sim://?model=), as make teensy MODEL= would
 };
 }  // namespace
 
@@ -32,6 +34,15 @@ void* tf_sim_create(int kind) {
 void tf_sim_destroy(void* h) { delete static_cast<SimDevice*>(h); }
 
 void tf_sim_begin(void* h) { static_cast<SimDevice*>(h)->dev.begin(); }
+
+// Returns 0, or the NAK the band would give for it: code << 24 | low 24 bits of the detail.
+uint32_t tf_sim_use_flash_model(void* h, const uint8_t* data, size_t len) {
+  auto& s = *static_cast<SimDevice*>(h);
+  s.flash_model.assign(len / sizeof(float) + 1, 0.0f);
+  std::memcpy(s.flash_model.data(), data, len);
+  const auto r = s.dev.model().use_builtin(reinterpret_cast<const uint8_t*>(s.flash_model.data()), len, s.dev.board());
+  return r.ok ? 0u : static_cast<uint32_t>(r.code) << 24 | (r.value & 0xFFFFFFu);
+}
 
 int tf_sim_load_storage(void* h, const uint8_t* data, size_t len) {
   return static_cast<SimDevice*>(h)->hal.load_storage(data, len) ? 0 : -1;

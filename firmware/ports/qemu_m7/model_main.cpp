@@ -74,7 +74,8 @@ int main() {
   uint32_t steps = 0, most = 0, least = 0xFFFFFFFFu;
   uint64_t total = 0;
   for (;;) {
-    const size_t got = tf::qemu::semihost_read(frames, g_frames, kChunk * n_in * sizeof(float)) / (n_in * sizeof(float));
+    const size_t got =
+        tf::qemu::semihost_read(frames, g_frames, kChunk * n_in * sizeof(float)) / (n_in * sizeof(float));
     if (got == 0) break;
     for (size_t i = 0; i < got; ++i) {
       const uint32_t start = ticks_now();

@@ -16,7 +16,7 @@ inline uint32_t semihost_call(uint32_t op, const void* args) {
 
 [[noreturn]] inline void semihost_exit(int code) {
   const uint32_t block[2] = {0x20026u, static_cast<uint32_t>(code)};  // ADP_Stopped_ApplicationExit
-  semihost_call(0x20, block);                                        // SYS_EXIT_EXTENDED
+  semihost_call(0x20, block);                                         // SYS_EXIT_EXTENDED
   for (;;) {
   }
 }

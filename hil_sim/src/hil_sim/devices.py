@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from telefmg.errors import ErrorCode, TeleFMGError
+
 from .faults import BT_BYTES_PER_S, FaultConfig, FaultInjector
 from .hand_state import Motion
 from .native import NativeDevice
@@ -28,8 +30,10 @@ class VirtualDevice:
         faults: FaultConfig,
         seed: int = 0,
         tx_capacity: int = 4096,
+        flash_model: bytes = b"",
     ) -> None:
         self.kind, self.physics, self.scenario, self.endpoint = kind, physics, scenario, endpoint
+        self.flash_model = flash_model  # a model blob "in flash": survives a power cycle, like the firmware
         self.faults_cfg = faults
         self.injector = FaultInjector(faults, seed + kind)
         self.tx_capacity = tx_capacity
@@ -47,6 +51,15 @@ class VirtualDevice:
 
     def _boot(self, storage: bytes) -> NativeDevice:
         dev = NativeDevice(self.kind, storage)
+        if self.flash_model:
+            refused = dev.use_flash_model(self.flash_model)
+            if refused:
+                from telefmg.on_device import model_nak_reason
+
+                raise TeleFMGError(
+                    ErrorCode.BAD_ARGUMENT,
+                    f"sim:// model refused by the band: {model_nak_reason(refused >> 24, refused & 0xFFFFFF)}",
+                )
         dev.set_tx_capacity(BT_TX_SPACE if self.faults_cfg.throttle_bt else self.tx_capacity)
         if self.faults_cfg.throttle_bt:
             dev.set_link(2, BT_BYTES_PER_S)

@@ -41,6 +41,7 @@ def _load():
         "tf_sim_create": ([ctypes.c_int], vp),
         "tf_sim_destroy": ([vp], None),
         "tf_sim_begin": ([vp], None),
+        "tf_sim_use_flash_model": ([vp, u8p, ctypes.c_size_t], ctypes.c_uint32),
         "tf_sim_load_storage": ([vp, u8p, ctypes.c_size_t], ctypes.c_int),
         "tf_sim_storage": ([vp, u8p, ctypes.c_size_t], ctypes.c_size_t),
         "tf_sim_set_link": ([vp, ctypes.c_int, ctypes.c_uint32], None),
@@ -101,6 +102,11 @@ class NativeDevice:
 
     def __del__(self) -> None:
         self.close()
+
+    def use_flash_model(self, blob: bytes) -> int:
+        """The band's model in flash (as `make teensy MODEL=` builds it); 0, or code << 24 | detail."""
+        buf = (ctypes.c_uint8 * len(blob)).from_buffer_copy(blob)
+        return int(self._lib.tf_sim_use_flash_model(self._h, buf, len(blob)))
 
     def set_link(self, kind: int, bytes_per_s: int) -> None:
         self._lib.tf_sim_set_link(self._h, kind, bytes_per_s)

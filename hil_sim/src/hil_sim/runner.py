@@ -36,6 +36,17 @@ class SimConfig:
     glove: bool = True
     severity: float | None = None  # strength of the non-idealities (realism.py); None: the calibrated one
     effects: dict[str, float] = field(default_factory=dict)  # effect strengths set by name over the severity's
+    model: str = ""  # a model blob (.fmgm) in the band's flash, as `make teensy MODEL=` builds it
+
+
+def _read_model(path: str) -> bytes:
+    if not path:
+        return b""
+    from pathlib import Path
+
+    from telefmg.cli_on_device import read_blob
+
+    return read_blob(str(Path(path).expanduser()))
 
 
 class Simulator:
@@ -55,6 +66,7 @@ class Simulator:
                 self._endpoint("band", 0),
                 FaultConfig.parse(cfg.faults),
                 cfg.seed,
+                flash_model=_read_model(cfg.model),
             )
         if cfg.glove:
             self.devices["glove"] = VirtualDevice(

@@ -30,6 +30,7 @@ OPTIONS = {
     "faults": "band link faults, e.g. loss=1,flip=0.5,stall=200@5,disconnect=10:2",
     "glove_faults": "glove link faults, same form",
     "severity": "strength of the non-idealities, 0 .. 1 (default: the calibrated one)",
+    "model": "a model blob (.fmgm, telefmg export --on-device) in the band's flash, run by the band itself",
 }
 
 
@@ -43,7 +44,18 @@ class SimUrl:
     def key(self) -> tuple:
         """Band and glove URLs that differ only in `device` share one emulator (one virtual hand)."""
         c = self.config
-        return (c.user, c.seed, c.scenario, c.minutes, c.realtime, c.faults, c.glove_faults, c.severity, self.firmware)
+        return (
+            c.user,
+            c.seed,
+            c.scenario,
+            c.minutes,
+            c.realtime,
+            c.faults,
+            c.glove_faults,
+            c.severity,
+            c.model,
+            self.firmware,
+        )
 
 
 def _bad(name: str, value: str) -> TeleFMGError:
@@ -105,6 +117,7 @@ def parse_sim_url(url: str) -> SimUrl:
         faults=opts.get("faults", ""),
         glove_faults=opts.get("glove_faults", ""),
         severity=_number(opts, "severity", 0.0, 0.0, 1.0) if "severity" in opts else None,
+        model=opts.get("model", ""),
     )
     sim = SimUrl(cfg, opts.get("device", "band"), opts.get("firmware", "native"))
     if sim.firmware == "qemu":
@@ -113,6 +126,7 @@ def parse_sim_url(url: str) -> SimUrl:
             ("faults", "faults are injected by the native emulator's link"),
             ("glove_faults", "the QEMU image is the band"),
             ("realtime", "QEMU runs in real time"),
+            ("model", "upload it with telefmg upload-model (the QEMU image takes uploads)"),
         ):
             if (
                 name in opts

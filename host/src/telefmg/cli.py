@@ -13,7 +13,7 @@ from .errors import TeleFMGError
 
 __all__ = ["main", "build_parser"]
 
-DRIVER_COMMANDS = ("telefmg.cli_device", "telefmg.cli_record", "telefmg.cli_infer")
+DRIVER_COMMANDS = ("telefmg.cli_device", "telefmg.cli_record", "telefmg.cli_infer", "telefmg.cli_on_device")
 PLUGIN_GROUP = "telefmg.cli"  # other packages add subcommands through this entry point group
 OPTIONAL = {
     "telefmg-sim": "sim, sim-dataset, sim-plot (the emulator)",

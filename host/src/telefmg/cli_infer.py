@@ -40,6 +40,11 @@ def register(sub) -> None:
     add_model_args(p)
     p.add_argument("--format", default="table", choices=["table", "jsonl"], help="output format")
     p.add_argument("--count", type=COUNT, default=None, help="stop after this many frames (default: until Ctrl-C)")
+    p.add_argument(
+        "--on-device",
+        action="store_true",
+        help="the band's own model (telefmg upload-model): ANGLES from the band, --model unused, no onnxruntime",
+    )
     p.set_defaults(func=cmd_infer)
 
 
@@ -68,9 +73,41 @@ def start_band(args):
     return band, runner
 
 
+def cmd_infer_on_device(args) -> int:
+    from .cli_on_device import run_on_device
+    from .device import open as open_device
+    from .joints import JOINT_NAMES
+
+    width = max(len(n) for n in JOINT_NAMES)
+    header = f"{'seq':>8}  " + " ".join(f"{n:>{width}}" for n in JOINT_NAMES) + "   (the band's own model)"
+
+    def show(seq: int, t_host: float, angles) -> None:
+        nonlocal header
+        if header and args.format == "table":
+            print(header)
+        header = ""
+        if args.format == "jsonl":
+            row = {"seq": seq, "t_host": t_host, "on_device": True}
+            print(json.dumps({**row, **{n: round(float(a), 2) for n, a in zip(JOINT_NAMES, angles)}}))
+        else:
+            print(f"{seq:8d}  " + " ".join(f"{a:{width}.1f}" for a in angles))
+
+    with open_device(args.port, low_latency=True) as band:
+        try:
+            run_on_device(band, args, show)
+        except KeyboardInterrupt:
+            pass
+        lost = band.angle_stream.lost
+    print(json.dumps({"on_device": True, "frames_lost": lost}), file=sys.stderr)
+    return 0
+
+
 def cmd_infer(args) -> int:
     from .joints import JOINT_NAMES
     from .live_inference import StreamingInference
+
+    if args.on_device:
+        return cmd_infer_on_device(args)
 
     band, runner = start_band(args)
     fmt = args.format

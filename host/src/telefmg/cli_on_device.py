@@ -1,0 +1,97 @@
+"""`telefmg upload-model`, and `telefmg infer --on-device`: the band's own model, no onnxruntime on the host."""
+
+from __future__ import annotations
+
+import json
+import sys
+import time
+from pathlib import Path
+
+from .errors import ErrorCode, TeleFMGError
+from .protocol import NakCode
+
+__all__ = ["register", "run_on_device"]
+
+
+def register(sub) -> None:
+    p = sub.add_parser(
+        "upload-model", help="send a model blob (telefmg export --on-device) to the band, which then runs it"
+    )
+    p.add_argument(
+        "--port", required=True, help="the band: a device path, any pyserial URL, or sim:// for the emulator"
+    )
+    p.add_argument("--model", required=True, help="MODEL.fmgm from `telefmg export --on-device`")
+    p.set_defaults(func=cmd_upload_model)
+
+
+def read_blob(path: str) -> bytes:
+    from .protocol.model_blob import BlobError, parse_blob
+
+    f = Path(path)
+    if not f.is_file():
+        raise TeleFMGError(ErrorCode.BAD_FILE, f"{f}: no such file (make one with telefmg export --on-device)")
+    data = f.read_bytes()
+    try:
+        parse_blob(data)  # refused here, with the reason, before anything is sent
+    except BlobError as e:
+        raise TeleFMGError(ErrorCode.BAD_FILE, f"{f}: {e}") from None
+    return data
+
+
+def cmd_upload_model(args) -> int:
+    from .device import open as open_device
+
+    blob = read_blob(args.model)
+    with open_device(args.port) as band:
+        t0 = time.monotonic()
+        last = {"shown": -1}
+
+        def progress(done: int, total: int) -> None:
+            percent = 100 * done // total
+            if sys.stderr.isatty() and percent // 10 != last["shown"]:
+                last["shown"] = percent // 10
+                print(f"\ruploading: {percent} %", end="", file=sys.stderr, flush=True)
+
+        model_id = band.upload_model(blob, progress)
+        seconds = time.monotonic() - t0
+        if sys.stderr.isatty():
+            print(file=sys.stderr)
+        print(json.dumps({"model_id": f"{model_id:08x}", "bytes": len(blob), "seconds": round(seconds, 2)}))
+    return 0
+
+
+def start_on_device(band, rate: int | None) -> int:
+    """ANGLES only, at the model's rate: asked of the band when not given (its NAK names the rate)."""
+    if not band.info.model_id:
+        raise TeleFMGError(
+            ErrorCode.BAD_ARGUMENT,
+            "the band has no model of its own: telefmg upload-model --port PORT --model MODEL.fmgm "
+            "(from telefmg export --on-device), or run without --on-device",
+        )
+    band.set_output(data=False, angles=True)
+    try:
+        return band.start(rate or band.info.rate_default)
+    except TeleFMGError as e:
+        nak = getattr(e, "nak", None)
+        if rate or nak is None or nak["code"] != NakCode.MODEL_MISMATCH or nak["detail"] >> 24 != 2:
+            raise
+        return band.start(nak["detail"] & 0xFFFFFF)  # the model's own rate
+
+
+def run_on_device(band, args, on_frame) -> int:
+    """Streams the band's ANGLES into on_frame(seq, t_host, angles) for --duration or --count; returns frames."""
+    rate = start_on_device(band, args.rate)
+    if args.baseline_frames:
+        print(f"relax your arm: baseline over {args.baseline_frames} frames", file=sys.stderr)
+        band.capture_baseline(args.baseline_frames, args.max_spread)
+        band.angle_stream.lost = 0
+    end = None if args.duration is None else time.monotonic() + args.duration
+    shown = 0
+    while (end is None or time.monotonic() < end) and (args.count is None or shown < args.count):
+        batch = band.read_angles(max(1, rate // 20), timeout=1.0)
+        for i in range(len(batch)):
+            if args.count is not None and shown >= args.count:
+                break
+            on_frame(int(batch.seq[i]), float(batch.t_host[i]), batch.angles[i])
+            shown += 1
+    return shown
