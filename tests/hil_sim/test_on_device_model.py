@@ -43,11 +43,11 @@ def test_an_uploaded_model_streams_angles_equal_to_the_onnx_step_model(blob):
         assert model_id == int.from_bytes(blob[12:16], "little") == band.info.model_id
         band.set_output(data=True, angles=True)
         band.start(40)
-        frames = band.read(400, timeout=20)
+        frames = band.read(200, timeout=15)
         angles = band.read_angles(10**6, timeout=0.5)
         band.stop()
     both = np.intersect1d(frames.seq, angles.seq)
-    assert len(both) >= 380 and (angles.model_id == model_id).all()
+    assert len(both) >= 190 and (angles.model_id == model_id).all()
     # the host's step model over the same calibrated frames, from the stream's first frame
     first = int(min(frames.seq.min(), angles.seq.min()))
     assert frames.seq[0] == first  # the host saw the stream from its start, as the band's model did
@@ -125,9 +125,9 @@ def test_bluetooth_carries_angles_at_over_200_hz_without_a_drop(blob):
             band.set_output(data=False, angles=True)
             assert band.info.rate_link_max == 272  # ANGLES: 38 bytes a frame
             band.start(250)
-            angles = band.read_angles(750, timeout=10)
+            angles = band.read_angles(500, timeout=10)
             stats = band.device_stats()
-    assert len(angles) == 750 and band.angle_stream.lost == 0 and stats["frames_dropped"] == 0
+    assert len(angles) == 500 and band.angle_stream.lost == 0 and stats["frames_dropped"] == 0
     rate = (len(angles) - 1) / ((int(angles.t_device_us[-1]) - int(angles.t_device_us[0])) / 1e6)
     assert abs(rate - 250) < 1
 

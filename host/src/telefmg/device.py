@@ -148,8 +148,7 @@ class Device:
 
     # ---- the band's own model ----
     def upload_model(self, blob: bytes, progress=None) -> int:
-        """Send a model blob (telefmg export --on-device) and commit it; returns its model id. The band
-        keeps streaming meanwhile. TeleFMGError(NAK) names a refusal: too large, damaged, wrong grid or rate."""
+        """Send and commit a model blob (telefmg export --on-device); returns its id. Refusals raise, named."""
         model_id = upload_blob(self.channel, blob, progress)
         self._refresh_info()
         return model_id
