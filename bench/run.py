@@ -74,6 +74,41 @@ def bench_ondevice() -> None:
         counts = [_callgrind_total([exe, str(path), str(n)], f"model.{n}") for n in (0, 1000)]
     report("ondevice_native_instructions_per_step", (counts[1] - counts[0]) / 1000, "x86-64 instructions (callgrind)")
     report("ondevice_blob_bytes", len(blob), "bytes (float32)")
+    report("ondevice_bt_max_hz", _bt_angles_max_hz(blob), "Hz (emulated Bluetooth, ANGLES only, 0 dropped)")
+
+
+def _bt_angles_max_hz(blob: bytes) -> int:
+    """The highest START rate the emulated Bluetooth link carries with ANGLES only and nothing dropped,
+    from what INFO says fits down: the same weights labelled for each rate (the link carries bytes)."""
+    import struct
+    import zlib
+
+    import telefmg
+    from hil_sim.runner import SimConfig, Simulator
+
+    def at_rate(hz: int) -> bytes:
+        b = bytearray(blob)
+        b[16:20] = struct.pack("<I", hz * 1000)
+        b[-4:] = struct.pack("<I", zlib.crc32(bytes(b[:-4])))
+        return bytes(b)
+
+    with Simulator(SimConfig(seed=6, faults="throttle=bt", glove=False)) as sim:
+        with telefmg.open(sim.port("band"), timeout=3) as band:
+            band.upload_model(at_rate(40))
+            band.set_output(data=False, angles=True)
+            rate = band.info.rate_link_max
+            while rate > 0:
+                band.upload_model(at_rate(rate))
+                band.reset_stats()
+                band.start(rate)
+                got = band.read_angles(3 * rate, timeout=8)
+                stats = band.device_stats()
+                band.stop()
+                band.read_angles(10**6, timeout=0.2)
+                if len(got) == 3 * rate and stats["frames_dropped"] == 0:
+                    return rate
+                rate -= 10
+    return 0
 
 
 def bench_sim() -> None:

@@ -149,3 +149,19 @@ def test_infer_on_device_prints_the_bands_own_angles_from_a_model_in_its_flash(b
     # no model in the band: said, with the way to give it one
     r = subprocess.run(cmd + ["--port", "sim://"], capture_output=True, text=True)
     assert r.returncode == 2 and "upload-model" in r.stderr and "Traceback" not in r.stderr
+
+
+def test_teleop_on_device_drives_the_hand_from_the_bands_angles(blob, tmp_path):
+    import json
+    import subprocess
+    import sys
+
+    path = tmp_path / "demo.fmgm"
+    path.write_bytes(blob)
+    cmd = [sys.executable, "-m", "telefmg.cli", "teleop", "--on-device", "--baseline-frames", "0", "--duration", "4"]
+    cmd += ["--hand", "allegro", "--sink", "udp://127.0.0.1:9", "--port", f"sim://?model={path}"]
+    r = subprocess.run(cmd, capture_output=True, text=True, timeout=60)
+    assert r.returncode == 0, r.stderr
+    summary = json.loads(r.stderr.strip().splitlines()[-1])
+    # 4 s at 40 Hz: about 160 frames, the first 60 warming up (no command), then the wind-down's
+    assert summary["on_device"] and summary["frames_lost"] == 0 and summary["commands"] >= 80

@@ -33,6 +33,11 @@ def add_model_args(p) -> None:
         help="baseline refused if a channel moves more (counts)",
     )
     p.add_argument("--duration", type=SECONDS, default=None, help="seconds (default: until Ctrl-C)")
+    p.add_argument(
+        "--on-device",
+        action="store_true",
+        help="the band's own model (telefmg upload-model): ANGLES from the band, --model unused, no onnxruntime",
+    )
 
 
 def register(sub) -> None:
@@ -40,11 +45,6 @@ def register(sub) -> None:
     add_model_args(p)
     p.add_argument("--format", default="table", choices=["table", "jsonl"], help="output format")
     p.add_argument("--count", type=COUNT, default=None, help="stop after this many frames (default: until Ctrl-C)")
-    p.add_argument(
-        "--on-device",
-        action="store_true",
-        help="the band's own model (telefmg upload-model): ANGLES from the band, --model unused, no onnxruntime",
-    )
     p.set_defaults(func=cmd_infer)
 
 

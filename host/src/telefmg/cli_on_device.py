@@ -78,8 +78,12 @@ def start_on_device(band, rate: int | None) -> int:
         return band.start(nak["detail"] & 0xFFFFFF)  # the model's own rate
 
 
-def run_on_device(band, args, on_frame) -> int:
-    """Streams the band's ANGLES into on_frame(seq, t_host, angles) for --duration or --count; returns frames."""
+WARMUP_FRAMES = 60  # the paper's window: the band's first outputs of a stream rest on zero history
+
+
+def run_on_device(band, args, on_frame, on_idle=None) -> int:
+    """Streams the band's ANGLES into on_frame(seq, t_host, angles) for --duration or --count (on_idle()
+    when a second passes with none); returns frames."""
     rate = start_on_device(band, args.rate)
     if args.baseline_frames:
         print(f"relax your arm: baseline over {args.baseline_frames} frames", file=sys.stderr)
@@ -87,10 +91,13 @@ def run_on_device(band, args, on_frame) -> int:
         band.angle_stream.lost = 0
     end = None if args.duration is None else time.monotonic() + args.duration
     shown = 0
-    while (end is None or time.monotonic() < end) and (args.count is None or shown < args.count):
+    count = getattr(args, "count", None)
+    while (end is None or time.monotonic() < end) and (count is None or shown < count):
         batch = band.read_angles(max(1, rate // 20), timeout=1.0)
+        if len(batch) == 0 and on_idle is not None:
+            on_idle()
         for i in range(len(batch)):
-            if args.count is not None and shown >= args.count:
+            if count is not None and shown >= count:
                 break
             on_frame(int(batch.seq[i]), float(batch.t_host[i]), batch.angles[i])
             shown += 1

@@ -40,7 +40,8 @@ class Pipeline:
         self.keep_log = keep_log
         self.log = PipelineLog()
 
-    def _emit(self, angles: np.ndarray | None, seq: int) -> None:
+    def emit(self, angles: np.ndarray | None, seq: int) -> None:
+        """One command from these angles (None: none this frame) through retargeting and safety to the sink."""
         q = None
         if self.hand is not None and self.safety is not None:
             target = retarget(angles, self.hand) if angles is not None else None
@@ -61,12 +62,12 @@ class Pipeline:
             if self.smoothing is not None:
                 angles[:] = self.smoothing(part.t_host[i], angles)
             # before the model has a full history its outputs are not poses: the hand gets none
-            self._emit(None if self.runner.warming_up else angles, int(part.seq[i]))
+            self.emit(None if self.runner.warming_up else angles, int(part.seq[i]))
             if on_frame is not None:
                 on_frame(part, i, angles)
 
         stream = StreamingInference(self.band, self.runner, self.keep_log, self.log)
-        stream.run(duration_s, frames, on_frame=handle, on_idle=lambda: self._emit(None, -1))
+        stream.run(duration_s, frames, on_frame=handle, on_idle=lambda: self.emit(None, -1))
         return self.log
 
     def wind_down(self, tick_s: float = 0.02) -> None:
@@ -77,5 +78,5 @@ class Pipeline:
         cfg = self.safety.cfg
         deadline = time.monotonic() + cfg.ease_after_s + cfg.ease_s + 1.0
         while self.safety.state != "open" and time.monotonic() < deadline:
-            self._emit(None, -1)
+            self.emit(None, -1)
             time.sleep(tick_s)
