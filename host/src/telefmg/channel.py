@@ -41,6 +41,8 @@ def nak_reason(m: Message) -> str:
             f"the arm moved during capture: channel {detail >> 16} spread {detail & 0xFFFF} counts; "
             "relax the arm and try again, or raise max_spread"
         )
+    if code == NakCode.BUSY and cmd == MsgType.SET_OUTPUT:
+        return "the output is fixed while streaming (the link budget was set at START): stop, then set it"
     if code == NakCode.OUT_OF_RANGE:
         if cmd == MsgType.CAPTURE_BASELINE:
             return f"frames must be 1..{detail} and max_spread at least 1"
