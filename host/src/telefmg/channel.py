@@ -53,7 +53,7 @@ def nak_reason(m: Message) -> str:
         if cmd in (MsgType.MODEL_CHUNK, MsgType.MODEL_COMMIT):
             return f"the upload is out of step: the band holds {detail} bytes; upload the model again"
         if cmd == MsgType.SET_OUTPUT:
-            return f"unknown output bits (known: {detail})"
+            return "the output must be DATA, ANGLES or both (bits 1, 2 or 3)"
         return f"value out of range (limit {detail})"
     try:
         return NakCode(code).name.lower()
