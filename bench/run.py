@@ -22,28 +22,18 @@ def report(name: str, value: float, unit: str) -> None:
     print(f"{name}: {value:.6g} {unit}", flush=True)
 
 
-def bench_core_instructions() -> None:
-    exe = REPO / "build" / "bench_frame_cost"
-    counts = []
-    for n in (0, 2000):
-        out = REPO / "build" / f"callgrind.{n}.out"
-        subprocess.run(
-            ["valgrind", "--tool=callgrind", f"--callgrind-out-file={out}", str(exe), str(n)],
-            check=True,
-            capture_output=True,
-        )
-        text = out.read_text()
-        total = next(int(line.split()[1]) for line in text.splitlines() if line.startswith("summary:"))
-        counts.append(total)
-    report("core_instructions_per_data_frame", (counts[1] - counts[0]) / 2000, "instructions")
-
-
 def _callgrind_total(args: list[str], tag: str) -> int:
     out = REPO / "build" / f"callgrind.{tag}.out"
     subprocess.run(
         ["valgrind", "--tool=callgrind", f"--callgrind-out-file={out}", *args], check=True, capture_output=True
     )
     return next(int(line.split()[1]) for line in out.read_text().splitlines() if line.startswith("summary:"))
+
+
+def bench_core_instructions() -> None:
+    exe = str(REPO / "build" / "bench_frame_cost")
+    counts = [_callgrind_total([exe, str(n)], str(n)) for n in (0, 2000)]
+    report("core_instructions_per_data_frame", (counts[1] - counts[0]) / 2000, "instructions")
 
 
 def bench_ondevice() -> None:

@@ -38,6 +38,7 @@ struct Shape {
 
   size_t inputs() const { return size_t{rows} * cols; }
   size_t map_cells() const { return (size_t{rows} + gap_rows) * cols; }
+  size_t padded_cells() const { return (size_t{rows} + gap_rows + 2) * (size_t{cols} + 2); }  // 1-cell border
   size_t ring_entries(size_t block) const { return (size_t{kernel} - 1) * dilations[block] + 1; }
 };
 

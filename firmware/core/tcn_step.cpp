@@ -68,7 +68,7 @@ void conv3x3_relu(const float* w, const float* b, const float* in, size_t c_in, 
 }  // namespace
 
 size_t arena_floats(const Shape& s) {
-  const size_t padded = (size_t{s.rows} + s.gap_rows + 2) * (size_t{s.cols} + 2);
+  const size_t padded = s.padded_cells();
   size_t total = 2 * s.inputs() + padded + 2 * size_t{s.conv_channels} * padded +
                  size_t{s.conv_channels} * s.map_cells() + 2 * s.tcn_channels;
   for (size_t b = 0; b < s.n_dilations; ++b) total += s.ring_entries(b) * s.tcn_channels;
@@ -90,7 +90,7 @@ bool TcnStepper::bind(const ModelView& model, float* arena, size_t arena_len) {
   std::memcpy(scale_, model.w.in_scale, s.inputs() * sizeof(float));
   std::memcpy(offset_, model.w.in_offset, s.inputs() * sizeof(float));
   for (size_t b = 0; b < s.n_dilations; ++b) ring_[b] = take(s.ring_entries(b) * s.tcn_channels);
-  const size_t padded = (size_t{s.rows} + s.gap_rows + 2) * (size_t{s.cols} + 2);
+  const size_t padded = s.padded_cells();
   map_ = take(padded);
   a_ = take(size_t{s.conv_channels} * padded);
   b_ = take(size_t{s.conv_channels} * padded);
@@ -105,7 +105,7 @@ bool TcnStepper::bind(const ModelView& model, float* arena, size_t arena_len) {
 void TcnStepper::reset() {
   if (!model_) return;
   const Shape& s = model_->shape;
-  const size_t padded = (size_t{s.rows} + s.gap_rows + 2) * (size_t{s.cols} + 2);
+  const size_t padded = s.padded_cells();
   std::memset(map_, 0, padded * sizeof(float));  // the borders and the gap rows stay zero from here on
   std::memset(a_, 0, size_t{s.conv_channels} * padded * sizeof(float));
   std::memset(b_, 0, size_t{s.conv_channels} * padded * sizeof(float));

@@ -8,7 +8,6 @@ import zlib
 from importlib import resources
 
 import numpy as np
-import onnxruntime as ort
 import pytest
 
 from hil_sim.dataset import run_session
@@ -17,6 +16,7 @@ from model_export.config import ModelConfig
 from model_export.device_blob import blob_from_model, blob_from_step_onnx
 from model_export.export import export_onnx
 from model_export.tcn import TCN
+from telefmg.inference import make_runner
 from telefmg.protocol.model_blob import BlobError, parse_blob
 
 STEP_ONNX = resources.files("telefmg") / "assets" / "tcn_demo.step.onnx"
@@ -25,15 +25,9 @@ MAX_DEG = 0.05  # ondevice_vs_onnx_max_deg's target
 
 
 def onnx_steps(path, frames: np.ndarray) -> np.ndarray:
-    sess = ort.InferenceSession(str(path), providers=["CPUExecutionProvider"])
-    names = [i.name for i in sess.get_inputs()]
-    states = [np.zeros(i.shape, np.float32) for i in sess.get_inputs()[1:]]
-    out = []
-    for f in frames.astype(np.float32):
-        res = sess.run(None, {names[0]: f[None], **dict(zip(names[1:], states))})
-        out.append(res[0][0])
-        states = res[1:]
-    return np.array(out)
+    """The host's own streaming runner over the frames, from zero history."""
+    runner = make_runner(path)
+    return np.array([runner.step(f) for f in frames.astype(np.float32)])
 
 
 @pytest.fixture(scope="module")

@@ -89,8 +89,6 @@ def test_every_refusal_is_named_and_the_band_keeps_streaming(blob):
         nak = _nak(band, MsgType.MODEL_BEGIN, {"total_bytes": band.info.model_capacity + 1})
         assert nak["code"] == NakCode.MODEL_TOO_LARGE and nak["detail"] == band.info.model_capacity
         # a model for another grid
-        from hil_sim.native_model import NativeModel  # noqa: F401 (the core built: make native)
-
         grid64 = _grid64_blob()
         with pytest.raises(TeleFMGError, match="8x8 grid"):
             band.upload_model(grid64)

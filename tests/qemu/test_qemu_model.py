@@ -6,12 +6,12 @@ from importlib import resources
 from pathlib import Path
 
 import numpy as np
-import onnxruntime as ort
 import pytest
 
 from hil_sim.dataset import run_session
 from hil_sim.qemu_model import KNOWN_LOOP_INSTRUCTIONS, run_on_m7
 from model_export.device_blob import blob_from_step_onnx
+from telefmg.inference import make_runner
 
 IMAGE = Path(__file__).resolve().parents[2] / "build" / "qemu" / "model.elf"
 STEP_ONNX = resources.files("telefmg") / "assets" / "tcn_demo.step.onnx"
@@ -28,14 +28,8 @@ pytestmark = [
 def test_the_shipped_model_on_the_m7_matches_onnx_over_10000_protocol_frames():
     band, _, _, _ = run_session("train", 3, 10000 / 40 / 60)
     frames = band.calibrated[:10000].reshape(-1, 4, 7)
-    sess = ort.InferenceSession(str(STEP_ONNX), providers=["CPUExecutionProvider"])
-    names = [i.name for i in sess.get_inputs()]
-    states = [np.zeros(i.shape, np.float32) for i in sess.get_inputs()[1:]]
-    reference = []
-    for f in frames:
-        out = sess.run(None, {names[0]: f[None], **dict(zip(names[1:], states))})
-        reference.append(out[0][0])
-        states = out[1:]
+    runner = make_runner(STEP_ONNX)
+    reference = [runner.step(f) for f in frames]
     run = run_on_m7(IMAGE, blob_from_step_onnx(STEP_ONNX), frames)
     worst = float(np.abs(run.angles - np.array(reference)).max())
     print(

@@ -42,7 +42,6 @@ class AngleStream:
         self.frames = 0
         self.lost = 0  # frames the sequence numbers say never arrived
         self._last_seq: int | None = None
-        self.listeners: list[Callable[[AngleFrames], None]] = []
 
     def push(self, m: Message, t_host: float) -> None:
         seq = m["seq"]
@@ -53,10 +52,6 @@ class AngleStream:
         with self.cond:
             self._buf.append((seq, m["t_us"], t_host, m["model_id"], m["centideg"]))
             self.cond.notify_all()
-        if self.listeners:
-            one = self._pack([self._buf[-1]])
-            for fn in list(self.listeners):
-                fn(one)
 
     def read(self, n: int, timeout: float | None, failed: Callable[[], None]) -> AngleFrames:
         deadline = None if timeout is None else time.monotonic() + timeout

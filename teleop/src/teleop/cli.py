@@ -121,13 +121,21 @@ def cmd_teleop(args) -> int:
 
     hand = load_hand(args.hand)
     sink = make_sinks(args.sink or ["mujoco"], hand, ros_home_on_exit=args.ros_home_on_exit)
-    if args.on_device:
-        return teleop_on_device(args, hand, sink)
-    band, runner = start_band(args)
     safety = SafetyConfig(stale_s=args.stale_ms / 1000, max_velocity_rad_s=args.max_velocity)
-    pipe = Pipeline(band, runner, hand, sink, safety, OneEuro() if args.smooth else None)
+    smoothing = OneEuro() if args.smooth else None
+    if args.on_device:  # the band's own ANGLES through the same safety, smoothing and sinks
+        from telefmg.device import open as open_device
+
+        band = open_device(args.port, low_latency=True)
+        pipe = Pipeline(band, None, hand, sink, safety, smoothing)
+    else:
+        band, runner = start_band(args)
+        pipe = Pipeline(band, runner, hand, sink, safety, smoothing)
     try:
-        pipe.run(args.duration)
+        if args.on_device:
+            pipe.run_on_device(args)
+        else:
+            pipe.run(args.duration)
     except KeyboardInterrupt:
         pass
     finally:
@@ -136,44 +144,12 @@ def cmd_teleop(args) -> int:
         if args.gif and hasattr(sink, "write_gif"):
             print(sink.write_gif(args.gif))
         sink.close()
-    print(json.dumps({"latency": pipe.log.latency_stats(), "commands": len(pipe.log.commands)}), file=sys.stderr)
-    return 0
-
-
-def teleop_on_device(args, hand, sink) -> int:
-    """The band's own ANGLES through the same safety, smoothing and sinks; no model on the host."""
-    from telefmg.cli_on_device import WARMUP_FRAMES, run_on_device
-    from telefmg.device import open as open_device
-
-    from .pipeline import Pipeline
-    from .safety import SafetyConfig
-    from .smoothing import OneEuro
-
-    safety = SafetyConfig(stale_s=args.stale_ms / 1000, max_velocity_rad_s=args.max_velocity)
-    band = open_device(args.port, low_latency=True)
-    pipe = Pipeline(band, None, hand, sink, safety, OneEuro() if args.smooth else None)
-    seen = {"n": 0}
-
-    def frame(seq: int, t_host: float, angles) -> None:
-        if pipe.smoothing is not None:
-            angles = pipe.smoothing(t_host, angles)
-        seen["n"] += 1
-        pipe.emit(None if seen["n"] <= WARMUP_FRAMES else angles, seq)
-
-    try:
-        run_on_device(band, args, frame, on_idle=lambda: pipe.emit(None, -1))
-    except KeyboardInterrupt:
-        pass
-    finally:
-        band.close()
-        pipe.wind_down()
-        if args.gif and hasattr(sink, "write_gif"):
-            print(sink.write_gif(args.gif))
-        sink.close()
-    print(
-        json.dumps({"on_device": True, "commands": len(pipe.log.commands), "frames_lost": band.angle_stream.lost}),
-        file=sys.stderr,
-    )
+    summary: dict[str, object]
+    if args.on_device:
+        summary = {"on_device": True, "commands": len(pipe.log.commands), "frames_lost": band.angle_stream.lost}
+    else:
+        summary = {"latency": pipe.log.latency_stats(), "commands": len(pipe.log.commands)}
+    print(json.dumps(summary), file=sys.stderr)
     return 0
 
 

@@ -70,6 +70,22 @@ class Pipeline:
         stream.run(duration_s, frames, on_frame=handle, on_idle=lambda: self.emit(None, -1))
         return self.log
 
+    def run_on_device(self, args) -> int:
+        """The band's own ANGLES (telefmg infer's --on-device options in args) instead of a model here; the
+        first frames of a stream rest on zero history, so the hand gets none of them."""
+        from telefmg.cli_on_device import WARMUP_FRAMES, run_on_device
+
+        seen = 0
+
+        def frame(seq: int, t_host: float, angles: np.ndarray) -> None:
+            nonlocal seen
+            if self.smoothing is not None:
+                angles = self.smoothing(t_host, angles)
+            seen += 1
+            self.emit(None if seen <= WARMUP_FRAMES else angles, seq)
+
+        return run_on_device(self.band, args, frame, on_idle=lambda: self.emit(None, -1))
+
     def wind_down(self, tick_s: float = 0.02) -> None:
         """The stop rule when teleop ends: no more frames, so the hand holds and then eases open, as it does
         when frames stop mid-run; every sink gets these commands last, ending in the open pose."""
