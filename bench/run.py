@@ -48,22 +48,32 @@ def bench_ondevice() -> None:
     from telefmg.inference import make_runner
 
     step_onnx = resources.files("telefmg") / "assets" / "tcn_demo.step.onnx"
-    blob = blob_from_step_onnx(step_onnx)
     band, _, _, _ = run_session("train", 3, 10000 / 40 / 60)
     frames = band.calibrated[:10000].reshape(-1, 4, 7)
     runner = make_runner(step_onnx)
     reference = np.array([runner.step(f) for f in frames])
-    native = float(np.abs(NativeModel(blob).run(frames) - reference).max())
-    m7 = run_on_m7(REPO / "build" / "qemu" / "model.elf", blob, frames)
-    report("ondevice_vs_onnx_max_deg", max(native, float(np.abs(m7.angles - reference).max())), "deg (native and M7)")
-    report("ondevice_instructions_per_step", m7.instructions_mean, "Cortex-M7 instructions (QEMU -icount, SysTick)")
-    with tempfile.TemporaryDirectory() as tmp:
-        path = Path(tmp) / "demo.fmgm"
-        path.write_bytes(blob)
-        exe = str(REPO / "build" / "bench_model_cost")
-        counts = [_callgrind_total([exe, str(path), str(n)], f"model.{n}") for n in (0, 1000)]
-    report("ondevice_native_instructions_per_step", (counts[1] - counts[0]) / 1000, "x86-64 instructions (callgrind)")
-    report("ondevice_blob_bytes", len(blob), "bytes (float32)")
+    image = REPO / "build" / "qemu" / "model.elf"
+    # int8 is export's default, the blob the band runs: it has the names; float32 beside it
+    names = {
+        "float32": ("ondevice_vs_onnx_max_deg", "ondevice_float32_"),
+        "int8": ("ondevice_int8_vs_onnx_max_deg", "ondevice_"),
+    }
+    for weights, (error_name, prefix) in names.items():
+        blob = blob_from_step_onnx(step_onnx, weights)
+        native = float(np.abs(NativeModel(blob).run(frames) - reference).max())
+        m7 = run_on_m7(image, blob, frames)
+        worst = max(native, float(np.abs(m7.angles - reference).max()))
+        report(error_name, worst, f"deg ({weights}, native and M7, 10,000 frames)")
+        report(f"{prefix}instructions_per_step", m7.instructions_mean, f"Cortex-M7 ({weights}, QEMU -icount, SysTick)")
+        with tempfile.TemporaryDirectory() as tmp:
+            path = Path(tmp) / "demo.fmgm"
+            path.write_bytes(blob)
+            exe = str(REPO / "build" / "bench_model_cost")
+            counts = [_callgrind_total([exe, str(path), str(n)], f"model.{n}") for n in (0, 1000)]
+        report(
+            f"{prefix}native_instructions_per_step", (counts[1] - counts[0]) / 1000, f"x86-64 ({weights}, callgrind)"
+        )
+        report(f"{prefix}blob_bytes", len(blob), f"bytes ({weights})")
     report("ondevice_bt_max_hz", _bt_angles_max_hz(blob), "Hz (emulated Bluetooth, ANGLES only, 0 dropped)")
 
 

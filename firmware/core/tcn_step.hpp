@@ -9,7 +9,8 @@
 namespace tf::model {
 
 // Floats of arena a model needs: its input normalisation (a RAM copy, so adaptation can rewrite
-// it), one ring of past features per dilated block, and the per-frame maps.
+// it), one ring of past features per dilated block (int16 with a scale each in int8 blobs), and the
+// per-frame maps.
 size_t arena_floats(const Shape& s);
 
 class TcnStepper {
@@ -31,7 +32,10 @@ class TcnStepper {
  private:
   const ModelView* model_ = nullptr;
   float *scale_ = nullptr, *offset_ = nullptr;
-  float* ring_[kMaxDilations] = {};
+  float* ring_[kMaxDilations] = {};      // float32 blobs: past features
+  int16_t* ring_q_[kMaxDilations] = {};  // int8 blobs: past features quantized, with their scales
+  float* ring_scale_[kMaxDilations] = {};
+  int16_t* features_q_ = nullptr;
   uint16_t head_[kMaxDilations] = {};
   float *map_ = nullptr, *a_ = nullptr, *b_ = nullptr, *features_ = nullptr, *h_ = nullptr, *y_ = nullptr;
 };

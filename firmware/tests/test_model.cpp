@@ -19,40 +19,55 @@ TEST_CASE("crc32 IEEE check value of 123456789 is 0xCBF43926, and chunks continu
 namespace {
 // A 2x2 grid, one conv channel, 4 features, kernel 3, dilation 2, 4 outputs, wired so that
 // angles(t) = counts(t) + counts(t - 4): the encoder passes the map through, the block's only
-// weight is its oldest tap, the head is the identity.
+// weight is its oldest tap, the head is the identity. With int8 weights the projection and the taps
+// are int8 (127, row scale 1/127), the rest float.
 struct TinyBlob {
   alignas(8) uint8_t bytes[2048] = {};
   size_t len = 0;
 
-  TinyBlob() {
+  explicit TinyBlob(bool int8 = false) {
     tf::ByteWriter h(bytes, tf::model::kHeaderBytes);
     for (uint8_t m : tf::model::kMagic) h.u8(m);
     h.u16(tf::model::kBlobVersion);
     h.u16(tf::model::kHeaderBytes);
-    std::vector<float> f;
-    auto add = [&f](size_t n, float v) { f.insert(f.end(), n, v); };
-    add(4, 1.0f);                                                   // in_scale
-    add(4, 0.0f);                                                   // in_offset
-    for (int i = 0; i < 9; ++i) f.push_back(i == 4 ? 1.0f : 0.0f);  // conv1: centre tap
+    std::vector<uint8_t> p;
+    auto add = [&p](size_t n, float v) {
+      for (size_t i = 0; i < n; ++i) {
+        uint8_t b[4];
+        std::memcpy(b, &v, 4);
+        p.insert(p.end(), b, b + 4);
+      }
+    };
+    // a [rows][cols] matrix whose entry is one where `one(row, col)`: float, or int8 then row scales
+    auto matrix = [&](size_t rows, size_t cols, auto one) {
+      for (size_t r = 0; r < rows; ++r)
+        for (size_t c = 0; c < cols; ++c) {
+          if (int8)
+            p.push_back(one(r, c) ? 127 : 0);
+          else
+            add(1, one(r, c) ? 1.0f : 0.0f);
+        }
+      if (int8) add(rows, 1.0f / 127.0f);
+    };
+    add(4, 1.0f);                                              // in_scale
+    add(4, 0.0f);                                              // in_offset
+    for (int i = 0; i < 9; ++i) add(1, i == 4 ? 1.0f : 0.0f);  // conv1: centre tap
     add(1, 0.0f);
-    add(2 * (9 + 1), 0.0f);  // conv2, conv3: nothing (the residual keeps conv1's map)
-    for (int o = 0; o < 4; ++o)
-      for (int j = 0; j < 4; ++j) f.push_back(o == j ? 1.0f : 0.0f);  // projection: identity
+    add(2 * (9 + 1), 0.0f);                                   // conv2, conv3: nothing (the residual keeps conv1's map)
+    matrix(4, 4, [](size_t o, size_t j) { return o == j; });  // projection: identity
     add(4, 0.0f);
-    for (int o = 0; o < 4; ++o)  // taps [out][tap][in]: identity on tap 0 (4 frames back)
-      for (int t = 0; t < 3; ++t)
-        for (int j = 0; j < 4; ++j) f.push_back(t == 0 && o == j ? 1.0f : 0.0f);
+    matrix(4, 12, [](size_t o, size_t tj) { return tj / 4 == 0 && o == tj % 4; });  // [out][tap][in]: tap 0 (4 back)
     add(4, 0.0f);
     for (int o = 0; o < 4; ++o)
-      for (int j = 0; j < 4; ++j) f.push_back(o == j ? 1.0f : 0.0f);  // head: identity
+      for (int j = 0; j < 4; ++j) add(1, o == j ? 1.0f : 0.0f);  // head: identity
     add(4, 0.0f);
-    len = tf::model::kHeaderBytes + f.size() * 4 + 4;
+    len = tf::model::kHeaderBytes + p.size() + 4;
     h.u32(static_cast<uint32_t>(len));
-    h.u32(0xC0FFEE01u);                                                              // model id
-    h.u32(40000);                                                                    // 40 Hz
-    const uint8_t shape[] = {2, 2, 0, 1, 4, 0, 3, 1, 2, 0, 0, 0, 0, 0, 0, 0, 4, 0};  // rows .. weight type
-    for (uint8_t b : shape) h.u8(b);
-    std::memcpy(bytes + tf::model::kHeaderBytes, f.data(), f.size() * 4);
+    h.u32(0xC0FFEE01u);  // model id
+    h.u32(40000);        // 40 Hz
+    const uint8_t shape[] = {2, 2, 0, 1, 4, 0, 3, 1, 2, 0, 0, 0, 0, 0, 0, 0, 4, int8 ? uint8_t{1} : uint8_t{0}};
+    for (uint8_t b : shape) h.u8(b);  // rows .. weight type
+    std::memcpy(bytes + tf::model::kHeaderBytes, p.data(), p.size());
     seal();
   }
   void seal() {
@@ -84,6 +99,46 @@ TEST_CASE("a model blob parses in place, and its step looks back exactly (kernel
   float angles[4];
   step.step(counts, angles);
   CHECK(angles[3] == 4.0f);
+}
+
+TEST_CASE("an int8 blob steps like its float twin within the quantization of its activations") {
+  TinyBlob blob(true);
+  tf::model::ModelView view;
+  REQUIRE(tf::model::parse_blob(blob.bytes, blob.len, view) == BlobError::kOk);
+  CHECK(view.shape.int8());
+  CHECK(view.w.proj_w == nullptr);
+  CHECK(view.w.proj_q == reinterpret_cast<const int8_t*>(blob.bytes + tf::model::kHeaderBytes + 4 * (8 + 10 + 20)));
+  float arena[128];
+  tf::model::TcnStepper step;
+  REQUIRE(step.bind(view, arena, sizeof(arena) / sizeof(arena[0])));
+  for (int t = 0; t < 12; ++t) {
+    float counts[4], angles[4];
+    for (int i = 0; i < 4; ++i) counts[i] = static_cast<float>(10 * t + i);
+    step.step(counts, angles);
+    for (int i = 0; i < 4; ++i) {
+      const float want = counts[i] + (t >= 4 ? static_cast<float>(10 * (t - 4) + i) : 0.0f);
+      CHECK(angles[i] == doctest::Approx(want).epsilon(2e-4));  // int16 activations: 1 part in 32767
+    }
+  }
+}
+
+TEST_CASE("an int8 blob with a layer of inputs not a multiple of four, or an unknown weight type, is refused") {
+  tf::model::ModelView view;
+  TinyBlob b(true);
+  b.bytes[37] = 2;  // no weight type 2
+  b.seal();
+  CHECK(tf::model::parse_blob(b.bytes, b.len, view) == BlobError::kBadShape);
+  tf::model::Shape s;
+  s.rows = s.cols = 2;
+  s.conv_channels = 1;
+  s.tcn_channels = 6;  // 6 features: SMLAD rows go 4 weights a word
+  s.kernel = 3;
+  s.n_dilations = 1;
+  s.dilations[0] = 1;
+  s.outputs = 4;
+  CHECK(tf::model::payload_bytes(s) > 0);
+  s.weight_type = tf::model::WeightType::kInt8;
+  CHECK(tf::model::payload_bytes(s) == 0);
 }
 
 TEST_CASE("a damaged or foreign blob is refused with its reason") {

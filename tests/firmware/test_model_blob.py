@@ -21,7 +21,8 @@ from telefmg.protocol.model_blob import BlobError, parse_blob
 
 STEP_ONNX = resources.files("telefmg") / "assets" / "tcn_demo.step.onnx"
 DEMO_PT = resources.files("model_export") / "assets" / "tcn_demo.pt"
-MAX_DEG = 0.05  # ondevice_vs_onnx_max_deg's target
+MAX_DEG = 0.05  # ondevice_vs_onnx_max_deg's target (float32)
+MAX_INT8_DEG = 0.5  # int8 is shipped only within this of float
 
 
 def onnx_steps(path, frames: np.ndarray) -> np.ndarray:
@@ -39,13 +40,25 @@ def protocol_frames():
 
 def test_the_shipped_model_on_the_core_matches_onnx_over_10000_protocol_frames(protocol_frames):
     reference = onnx_steps(STEP_ONNX, protocol_frames)
-    for blob in (blob_from_step_onnx(STEP_ONNX), blob_from_model(_demo())):
+    for blob in (blob_from_step_onnx(STEP_ONNX, "float32"), blob_from_model(_demo(), "float32")):
         got = NativeModel(blob).run(protocol_frames)
         worst = float(np.abs(got - reference).max())
         print(
             f"\ncore vs ONNX over {len(got)} frames: max {worst:.2e} deg (angles up to {np.abs(reference).max():.0f})"
         )
         assert worst <= MAX_DEG
+
+
+def test_the_int8_blob_is_a_quarter_of_the_size_and_within_half_a_degree_of_onnx(protocol_frames):
+    reference = onnx_steps(STEP_ONNX, protocol_frames)
+    int8, float32 = blob_from_step_onnx(STEP_ONNX), blob_from_step_onnx(STEP_ONNX, "float32")
+    shape, arrays = parse_blob(int8)
+    assert shape.weight_type == "int8" and arrays["proj.weight"].dtype == np.int8
+    assert len(int8) < 0.3 * len(float32)
+    err = np.abs(NativeModel(int8).run(protocol_frames) - reference)
+    print(f"\nint8 core vs ONNX over {len(err)} frames: max {err.max():.3f} deg, mean {err.mean():.4f}")
+    assert err.max() <= MAX_INT8_DEG
+    assert err.mean() < 0.1 * MAX_INT8_DEG  # not an offset: the rounding of a few rows
 
 
 def _demo():
@@ -70,10 +83,12 @@ def test_a_64_cell_grid_runs_on_the_core_as_in_onnx(tmp_path):
     }
     path = export_onnx(net, cfg, norm, tmp_path, 9.0, "test", "grid64")["step"]
     frames = rng.normal(60, 40, (300, 8, 8)).astype(np.float32)
-    blob = blob_from_step_onnx(path)
-    shape, _ = parse_blob(blob)
-    assert (shape.rows, shape.cols, shape.gap_rows, shape.rate_hz) == (8, 8, 0, 9.0)
-    assert np.abs(NativeModel(blob).run(frames) - onnx_steps(path, frames)).max() <= MAX_DEG
+    reference = onnx_steps(path, frames)
+    for weights, limit in (("float32", MAX_DEG), ("int8", MAX_INT8_DEG)):
+        blob = blob_from_step_onnx(path, weights)
+        shape, _ = parse_blob(blob)
+        assert (shape.rows, shape.cols, shape.gap_rows, shape.rate_hz) == (8, 8, 0, 9.0)
+        assert np.abs(NativeModel(blob).run(frames) - reference).max() <= limit
 
 
 def torch_tensor(a):
@@ -116,6 +131,10 @@ def test_export_on_device_writes_the_blob_and_refuses_what_the_band_cannot_run(t
     shape, _ = parse_blob(data)
     assert info["bytes"] == len(data) and info["model_id"] == f"{shape.model_id:08x}"
     assert (shape.rows, shape.cols, shape.gap_rows, shape.kernel, shape.dilations) == (4, 7, 3, 10, (1, 2, 4))
+    assert info["weights"] == shape.weight_type == "int8"
+    r = telefmg("export", "--on-device", "--weights", "float32", "--model", str(DEMO_PT), "--out", str(tmp_path))
+    assert r.returncode == 0, r.stderr
+    assert parse_blob((tmp_path / "model.fmgm").read_bytes())[0].weight_type == "float32"
     window = resources.files("telefmg") / "assets" / "tcn_demo.window.onnx"
     r = telefmg("export", "--on-device", "--model", str(window), "--out", str(tmp_path / "w.fmgm"))
     assert r.returncode == 2 and "not a TeleFMG streaming step model" in r.stderr

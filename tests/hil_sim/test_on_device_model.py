@@ -23,7 +23,7 @@ STEP_ONNX = resources.files("telefmg") / "assets" / "tcn_demo.step.onnx"
 
 @pytest.fixture(scope="module")
 def blob():
-    return blob_from_step_onnx(STEP_ONNX)
+    return blob_from_step_onnx(STEP_ONNX, "float32")  # the wire carries what the float step computes
 
 
 def with_rate(blob: bytes, hz: int) -> bytes:

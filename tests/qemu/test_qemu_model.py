@@ -30,7 +30,7 @@ def test_the_shipped_model_on_the_m7_matches_onnx_over_10000_protocol_frames():
     frames = band.calibrated[:10000].reshape(-1, 4, 7)
     runner = make_runner(STEP_ONNX)
     reference = [runner.step(f) for f in frames]
-    run = run_on_m7(IMAGE, blob_from_step_onnx(STEP_ONNX), frames)
+    run = run_on_m7(IMAGE, blob_from_step_onnx(STEP_ONNX, "float32"), frames)
     worst = float(np.abs(run.angles - np.array(reference)).max())
     print(
         f"\nCortex-M7 vs ONNX over {len(frames)} frames: max {worst:.2e} deg; instructions a step: mean "
@@ -40,4 +40,19 @@ def test_the_shipped_model_on_the_m7_matches_onnx_over_10000_protocol_frames():
     # the counter is right: a loop of known length reads as its length (one SysTick tick = 40 instructions)
     assert abs(run.known_loop_counted - KNOWN_LOOP_INSTRUCTIONS) <= 40
     # every step costs the same: no data-dependent path, nothing that grows with time
+    assert run.instructions_max - run.instructions_min <= 200
+
+
+def test_the_int8_model_on_the_m7_is_the_native_cores_int8_model():
+    """SMLAD on the M7, its portable C++ twin on the host: the same integers, so the same angles but for
+    the float rounding around them."""
+    from hil_sim.native_model import NativeModel
+
+    band, _, _, _ = run_session("train", 3, 2000 / 40 / 60)
+    frames = band.calibrated[:2000].reshape(-1, 4, 7)
+    blob = blob_from_step_onnx(STEP_ONNX, "int8")
+    run = run_on_m7(IMAGE, blob, frames)
+    native = NativeModel(blob).run(frames)
+    print(f"\nint8 on the M7: {run.instructions_mean} instructions a step")
+    assert np.abs(run.angles - native).max() <= 0.01
     assert run.instructions_max - run.instructions_min <= 200

@@ -8,12 +8,16 @@ from pathlib import Path
 
 import numpy as np
 
-from telefmg.protocol.model_blob import BlobError, BlobShape, pack_blob
+from telefmg.protocol.model_blob import WEIGHT_TYPES, BlobError, BlobShape, pack_blob
 
-__all__ = ["blob_from_model", "blob_from_step_onnx", "write_device_blob"]
+__all__ = ["DEFAULT_WEIGHTS", "WEIGHT_TYPES", "blob_from_model", "blob_from_step_onnx", "write_device_blob"]
+
+# int8 by default: a quarter of the size (the Teensy's 384 KB upload area holds it; float32 of the
+# shipped model is 600 KB) and fewer instructions a step, 0.42 deg from float32 on the shipped model
+DEFAULT_WEIGHTS = "int8"
 
 
-def _shape(cfg: dict, rate_hz: float) -> BlobShape:
+def _shape(cfg: dict, rate_hz: float, weights: str) -> BlobShape:
     rows, cols = int(cfg["grid_rows"]), int(cfg["grid_cols"])
     return BlobShape(
         rows=rows,
@@ -25,6 +29,7 @@ def _shape(cfg: dict, rate_hz: float) -> BlobShape:
         dilations=tuple(int(d) for d in cfg["dilations"]),
         outputs=int(cfg["n_outputs"]),
         rate_hz=float(rate_hz),
+        weight_type=weights,
     )
 
 
@@ -53,8 +58,8 @@ def _arrays(shape: BlobShape, p: dict[str, np.ndarray]) -> dict[str, np.ndarray]
     return out
 
 
-def blob_from_model(model) -> bytes:
-    """A TrainedModel (TCN, no per-donning adaptation) -> blob bytes."""
+def blob_from_model(model, weights: str = DEFAULT_WEIGHTS) -> bytes:
+    """A TrainedModel (TCN, no per-donning adaptation) -> blob bytes (weights: float32 or int8)."""
     import torch
     from torch.nn.utils.fusion import fuse_conv_bn_weights
 
@@ -76,11 +81,11 @@ def blob_from_model(model) -> bytes:
                 conv.weight, conv.bias, bn.running_mean, bn.running_var, bn.eps, bn.weight, bn.bias
             )
             params[f"tcn.encoder.conv{i}.weight"], params[f"tcn.encoder.conv{i}.bias"] = w.numpy(), b.numpy()
-    shape = _shape(model.config.as_dict(), model.rate_hz)
+    shape = _shape(model.config.as_dict(), model.rate_hz, weights)
     return pack_blob(shape, _arrays(shape, params))
 
 
-def blob_from_step_onnx(path: str | Path) -> bytes:
+def blob_from_step_onnx(path: str | Path, weights: str = DEFAULT_WEIGHTS) -> bytes:
     """NAME.step.onnx (as `telefmg export` writes it) -> blob bytes."""
     import onnx
     from onnx import numpy_helper
@@ -96,11 +101,11 @@ def blob_from_step_onnx(path: str | Path) -> bytes:
     if any(n.op_type == "BatchNormalization" for n in m.graph.node):
         raise BlobError("its batch norms are not folded into the convolutions; export it again with this version")
     params = {i.name: numpy_helper.to_array(i) for i in m.graph.initializer}
-    shape = _shape(json.loads(meta["config"]), float(meta["sample_rate_hz"]))
+    shape = _shape(json.loads(meta["config"]), float(meta["sample_rate_hz"]), weights)
     return pack_blob(shape, _arrays(shape, params))
 
 
-def write_device_blob(source: str | Path, out: str | Path) -> dict:
+def write_device_blob(source: str | Path, out: str | Path, weights: str = DEFAULT_WEIGHTS) -> dict:
     """Writes the blob from a .pt or a .step.onnx; returns what it wrote. A model the band cannot run
     is refused with the reason (TeleFMGError), before anything is written."""
     from telefmg.errors import ErrorCode, TeleFMGError
@@ -113,15 +118,21 @@ def write_device_blob(source: str | Path, out: str | Path) -> dict:
         )
     try:
         if src.name.endswith(".onnx"):
-            data = blob_from_step_onnx(src)
+            data = blob_from_step_onnx(src, weights)
         else:
             from .trained import TrainedModel
 
-            data = blob_from_model(TrainedModel.load(src))
+            data = blob_from_model(TrainedModel.load(src), weights)
     except BlobError as e:
         raise TeleFMGError(ErrorCode.MODEL_MISMATCH, f"{src}: {e}") from None
     out = Path(out)
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_bytes(data)
     shape, _ = parse_blob(data)
-    return {"blob": str(out), "bytes": len(data), "model_id": f"{shape.model_id:08x}", "rate_hz": shape.rate_hz}
+    return {
+        "blob": str(out),
+        "bytes": len(data),
+        "model_id": f"{shape.model_id:08x}",
+        "rate_hz": shape.rate_hz,
+        "weights": shape.weight_type,
+    }

@@ -1,5 +1,6 @@
 """The model blob (.fmgm) the band runs itself: header, payload layout and CRC-32, as the firmware
-core's `model_blob.cpp` reads them (protocol/PROTOCOL.md, "Model blob")."""
+core's `model_blob.cpp` reads them (protocol/PROTOCOL.md, "Model blob"). Weights float32, or the
+projection and the dilated taps int8 with a float scale per output row."""
 
 from __future__ import annotations
 
@@ -20,6 +21,7 @@ __all__ = [
     "pack_blob",
     "parse_blob",
     "payload_layout",
+    "WEIGHT_TYPES",
 ]
 
 MAGIC = b"FMGM"
@@ -30,6 +32,8 @@ assert _HEAD.size == HEADER_BYTES
 
 # firmware/core/model_blob.hpp BlobError, in order (a NAK MODEL_REJECTED's detail)
 BLOB_ERRORS = ("ok", "too_short", "bad_magic", "bad_version", "bad_crc", "misaligned", "bad_shape")
+WEIGHT_TYPES = ("float32", "int8")  # the header's weight type byte, in order
+QUANTIZED = ("proj.weight",)  # and every taps{b}.weight: int8 in an int8 blob
 LIMITS = {"inputs": 64, "dilations": 8, "outputs": 16, "conv_channels": 32, "tcn_channels": 256, "kernel": 16}
 
 
@@ -49,6 +53,7 @@ class BlobShape:
     outputs: int
     rate_hz: float
     model_id: int = 0
+    weight_type: str = "float32"
     extra: dict = field(default_factory=dict, compare=False)
 
     @property
@@ -71,12 +76,21 @@ class BlobShape:
             bad.append(f"dilations {self.dilations}")
         if self.gap_rows and self.rows % 2:
             bad.append(f"a band gap on {self.rows} rows (needs two equal bands)")
+        if self.weight_type not in WEIGHT_TYPES:
+            bad.append(f"weight type {self.weight_type!r} (one of {', '.join(WEIGHT_TYPES)})")
+        elif self.weight_type == "int8" and (self.tcn_channels % 4 or self.conv_channels * self.map_cells % 4):
+            bad.append("int8 weights with a layer of inputs not a multiple of 4 (export it as float32)")
         if bad:
             raise BlobError("the band cannot run this model: " + "; ".join(bad))
 
 
+def is_quantized(name: str, s: BlobShape) -> bool:
+    return s.weight_type == "int8" and (name in QUANTIZED or (name.startswith("taps") and name.endswith(".weight")))
+
+
 def payload_layout(s: BlobShape) -> list[tuple[str, tuple[int, ...]]]:
-    """The payload's arrays in order, each float32 little-endian, C order."""
+    """The payload's arrays in order, C order, little-endian: float32, except in an int8 blob the
+    projection's and taps' weights (int8), each followed by its NAME.scale (float32, one per row)."""
     c, cc, n = s.conv_channels, s.tcn_channels, s.inputs
     rows = s.rows + s.gap_rows
     layout: list[tuple[str, tuple[int, ...]]] = [("in_scale", (n,)), ("in_offset", (n,))]
@@ -86,20 +100,41 @@ def payload_layout(s: BlobShape) -> list[tuple[str, tuple[int, ...]]]:
     for b in range(len(s.dilations)):
         layout += [(f"taps{b}.weight", (cc, s.kernel, cc)), (f"taps{b}.bias", (cc,))]
     layout += [("head.weight", (s.outputs, cc)), ("head.bias", (s.outputs,))]
-    return layout
+    out: list[tuple[str, tuple[int, ...]]] = []
+    for name, dims in layout:
+        out.append((name, dims))
+        if is_quantized(name, s):
+            out.append((name.replace(".weight", ".scale"), (dims[0],)))
+    return out
+
+
+def quantize_rows(w: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """int8 per output row (symmetric: the row's largest |w| -> 127) and the row scales."""
+    rows = w.reshape(len(w), -1).astype(np.float64)
+    peak = np.abs(rows).max(axis=1)
+    scale = np.where(peak > 0, peak / 127, 1.0)
+    q = np.clip(np.rint(rows / scale[:, None]), -127, 127).astype(np.int8)
+    return q.reshape(w.shape), scale.astype(np.float32)
 
 
 def pack_blob(shape: BlobShape, arrays: dict[str, np.ndarray]) -> bytes:
-    """The blob's bytes; the model id is the first 4 bytes of the payload's SHA-256 unless given."""
+    """The blob's bytes from float arrays (an int8 blob quantizes its matrices here); the model id is
+    the first 4 bytes of the payload's SHA-256 unless given."""
     shape.check()
     parts = []
     for name, dims in payload_layout(shape):
+        if name.endswith(".scale"):
+            continue  # written with its weights
         a = np.asarray(arrays[name], dtype="<f4")
         if a.shape != dims:
             raise BlobError(f"{name} has shape {a.shape}, the blob's layout needs {dims}")
         if not np.isfinite(a).all():
             raise BlobError(f"{name} holds NaN or infinite values: the model is broken, retrain it")
-        parts.append(a.tobytes())
+        if is_quantized(name, shape):
+            q, scale = quantize_rows(a)
+            parts += [q.tobytes(), scale.astype("<f4").tobytes()]
+        else:
+            parts.append(a.tobytes())
     payload = b"".join(parts)
     model_id = shape.model_id or int.from_bytes(hashlib.sha256(payload).digest()[:4], "little")
     total = HEADER_BYTES + len(payload) + 4
@@ -120,7 +155,7 @@ def pack_blob(shape: BlobShape, arrays: dict[str, np.ndarray]) -> bytes:
         len(shape.dilations),
         dil,
         shape.outputs,
-        0,  # weight type: float32
+        WEIGHT_TYPES.index(shape.weight_type),
     )
     body = head + payload
     return body + struct.pack("<I", zlib.crc32(body))
@@ -141,15 +176,20 @@ def parse_blob(data: bytes) -> tuple[BlobShape, dict[str, np.ndarray]]:
     (stored,) = struct.unpack_from("<I", data, total - 4)
     if zlib.crc32(data[: total - 4]) != stored:
         raise BlobError("blob CRC-32 does not match: the file is damaged, export it again")
-    shape = BlobShape(rows, cols, gap, c, cc, k, tuple(dil[:nd]), outputs, rate_mhz / 1000, model_id)
+    if wtype >= len(WEIGHT_TYPES):
+        raise BlobError(f"weight type {wtype}: this version reads {', '.join(WEIGHT_TYPES)} (0 to 1)")
+    shape = BlobShape(
+        rows, cols, gap, c, cc, k, tuple(dil[:nd]), outputs, rate_mhz / 1000, model_id, WEIGHT_TYPES[wtype]
+    )
     shape.check()
-    if wtype != 0:
-        raise BlobError(f"weight type {wtype}: this version reads float32 (0) only")
     arrays, at = {}, HEADER_BYTES
     for name, dims in payload_layout(shape):
         size = int(np.prod(dims))
-        arrays[name] = np.frombuffer(data, "<f4", size, at).reshape(dims)
-        at += 4 * size
+        dtype = "i1" if is_quantized(name, shape) else "<f4"
+        if at + size * np.dtype(dtype).itemsize > total - 4:
+            raise BlobError(f"blob size {total} does not match its shapes (it ends inside {name})")
+        arrays[name] = np.frombuffer(data, dtype, size, at).reshape(dims)
+        at += size * np.dtype(dtype).itemsize
     if at + 4 != total:
         raise BlobError(f"blob size {total} does not match its shapes ({at + 4} bytes)")
     return shape, arrays

@@ -85,6 +85,13 @@ def register(sub) -> None:
         action="store_true",
         help="write the model blob the band's firmware runs (protocol/PROTOCOL.md, 'Model blob') instead of ONNX",
     )
+    p.add_argument(
+        "--weights",
+        choices=("int8", "float32"),
+        default="int8",
+        help="with --on-device: the projection and taps as int8 with a scale per row (default: a quarter of "
+        "the size, within 0.5 deg of float32 on the shipped model) or all float32",
+    )
     p.set_defaults(func=cmd_export)
 
 
@@ -152,7 +159,8 @@ def cmd_export(args) -> int:
         from ..device_blob import write_device_blob
 
         out = Path(args.out)
-        print(json.dumps(write_device_blob(args.model, out / f"{args.name}.fmgm" if out.is_dir() else out)))
+        target = out / f"{args.name}.fmgm" if out.is_dir() else out
+        print(json.dumps(write_device_blob(args.model, target, args.weights)))
         return 0
     from ..trained import TrainedModel
 
