@@ -73,7 +73,7 @@ system-deps-demo:  ## the Debian packages make demo needs, installed when run as
 	PY=$(PY) tools/system-deps.sh demo
 
 test: system-deps-test  ## everything CI runs: lint and the builds side by side, then QEMU, then pytest
-	@$(MAKE) --no-print-directory -j2 -Otarget lint test-firmware firmware-check teensy native
+	@$(MAKE) --no-print-directory -j2 -Otarget lint test-firmware firmware-check teensy teensy-model native
 	@$(MAKE) --no-print-directory qemu-test
 	@$(MAKE) --no-print-directory test-python
 

@@ -41,18 +41,39 @@ $(T41)/core.a: $(T41_CORE_OBJ)
 	@rm -f $@
 	@arm-none-eabi-ar rcs $@ $^
 
-# $(1): band or glove, $(2): its define
+# make teensy MODEL=FILE.fmgm: the band image carries that blob in flash and runs it from boot. The
+# choice is kept in a file, so switching MODEL (or dropping it) relinks the band.
+T41_MODEL_FILE := $(if $(MODEL),$(abspath $(MODEL)))
+T41_MODEL_CHOICE := $(T41)/model.choice
+$(shell mkdir -p $(T41) && { [ "$$(cat $(T41_MODEL_CHOICE) 2>/dev/null)" = "$(T41_MODEL_FILE)" ] || \
+  echo "$(T41_MODEL_FILE)" > $(T41_MODEL_CHOICE); })
+
+# $(1): image, $(2): its object folder, $(3): its defines, $(4): more of its inputs
 define T41_IMAGE
-$(T41)/$(1)/%.o: firmware/%.cpp $(T41_HDR) firmware/warning_flags.txt
+$(T41)/$(2)/%.o: firmware/%.cpp $(T41_HDR) firmware/warning_flags.txt
 	@mkdir -p $$(dir $$@)
-	arm-none-eabi-g++ $(T41_OWN_CPPFLAGS) $(T41_CXXFLAGS) $(T41_OWN_FLAGS) $(2) -c $$< -o $$@
-$(T41)/$(1).elf: $(patsubst firmware/%.cpp,$(T41)/$(1)/%.o,$(T41_OWN_SRC)) $(T41)/core.a
-	arm-none-eabi-gcc $(T41_LDFLAGS) -o $$@ $$^ -lm -lstdc++
+	arm-none-eabi-g++ $(T41_OWN_CPPFLAGS) $(T41_CXXFLAGS) $(T41_OWN_FLAGS) $(3) -c $$< -o $$@
+$(T41)/$(1).elf: $(patsubst firmware/%.cpp,$(T41)/$(2)/%.o,$(T41_OWN_SRC)) $(T41)/core.a $(4)
+	arm-none-eabi-gcc $(T41_LDFLAGS) -o $$@ $$(filter %.o %.a,$$^) -lm -lstdc++
 $(T41)/$(1).hex: $(T41)/$(1).elf
 	arm-none-eabi-objcopy -O ihex -R .eeprom $$< $$@
 endef
-$(eval $(call T41_IMAGE,band,-DTELEFMG_BAND))
-$(eval $(call T41_IMAGE,glove,-DTELEFMG_GLOVE))
+ifeq ($(T41_MODEL_FILE),)
+$(eval $(call T41_IMAGE,band,band,-DTELEFMG_BAND,$(T41_MODEL_CHOICE)))
+else
+$(eval $(call T41_IMAGE,band,band-model,-DTELEFMG_BAND -DTELEFMG_BUILTIN_MODEL,$(T41)/band-model/builtin_model.o $(T41_MODEL_CHOICE)))
+$(T41)/band-model/builtin_model.o: firmware/ports/teensy41/builtin_model.S $(T41_MODEL_FILE) teensy-model-check
+	@mkdir -p $(dir $@)
+	arm-none-eabi-gcc $(T41_CPU) -x assembler-with-cpp -DTELEFMG_MODEL_FILE='"$(T41_MODEL_FILE)"' -c $< -o $@
+endif
+$(eval $(call T41_IMAGE,glove,glove,-DTELEFMG_GLOVE,))
+
+# the blob checked as the band will check it (CRC, shapes), before it goes into an image
+MODEL_CHECK ?= yes
+teensy-model-check:
+	@[ -f "$(T41_MODEL_FILE)" ] || { echo "MODEL=$(MODEL): no such file (make one with telefmg export --on-device)"; exit 1; }
+	@if [ "$(MODEL_CHECK)" = no ]; then :; elif [ -x $(VPY) ]; then PYTHONPATH=host/src $(VPY) -m telefmg.protocol.model_blob "$(T41_MODEL_FILE)"; \
+	  else echo "MODEL=$(MODEL): not checked (no .venv: make setup); the band refuses a bad blob at boot"; fi
 
 teensy-core-check:
 	@if [ -z "$(TEENSY_CORE)" ] || [ ! -f "$(TEENSY_CORE)/imxrt1062_t41.ld" ]; then \
@@ -65,7 +86,14 @@ teensy: teensy-core-check $(T41)/band.hex $(T41)/glove.hex  ## the real Teensy 4
 	    /^\.text|^\.fini|^\.ARM\.exidx|^\.data / {flash += $$2} \
 	    /^\.text\.itcm|^\.fini|^\.ARM\.exidx/ {itcm += $$2} /^\.data |^\.bss / {dtcm += $$2} \
 	    /^\.bss\.dma/ {ram2 += $$2} END {print flash, itcm, dtcm, ram2}'); \
-	  ram1=$$(( $$2 + $$3 )); \
-	  echo "$$img: flash $$1 B (budget $(T41_FLASH_BUDGET)), RAM1 $$ram1 B = ITCM $$2 + DTCM $$3 (budget $(T41_RAM1_BUDGET)), RAM2 $$4 B"; \
-	  [ $$1 -le $(T41_FLASH_BUDGET) ] && [ $$ram1 -le $(T41_RAM1_BUDGET) ] || { echo "$$img over budget"; exit 1; }; \
+	  ram1=$$(( $$2 + $$3 )); model=0; \
+	  [ $$img = band ] && [ -n "$(T41_MODEL_FILE)" ] && model=$$(stat -c %s "$(T41_MODEL_FILE)"); \
+	  echo "$$img: flash $$1 B = firmware $$(( $$1 - model )) (budget $(T41_FLASH_BUDGET)) + model $$model, RAM1 $$ram1 B = ITCM $$2 + DTCM $$3 (budget $(T41_RAM1_BUDGET)), RAM2 $$4 B"; \
+	  [ $$(( $$1 - model )) -le $(T41_FLASH_BUDGET) ] && [ $$ram1 -le $(T41_RAM1_BUDGET) ] || { echo "$$img over budget"; exit 1; }; \
 	done
+
+# make test's check of the compiled-in way: the band image with the shipped int8 model in flash, in
+# its own folder (tests/firmware/test_teensy_image.py reads it); the blob's checks are pytest's there
+TEENSY_MODEL := host/src/telefmg/assets/tcn_demo.fmgm
+teensy-model: teensy-core-check  ## the band image with the shipped model compiled in (build/teensy41-model), as make teensy MODEL= builds it
+	@$(MAKE) --no-print-directory teensy MODEL=$(TEENSY_MODEL) T41=$(BUILD)/teensy41-model MODEL_CHECK=no

@@ -93,3 +93,37 @@ def test_what_the_port_relies_on_is_what_the_core_defines():
     from hil_sim.devices import BT_TX_SPACE
 
     assert BT_TX_SPACE == core_tx + extra_tx - 1
+
+
+MODEL_BUILD = REPO / "build" / "teensy41-model"
+SHIPPED_BLOB = REPO / "host" / "src" / "telefmg" / "assets" / "tcn_demo.fmgm"
+
+
+@pytest.mark.skipif(not (MODEL_BUILD / "band.hex").exists(), reason="run `make teensy-model` first")
+def test_a_model_compiled_in_sits_in_flash_byte_for_byte_beside_the_call_that_binds_it_at_boot():
+    from telefmg.protocol.model_blob import parse_blob
+
+    blob = SHIPPED_BLOB.read_bytes()
+    shape, _ = parse_blob(blob)  # what the band checks at boot: CRC, shapes
+    assert shape.weight_type == "int8"
+    out = subprocess.run(
+        ["arm-none-eabi-nm", "-C", str(MODEL_BUILD / "band.elf")], capture_output=True, text=True, check=True
+    ).stdout
+    sym = {m.group(3): int(m.group(1), 16) for m in re.finditer(r"^([0-9a-f]+) (\w) (.+)$", out, re.M)}
+    start, end = sym["telefmg_builtin_model"], sym["telefmg_builtin_model_end"]
+    # in flash (read in place, never copied into RAM), aligned for the core's in-place floats
+    assert FLASH_START <= start < end <= FLASH_END and start % 8 == 0 and end - start == len(blob)
+    assert bytes(IntelHex(str(MODEL_BUILD / "band.hex")).tobinarray(start=start, size=len(blob))) == blob
+    assert "tf::ModelSlot::use_builtin(unsigned char const*, unsigned int, tf::BoardConfig const&)" in sym
+    assert "telefmg_builtin_model" not in symbols("band")  # make teensy without MODEL= carries none
+
+
+def test_the_shipped_blob_is_the_shipped_step_model_exported():
+    """make model writes tcn_demo.fmgm beside the ONNX: the two never drift apart."""
+    from importlib import resources
+
+    from model_export.device_blob import blob_from_step_onnx
+
+    assert SHIPPED_BLOB.read_bytes() == blob_from_step_onnx(
+        resources.files("telefmg") / "assets" / "tcn_demo.step.onnx"
+    )

@@ -15,9 +15,13 @@ tf::Device device(board, hal, tf::kFirmwareVersion);
 
 #if !defined(TELEFMG_GLOVE)
 // The model's upload area in RAM2 (OCRAM, 512 KB; the USB and serial buffers take the rest) and the
-// step's arena in the fast DTCM. A float32 model over 384 KB is refused with MODEL_TOO_LARGE.
+// step's arena in the fast DTCM. An upload over 384 KB (the shipped model as float32: 600 KB) is
+// refused with MODEL_TOO_LARGE; int8 (158 KB) fits, and a model compiled into flash has no limit here.
 DMAMEM alignas(8) uint8_t model_area[384u * 1024u];
 float model_arena[16384];
+#endif
+#if defined(TELEFMG_BUILTIN_MODEL)  // make teensy MODEL=FILE.fmgm (builtin_model.S)
+extern "C" const uint8_t telefmg_builtin_model[], telefmg_builtin_model_end[];
 #endif
 
 void on_rx(const uint8_t* data, size_t len, void*) { device.on_rx(data, len); }
@@ -27,6 +31,10 @@ void setup() {
   hal.begin();
 #if !defined(TELEFMG_GLOVE)
   device.model().attach(model_area, sizeof(model_area), model_arena, sizeof(model_arena) / sizeof(float));
+#endif
+#if defined(TELEFMG_BUILTIN_MODEL)  // refused (wrong grid, rate or arena): INFO says no model, as without one
+  device.model().use_builtin(telefmg_builtin_model,
+                             static_cast<size_t>(telefmg_builtin_model_end - telefmg_builtin_model), board);
 #endif
   device.begin();
 }

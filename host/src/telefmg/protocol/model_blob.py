@@ -193,3 +193,29 @@ def parse_blob(data: bytes) -> tuple[BlobShape, dict[str, np.ndarray]]:
     if at + 4 != total:
         raise BlobError(f"blob size {total} does not match its shapes ({at + 4} bytes)")
     return shape, arrays
+
+
+def main(argv: list[str] | None = None) -> int:
+    """`python -m telefmg.protocol.model_blob FILE.fmgm`: the checks the band makes, before a build
+    puts the blob into an image (make teensy MODEL=)."""
+    import sys
+
+    args = sys.argv[1:] if argv is None else argv
+    if len(args) != 1:
+        print("usage: python -m telefmg.protocol.model_blob FILE.fmgm", file=sys.stderr)
+        return 2
+    try:
+        with open(args[0], "rb") as f:
+            shape, _ = parse_blob(f.read())
+    except (OSError, BlobError) as e:
+        print(f"{args[0]}: {e}", file=sys.stderr)
+        return 2
+    print(
+        f"{args[0]}: model {shape.model_id:08x}, {shape.rows}x{shape.cols} grid, {shape.rate_hz:g} Hz, "
+        f"{shape.weight_type} weights"
+    )
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
