@@ -26,7 +26,7 @@ def main(argv=None) -> int:
     ap.add_argument("--epochs", type=int, default=15)
     ap.add_argument("--augment", default="none", help="augment.py: 'none' (default; see above), 'physics' or key=value")
     ap.add_argument("--label-lead-ms", type=float, default=0.0, help="label lead (train.lead_labels); default 0")
-    ap.add_argument("--onnx-out", required=True, help="directory for tcn_demo.{window,step}.onnx, tcn_demo.fmgm, tcn_demo.json")
+    ap.add_argument("--onnx-out", required=True, help="folder for tcn_demo.{window,step}.onnx, .fmgm and .json")
     ap.add_argument("--model-out", required=True, help="tcn_demo.pt to write")
     args = ap.parse_args(argv)
     t0 = time.time()
