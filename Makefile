@@ -109,8 +109,8 @@ $(NATIVE_LIB): $(CORE_SRC) $(NATIVE_SRC) $(wildcard firmware/core/*.hpp firmware
 
 native: $(NATIVE_LIB)  ## build the firmware core for the emulator (shared library for hil_sim)
 
-demo: demo-banner system-deps-demo setup native  ## emulator band -> baseline -> shipped streaming TCN -> Allegro hand in MuJoCo; GIF, strip, summary
-	MUJOCO_GL=$${MUJOCO_GL:-osmesa} $(VENV)/bin/telefmg demo --out telefmg-demo
+demo: demo-banner system-deps-demo setup native  ## emulator band -> baseline -> shipped streaming TCN -> Allegro hand in MuJoCo; GIF, strip, summary (ON_DEVICE=1: the band runs the TCN)
+	MUJOCO_GL=$${MUJOCO_GL:-osmesa} $(VENV)/bin/telefmg demo --out telefmg-demo $(if $(ON_DEVICE),--on-device)
 
 demo-banner:
 	@echo "make demo: the emulated band drives the Allegro hand through 5 gestures and 5 grasps; about 2 minutes, plus about 3 to install on a fresh machine"

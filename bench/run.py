@@ -111,6 +111,19 @@ def _bt_angles_max_hz(blob: bytes) -> int:
     return 0
 
 
+def bench_ondevice_demo() -> None:
+    """The demo twice on the same emulated session: the host's ONNX model, then the band's own (the
+    shipped int8 blob in its flash); task success and frame-to-command latency side by side."""
+    from teleop.demo import run_demo
+
+    os.environ.setdefault("MUJOCO_GL", "osmesa")
+    for on_device, tag in ((False, "host"), (True, "ondevice")):
+        with tempfile.TemporaryDirectory() as tmp:
+            s = run_demo(tmp, on_device=on_device)
+        report(f"demo_{tag}_task_success", int(s["task_success"].split("/")[0]), "of 10 tasks (seed 3)")
+        report(f"demo_{tag}_latency_p99_ms", s["latency"]["p99_ms"], "ms (frame bytes read -> command sent)")
+
+
 def bench_sim() -> None:
     os.sched_setaffinity(0, {sorted(os.sched_getaffinity(0))[0]})  # one core
     from hil_sim.runner import SimConfig, Simulator
@@ -570,6 +583,7 @@ def main() -> int:
     benches = [
         bench_core_instructions,
         bench_ondevice,
+        bench_ondevice_demo,
         bench_sim,
         bench_paper_dataset,
         bench_decode,

@@ -156,10 +156,12 @@ def test_teleop_on_device_drives_the_hand_from_the_bands_angles(blob, tmp_path):
 
     path = tmp_path / "demo.fmgm"
     path.write_bytes(blob)
-    cmd = [sys.executable, "-m", "telefmg.cli", "teleop", "--on-device", "--baseline-frames", "0", "--duration", "4"]
+    cmd = [sys.executable, "-m", "telefmg.cli", "teleop", "--on-device", "--baseline-frames", "40", "--duration", "4"]
     cmd += ["--hand", "allegro", "--sink", "udp://127.0.0.1:9", "--port", f"sim://?model={path}"]
     r = subprocess.run(cmd, capture_output=True, text=True, timeout=60)
     assert r.returncode == 0, r.stderr
     summary = json.loads(r.stderr.strip().splitlines()[-1])
     # 4 s at 40 Hz: about 160 frames, the first 60 warming up (no command), then the wind-down's
     assert summary["on_device"] and summary["frames_lost"] == 0 and summary["commands"] >= 80
+    # each of the band's frames goes on as it arrives: none waits for a batch, none left from the baseline
+    assert summary["latency"]["p99_ms"] < 20

@@ -81,13 +81,14 @@ def cmd_infer_on_device(args) -> int:
     width = max(len(n) for n in JOINT_NAMES)
     header = f"{'seq':>8}  " + " ".join(f"{n:>{width}}" for n in JOINT_NAMES) + "   (the band's own model)"
 
-    def show(seq: int, t_host: float, angles) -> None:
+    def show(frames, i: int) -> None:
         nonlocal header
+        seq, angles = int(frames.seq[i]), frames.angles[i]
         if header and args.format == "table":
             print(header)
         header = ""
         if args.format == "jsonl":
-            row = {"seq": seq, "t_host": t_host, "on_device": True}
+            row = {"seq": seq, "t_host": float(frames.t_host[i]), "on_device": True}
             print(json.dumps({**row, **{n: round(float(a), 2) for n, a in zip(JOINT_NAMES, angles)}}))
         else:
             print(f"{seq:8d}  " + " ".join(f"{a:{width}.1f}" for a in angles))

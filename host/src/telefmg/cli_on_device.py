@@ -10,7 +10,14 @@ from pathlib import Path
 from .errors import ErrorCode, TeleFMGError
 from .protocol import NakCode
 
-__all__ = ["register", "run_on_device"]
+__all__ = [
+    "register",
+    "run_on_device",
+    "start_on_device",
+    "stream_on_device",
+    "drop_waiting_angles",
+    "WARMUP_FRAMES",
+]
 
 
 def register(sub) -> None:
@@ -82,23 +89,34 @@ WARMUP_FRAMES = 60  # the paper's window: the band's first outputs of a stream r
 
 
 def run_on_device(band, args, on_frame, on_idle=None) -> int:
-    """Streams the band's ANGLES into on_frame(seq, t_host, angles) for --duration or --count (on_idle()
-    when a second passes with none); returns frames."""
-    rate = start_on_device(band, args.rate)
+    """Starts the band's ANGLES (a baseline first with --baseline-frames) and streams them into
+    on_frame(frames, i) for --duration or --count; returns frames."""
+    start_on_device(band, args.rate)
     if args.baseline_frames:
         print(f"relax your arm: baseline over {args.baseline_frames} frames", file=sys.stderr)
         band.capture_baseline(args.baseline_frames, args.max_spread)
-        band.angle_stream.lost = 0
-    end = None if args.duration is None else time.monotonic() + args.duration
+        drop_waiting_angles(band)
+    return stream_on_device(band, on_frame, on_idle, args.duration, getattr(args, "count", None))
+
+
+def drop_waiting_angles(band) -> int:
+    """Drops the ANGLES that came in meanwhile (during a baseline: computed before it, and old by now),
+    so the first one handed on is fresh; resets the loss count to the stream from here."""
+    dropped = len(band.read_angles(10**9, timeout=0))
+    band.angle_stream.lost = 0
+    return dropped
+
+
+def stream_on_device(band, on_frame, on_idle=None, duration: float | None = None, count: int | None = None) -> int:
+    """The band's ANGLES as they come, one at a time (no batching delay: each goes on when it arrives),
+    into on_frame(frames, i); on_idle() when a second passes with none. Returns frames."""
+    end = None if duration is None else time.monotonic() + duration
     shown = 0
-    count = getattr(args, "count", None)
     while (end is None or time.monotonic() < end) and (count is None or shown < count):
-        batch = band.read_angles(max(1, rate // 20), timeout=1.0)
+        batch = band.read_angles(1, timeout=1.0 if end is None else max(0.0, min(1.0, end - time.monotonic())))
         if len(batch) == 0 and on_idle is not None:
             on_idle()
         for i in range(len(batch)):
-            if count is not None and shown >= count:
-                break
-            on_frame(int(batch.seq[i]), float(batch.t_host[i]), batch.angles[i])
+            on_frame(batch, i)
             shown += 1
     return shown

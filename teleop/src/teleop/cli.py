@@ -61,7 +61,12 @@ def register(sub) -> None:
     p.add_argument("--hand", default="allegro", help="allegro (grasps scored by physics) or five (by pose)")
     p.add_argument("--seed", type=SEED, default=3, help="the virtual user's session seed")
     p.add_argument("--user", default="train", help="virtual user: train, user1 .. user4")
-    p.add_argument("--model", default=None, help="ONNX model (default: the shipped TCN)")
+    p.add_argument("--model", default=None, help="ONNX model, with --on-device a .fmgm blob (default: the shipped TCN)")
+    p.add_argument(
+        "--on-device",
+        action="store_true",
+        help="the band runs the model itself (the blob in its flash) and streams ANGLES; no model on the host",
+    )
     p.set_defaults(func=cmd_demo)
 
     p = sub.add_parser(
@@ -144,11 +149,9 @@ def cmd_teleop(args) -> int:
         if args.gif and hasattr(sink, "write_gif"):
             print(sink.write_gif(args.gif))
         sink.close()
-    summary: dict[str, object]
+    summary: dict[str, object] = {"latency": pipe.log.latency_stats(), "commands": len(pipe.log.commands)}
     if args.on_device:
-        summary = {"on_device": True, "commands": len(pipe.log.commands), "frames_lost": band.angle_stream.lost}
-    else:
-        summary = {"latency": pipe.log.latency_stats(), "commands": len(pipe.log.commands)}
+        summary |= {"on_device": True, "frames_lost": band.angle_stream.lost}
     print(json.dumps(summary), file=sys.stderr)
     return 0
 
@@ -156,7 +159,9 @@ def cmd_teleop(args) -> int:
 def cmd_demo(args) -> int:
     from .demo import run_demo
 
-    summary = run_demo(args.out, hand=args.hand, seed=args.seed, user=args.user, model=args.model)
+    summary = run_demo(
+        args.out, hand=args.hand, seed=args.seed, user=args.user, model=args.model, on_device=args.on_device
+    )
     print(json.dumps(summary, indent=1))
     return 0
 

@@ -1,19 +1,22 @@
 """`telefmg demo`: emulated band -> baseline -> shipped streaming TCN -> Allegro hand in MuJoCo,
 through one attempt at each of the paper's five gestures and five grasps; each attempt is then scored
 as in Table III (grasps: the object held against gravity for 2 s); writes a GIF, a PNG strip and a
-summary."""
+summary. With on_device the band runs the model itself (the shipped blob in its flash, as
+`make teensy MODEL=` builds it) and the host only retargets its ANGLES: no onnxruntime."""
 
 from __future__ import annotations
 
 import json
 import sys
 import time
+from importlib import resources
 from pathlib import Path
 
 import numpy as np
 
 from hil_sim.runner import SimConfig, Simulator
 from hil_sim.scenarios import ATTEMPT, attempts_round_s
+from telefmg.cli_on_device import drop_waiting_angles, start_on_device, stream_on_device
 from telefmg.device import open as open_device
 from telefmg.errors import TeleFMGError
 from telefmg.inference import check_against_device, default_model_path, make_runner
@@ -27,7 +30,12 @@ __all__ = ["run_demo"]
 
 
 def run_demo(
-    out_dir: str = "telefmg-demo", hand: str = "allegro", seed: int = 3, user: str = "train", model: str | None = None
+    out_dir: str = "telefmg-demo",
+    hand: str = "allegro",
+    seed: int = 3,
+    user: str = "train",
+    model: str | None = None,
+    on_device: bool = False,
 ) -> dict:
     from .pipeline import Pipeline
     from .sinks.mujoco_sink import MujocoSink
@@ -36,19 +44,28 @@ def run_demo(
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     t_start = time.time()
-    runner = make_runner(model or default_model_path())
-    rate = int(runner.meta["sample_rate_hz"])
+    if on_device:
+        blob = Path(model) if model else resources.files("telefmg") / "assets" / "tcn_demo.fmgm"
+        runner, sim_model = None, str(blob)
+    else:
+        runner, sim_model = make_runner(model or default_model_path()), ""
+        rate = int(runner.meta["sample_rate_hz"])
     hand_cfg = load_hand(hand)
     sink = MujocoSink(hand_cfg)
     minutes = (8.0 + attempts_round_s() + 1.0) / 60.0  # relax, then one attempt at each of the ten tasks
     # The demo holds the emulator itself: the virtual user's motion is the truth the model is scored on.
     print(f"demo: starting the emulated band (user {user}, seed {seed})", file=sys.stderr)
     with (
-        Simulator(SimConfig(user=user, seed=seed, scenario="attempts", minutes=minutes, glove=False)) as sim,
+        Simulator(
+            SimConfig(user=user, seed=seed, scenario="attempts", minutes=minutes, glove=False, model=sim_model)
+        ) as sim,
         open_device(sim.port("band"), low_latency=True) as band,
     ):
-        check_against_device(runner.meta, band.info, rate)
-        band.start(rate)
+        if runner is None:
+            rate = start_on_device(band, None)  # ANGLES only, at the model's own rate
+        else:
+            check_against_device(runner.meta, band.info, rate)
+            band.start(rate)
         print("demo: capturing the relaxed-arm baseline", file=sys.stderr)
         band.capture_baseline()  # the shared relaxed-arm defaults (telefmg.info)
         scenario = sim.scenario
@@ -58,11 +75,18 @@ def run_demo(
             f"demo: streaming {duration:.0f} s of gestures and grasps through the model to the {hand} hand",
             file=sys.stderr,
         )
+        pipe = Pipeline(band, runner, hand_cfg, sink, SafetyConfig())
         with Progress(duration, "demo: streaming") as bar:
-            log = Pipeline(band, runner, hand_cfg, sink, SafetyConfig()).run(
-                duration, on_frame=lambda part, i, _: bar.update_to(part.t_device_us[i] / 1e6 - t0_dev)
-            )
+            progress = lambda part, i, _: bar.update_to(part.t_device_us[i] / 1e6 - t0_dev)  # noqa: E731
+            if runner is None:
+                drop_waiting_angles(band)
+                stream_on_device(band, pipe.on_device_frame(progress), lambda: pipe.emit(None, -1), duration)
+            else:
+                pipe.run(duration, on_frame=progress)
+        log = pipe.log
         stats = band.stats.as_dict()
+        if runner is None:  # the host saw ANGLES only: their sequence gaps are the frames lost
+            stats["frames"], stats["frames_lost"] = band.angle_stream.frames, band.angle_stream.lost
     t_dev = np.array(log.t_device_us) / 1e6
     pred = np.array(log.angles)
     truth = scenario.sample(t_dev).angles
@@ -88,7 +112,7 @@ def run_demo(
         {"task": name, "success": ok[0], "scored_by": "physics" if name in worlds else "pose"}
         for name, ok in results.items()
     ]
-    _angles_png(t_dev, pred, truth, out / "angles.png")
+    _angles_png(t_dev, pred, truth, out / "angles.png", summary_label(on_device))
     try:
         gif, strip = _pictures(worlds, record, {r["task"]: r["success"] for r in tasks}, out)
     except TeleFMGError as e:  # no offscreen OpenGL here: the run and its numbers still stand
@@ -98,6 +122,7 @@ def run_demo(
         gif = strip = f"not rendered ({type(e).__name__}: {str(e).splitlines()[0] if str(e) else ''})"
         print(f"demo: {gif}; try MUJOCO_GL=egl or MUJOCO_GL=osmesa with libosmesa6", file=sys.stderr)
     summary = {
+        "model": "on the band (its own ANGLES)" if on_device else "on the host (streaming ONNX)",
         "angle_error_deg": err,
         "latency": log.latency_stats(),
         "task_success": f"{sum(r['success'] for r in tasks)}/{len(tasks)}",
@@ -156,7 +181,11 @@ def _pictures(worlds: dict, record: dict, success: dict, out: Path, size=(240, 2
     return str(gif), str(out / "strip.png")
 
 
-def _angles_png(t, pred, truth, path: Path) -> None:
+def summary_label(on_device: bool) -> str:
+    return "TCN on the band (ANGLES)" if on_device else "TCN (streaming ONNX)"
+
+
+def _angles_png(t, pred, truth, path: Path, label: str) -> None:
     import matplotlib
 
     matplotlib.use("Agg")
@@ -168,7 +197,7 @@ def _angles_png(t, pred, truth, path: Path) -> None:
     for j in range(10):
         ax = axes[j % 5, j // 5]
         ax.plot(t, truth[:, j], color="0.5", lw=1, label="virtual hand")
-        ax.plot(t, pred[:, j], color="tab:red", lw=1, label="TCN (streaming ONNX)")
+        ax.plot(t, pred[:, j], color="tab:red", lw=1, label=label)
         ax.set_ylabel(JOINT_NAMES[j], fontsize=8)
     axes[0, 0].legend(fontsize=7, loc="upper right")
     axes[-1, 0].set_xlabel("device time (s)")
@@ -182,6 +211,7 @@ def _markdown(s: dict) -> str:
     lines = [
         "# TeleFMG demo",
         "",
+        f"- model: {s['model']}",
         f"- mean angle error: {s['angle_error_deg']:.2f} deg over {s['frames']} frames",
         f"- latency (frame bytes read -> hand command sent): p50 {s['latency'].get('p50_ms', 0):.2f} ms, "
         f"p99 {s['latency'].get('p99_ms', 0):.2f} ms",

@@ -70,21 +70,36 @@ class Pipeline:
         stream.run(duration_s, frames, on_frame=handle, on_idle=lambda: self.emit(None, -1))
         return self.log
 
-    def run_on_device(self, args) -> int:
-        """The band's own ANGLES (telefmg infer's --on-device options in args) instead of a model here; the
-        first frames of a stream rest on zero history, so the hand gets none of them."""
-        from telefmg.cli_on_device import WARMUP_FRAMES, run_on_device
+    def on_device_frame(self, on_frame=None):
+        """The handler for the band's own ANGLES (frames, i): smoothing, then the command; the first
+        frames of a stream rest on zero history, so the hand gets none of them. Latency is counted as for
+        the host's model: from the frame's bytes being read to the command leaving the sink."""
+        from telefmg.cli_on_device import WARMUP_FRAMES
 
         seen = 0
 
-        def frame(seq: int, t_host: float, angles: np.ndarray) -> None:
+        def frame(frames, i: int) -> None:
             nonlocal seen
+            angles = frames.angles[i]
             if self.smoothing is not None:
-                angles = self.smoothing(t_host, angles)
+                angles = self.smoothing(float(frames.t_host[i]), angles)
             seen += 1
-            self.emit(None if seen <= WARMUP_FRAMES else angles, seq)
+            self.emit(None if seen <= WARMUP_FRAMES else angles, int(frames.seq[i]))
+            if on_frame is not None:
+                on_frame(frames, i, angles)
+            if self.keep_log:
+                self.log.latency_s.append(time.time() - float(frames.t_host[i]))
+                self.log.t_device_us.append(int(frames.t_device_us[i]))
+                self.log.seq.append(int(frames.seq[i]))
+                self.log.angles.append(angles)
 
-        return run_on_device(self.band, args, frame, on_idle=lambda: self.emit(None, -1))
+        return frame
+
+    def run_on_device(self, args) -> int:
+        """The band's own ANGLES (telefmg infer's --on-device options in args) instead of a model here."""
+        from telefmg.cli_on_device import run_on_device
+
+        return run_on_device(self.band, args, self.on_device_frame(), on_idle=lambda: self.emit(None, -1))
 
     def wind_down(self, tick_s: float = 0.02) -> None:
         """The stop rule when teleop ends: no more frames, so the hand holds and then eases open, as it does
