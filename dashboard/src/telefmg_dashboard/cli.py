@@ -25,6 +25,11 @@ def register(sub) -> None:
     p.add_argument("--glove", default=None, help="the glove's port, to show its angles beside the model's")
     p.add_argument("--model", default=None, help="ONNX model (default: the shipped TCN)")
     p.add_argument("--no-model", action="store_true", help="run no model: the band, the link and the glove only")
+    p.add_argument(
+        "--on-device",
+        action="store_true",
+        help="show the band's own angles (the model it runs, telefmg upload-model): no model on the host",
+    )
     p.add_argument("--hand", default="allegro", choices=["allegro", "five"], help="the hand drawn")
     p.add_argument(
         "--rate", type=RATE_HZ, default=None, help="Hz to stream at (default: the model's, else the device's)"
@@ -111,7 +116,9 @@ def cmd_view(args) -> int:
         old_spelling = "telefmg: note: --model none is now --no-model; the old spelling goes in the next release"
         print(old_spelling, file=sys.stderr)
         args.no_model = True
-    model_path = None if args.no_model else str(args.model or default_model_path())
+    if args.on_device and args.model:
+        raise TeleFMGError(ErrorCode.BAD_ARGUMENT, "--on-device shows the band's own model: leave out --model")
+    model_path = None if args.no_model or args.on_device else str(args.model or default_model_path())
     runner = None if model_path is None else make_runner(model_path)
     band = open_device(args.port)  # batched reads: the page redraws at 30 Hz, whatever the stream rate
     glove = None
@@ -125,8 +132,10 @@ def cmd_view(args) -> int:
         if args.glove:
             glove = open_device(args.glove)
             glove.start(min(rate, glove.info.rate_max))
-        monitor = Monitor(band, runner, glove, model_path, max_recording_bytes=args.max_recording_mb << 20)
-        band.start(rate)
+        monitor = Monitor(
+            band, runner, glove, model_path, max_recording_bytes=args.max_recording_mb << 20, on_device=args.on_device
+        )
+        monitor.start(args.rate if args.on_device else rate)
         query = "" if access.token is None else f"?token={access.token}"
         print(f"telefmg view: http://{args.host}:{args.http_port}/{query} (Ctrl-C to stop)", flush=True)
         print(f"telefmg view: recordings and calibrations go to {data_dir}", file=sys.stderr)

@@ -67,15 +67,18 @@ def cmd_upload_model(args) -> int:
     return 0
 
 
-def start_on_device(band, rate: int | None) -> int:
-    """ANGLES only, at the model's rate: asked of the band when not given (its NAK names the rate)."""
+def start_on_device(band, rate: int | None, data: bool = False) -> int:
+    """ANGLES (and DATA with data=True), at the model's rate: asked of the band when not given (its NAK
+    names the rate)."""
     if not band.info.model_id:
         raise TeleFMGError(
             ErrorCode.BAD_ARGUMENT,
             "the band has no model of its own: telefmg upload-model --port PORT --model MODEL.fmgm "
             "(from telefmg export --on-device), or run without --on-device",
         )
-    band.set_output(data=False, angles=True)
+    if band.rate_hz:  # the output changes only while stopped (the page's start while streaming)
+        band.stop()
+    band.set_output(data=data, angles=True)
     try:
         return band.start(rate or band.info.rate_default)
     except TeleFMGError as e:

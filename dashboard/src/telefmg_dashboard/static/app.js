@@ -98,7 +98,8 @@ function drawAngles(s) {
   const noBaseline = !s.device.baseline_valid;
   setText("warming", s.angles === null ? "(no model)" : noBaseline ?
     "(no baseline yet: the model reads baseline-subtracted pressure, so these mean nothing until one is captured)" :
-    s.warming_up ? "(warming up: history not full yet)" : s.adaptation ? `(${s.adaptation})` : "");
+    s.warming_up ? "(warming up: history not full yet)" : s.adaptation ? `(${s.adaptation})` :
+    s.on_device ? "(the band's own model)" : "");
   box.classList.toggle("stale", noBaseline);
   setText("model-note", s.model_note || "");
   [...box.children].forEach((row, i) => {
