@@ -45,7 +45,7 @@ $(T41)/core.a: $(T41_CORE_OBJ)
 # choice is kept in a file, so switching MODEL (or dropping it) relinks the band.
 T41_MODEL_FILE := $(if $(MODEL),$(abspath $(MODEL)))
 T41_MODEL_CHOICE := $(T41)/model.choice
-$(shell mkdir -p $(T41) && { [ "$$(cat $(T41_MODEL_CHOICE) 2>/dev/null)" = "$(T41_MODEL_FILE)" ] || \
+$(shell mkdir -p $(T41) && { [ -f $(T41_MODEL_CHOICE) ] && [ "$$(cat $(T41_MODEL_CHOICE))" = "$(T41_MODEL_FILE)" ] || \
   echo "$(T41_MODEL_FILE)" > $(T41_MODEL_CHOICE); })
 
 # $(1): image, $(2): its object folder, $(3): its defines, $(4): more of its inputs
