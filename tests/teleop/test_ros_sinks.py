@@ -73,9 +73,14 @@ def teleop(sink: str, udp_port: int, env=None, duration=5) -> subprocess.Complet
 
 def check_against_udp(received: list[dict], udp: list[dict], names: list[str]) -> None:
     """received: (stamp, names, positions) of each ROS message. Same numbers as UDP's for the same frames,
-    stamps rising, >= 95 % of the frames there, and the stop rule (hold, ease open) last."""
-    frames = [m for m in udp if m["seq"] >= 0]
-    assert len(frames) >= 150, len(frames)
+    stamps rising, >= 95 % of the frames there once the reader is matched (what is sent before the
+    middleware's discovery finishes reaches no one: longer on a loaded machine), and the stop rule
+    (hold, ease open) last."""
+    assert received, "no message reached the reader"
+    first = received[0][0]
+    assert first - udp[0]["t"] < 3.0  # discovery within a few seconds
+    frames = [m for m in udp if m["seq"] >= 0 and m["t"] >= first - 5e-6]
+    assert len(frames) >= 100, len(frames)
     times = [m["t"] for m in udp]  # one stamp per command, the same in every sink
     matched = 0
     for stamp, got_names, pos in received:

@@ -16,6 +16,7 @@ from telefmg.info import RELAXED_FRAMES, RELAXED_MAX_SPREAD
 from telefmg.joints import JOINT_NAMES
 from telefmg.protocol import ADC_MAX, Flag
 
+from .band_model import BandModel
 from .guided import GuidedCalibration
 from .recorder import Recording
 from .startup import StartupBaseline
@@ -38,8 +39,7 @@ class Monitor:
         on_device: bool = False,
     ) -> None:
         self.band, self.runner, self.glove = band, runner, glove
-        self.on_device = on_device
-        self._band_angles_seen = 0  # ANGLES of this stream: its first WARMUP_FRAMES are warming up
+        self.band_model = BandModel(band) if on_device else None
         self.max_recording_bytes = max_recording_bytes
         self.lock = threading.Lock()
         self.capture_lock = threading.Lock()  # one baseline capture at a time: start-up, button, calibration
@@ -90,27 +90,9 @@ class Monitor:
         with self.lock:
             self.glove_angles = [float(a) for a in angles]
 
-    def _take_band_angles(self) -> None:
-        """The band's own ANGLES that came in since the last look; the newest is shown."""
-        from telefmg.cli_on_device import WARMUP_FRAMES
-
-        got = self.band.read_angles(10**9, timeout=0)
-        if len(got):
-            with self.lock:
-                self._band_angles_seen += len(got)
-                self.angles = [float(a) for a in got.angles[-1]]
-                self.warming_up = self._band_angles_seen <= WARMUP_FRAMES
-
     def start(self, rate: int | None) -> int:
         """Streams at rate: with on_device DATA and the band's ANGLES, at its model's rate when not given."""
-        if not self.on_device:
-            got = self.band.start(rate)
-        else:
-            from telefmg.cli_on_device import start_on_device
-
-            got = start_on_device(self.band, rate, data=True)
-            with self.lock:
-                self._band_angles_seen = 0
+        got = self.band_model.start(rate) if self.band_model else self.band.start(rate)
         self._reset_runner = True
         return got
 
@@ -126,9 +108,11 @@ class Monitor:
         """Everything the page draws, as JSON-ready values; the strip chart's points after index
         strip_after only (a page keeps the rest), so an update stays small at any stream rate."""
         b, info, st = self.band, self.band.info, self.band.stats
-        if self.on_device:
-            self._take_band_angles()
-        with self.lock:
+        if self.band_model is not None:
+            newest = self.band_model.take()
+            if newest is not None:
+                with self.lock:
+                    self.angles, self.warming_up = newest
             f = self.latest
             strip = [p for p in self.strip if p[0] > strip_after]
             angles, warming, glove, rec = self.angles, self.warming_up, self.glove_angles, self.recording
@@ -175,7 +159,7 @@ class Monitor:
             "warming_up": warming,
             # a model that adapts to each donning: "adapting: 42 s of 60", then "adapted ..."
             "adaptation": getattr(self.runner, "state", None),
-            "on_device": self.on_device,
+            "on_device": self.band_model is not None,
             # re-read each time: a calibration fresh when the page opened goes stale while it is watched
             "model_note": None if self.runner is None else stale_calibration_note(self.runner.meta),
             "glove_angles": glove,
@@ -197,7 +181,7 @@ class Monitor:
         """A command validated by access.validate_command: known action, typed fields, paths in the data folder."""
         action = cmd["action"]
         if action == "start":
-            rate = self.start(cmd.get("rate") or (None if self.on_device else self.band.info.rate_default))
+            rate = self.start(cmd.get("rate") or (None if self.band_model else self.band.info.rate_default))
             return {"ok": True, "rate": rate}
         if action == "stop":
             self.band.stop()
