@@ -108,11 +108,10 @@ class Monitor:
         """Everything the page draws, as JSON-ready values; the strip chart's points after index
         strip_after only (a page keeps the rest), so an update stays small at any stream rate."""
         b, info, st = self.band, self.band.info, self.band.stats
-        if self.band_model is not None:
-            newest = self.band_model.take()
+        newest = self.band_model.take() if self.band_model is not None else None
+        with self.lock:
             if newest is not None:
-                with self.lock:
-                    self.angles, self.warming_up = newest
+                self.angles, self.warming_up = newest
             f = self.latest
             strip = [p for p in self.strip if p[0] > strip_after]
             angles, warming, glove, rec = self.angles, self.warming_up, self.glove_angles, self.recording
