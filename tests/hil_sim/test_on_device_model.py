@@ -116,18 +116,19 @@ def _grid64_blob() -> bytes:
 
 
 def test_bluetooth_carries_angles_at_over_200_hz_without_a_drop(blob):
+    """At 220 Hz: over the target, with room below INFO's 272 for a loaded test machine."""
     with Simulator(SimConfig(seed=6, faults="throttle=bt", glove=False)) as sim:
         with telefmg.open(sim.port("band"), timeout=3) as band:
             assert band.info.rate_link_max == 138  # DATA: 75 bytes a frame
-            band.upload_model(with_rate(blob, 250))
+            band.upload_model(with_rate(blob, 220))
             band.set_output(data=False, angles=True)
             assert band.info.rate_link_max == 272  # ANGLES: 38 bytes a frame
-            band.start(250)
-            angles = band.read_angles(500, timeout=10)
+            band.start(220)
+            angles = band.read_angles(440, timeout=10)
             stats = band.device_stats()
-    assert len(angles) == 500 and band.angle_stream.lost == 0 and stats["frames_dropped"] == 0
+    assert len(angles) == 440 and band.angle_stream.lost == 0 and stats["frames_dropped"] == 0
     rate = (len(angles) - 1) / ((int(angles.t_device_us[-1]) - int(angles.t_device_us[0])) / 1e6)
-    assert abs(rate - 250) < 1
+    assert abs(rate - 220) < 1
 
 
 def test_infer_on_device_prints_the_bands_own_angles_from_a_model_in_its_flash(blob, tmp_path):

@@ -201,6 +201,7 @@ def _raw_type():
 
 def _ros2_reader(topic: str, keep_raw: bool):
     """A Cyclone DDS reader with ROS 2's type name and the driver's QoS."""
+    from cyclonedds.core import Policy, Qos
     from cyclonedds.domain import DomainParticipant
     from cyclonedds.sub import DataReader
     from cyclonedds.topic import Topic
@@ -211,7 +212,9 @@ def _ros2_reader(topic: str, keep_raw: bool):
     dp = DomainParticipant(int(os.environ.get("ROS_DOMAIN_ID", "0")))
     qos = ros2_qos()
     topic_ = Topic(dp, f"rt/{topic}", JointState, qos=qos)
-    reader = DataReader(dp, topic_, qos=qos)
+    # the driver's QoS, but a reader's own history deep enough that a test thread stalled by a loaded
+    # machine for a frame or two (KeepLast(1) keeps only the newest) still sees every sample
+    reader = DataReader(dp, topic_, qos=qos + Qos(Policy.History.KeepLast(1000)))
     if keep_raw:  # the same topic and type; each sample's bytes kept as they are read
         topic_.data_type = _raw_type()
     return reader, RAW
