@@ -115,20 +115,21 @@ def _grid64_blob() -> bytes:
     return pack_blob(shape, {n: rng.normal(0, 0.1, d) for n, d in payload_layout(shape)})
 
 
-def test_bluetooth_carries_angles_at_over_200_hz_without_a_drop(blob):
-    """At 220 Hz: over the target, with room below INFO's 272 for a loaded test machine."""
+def test_bluetooth_budgets_angles_at_over_200_hz_where_data_stops_at_138(blob):
+    """What the band's link budget allows (INFO, and a START it accepts); the rate carried with 0 dropped
+    is a benchmark figure (ondevice_bt_max_hz), not timed here."""
     with Simulator(SimConfig(seed=6, faults="throttle=bt", glove=False)) as sim:
         with telefmg.open(sim.port("band"), timeout=3) as band:
             assert band.info.rate_link_max == 138  # DATA: 75 bytes a frame
-            band.upload_model(with_rate(blob, 220))
+            band.upload_model(with_rate(blob, 250))
             band.set_output(data=False, angles=True)
             assert band.info.rate_link_max == 272  # ANGLES: 38 bytes a frame
-            band.start(220)
-            angles = band.read_angles(440, timeout=10)
-            stats = band.device_stats()
-    assert len(angles) == 440 and band.angle_stream.lost == 0 and stats["frames_dropped"] == 0
-    rate = (len(angles) - 1) / ((int(angles.t_device_us[-1]) - int(angles.t_device_us[0])) / 1e6)
-    assert abs(rate - 220) < 1
+            assert band.start(250) == 250
+            assert len(band.read_angles(50, timeout=5)) == 50
+            band.stop()
+            band.set_output(data=True, angles=True)
+            with pytest.raises(TeleFMGError):
+                band.start(250)  # both would not fit the link
 
 
 def test_infer_on_device_prints_the_bands_own_angles_from_a_model_in_its_flash(blob, tmp_path):
