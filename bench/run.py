@@ -80,25 +80,17 @@ def bench_ondevice() -> None:
 def _bt_angles_max_hz(blob: bytes) -> int:
     """The highest START rate the emulated Bluetooth link carries with ANGLES only and nothing dropped,
     from what INFO says fits down: the same weights labelled for each rate (the link carries bytes)."""
-    import struct
-    import zlib
-
     import telefmg
     from hil_sim.runner import SimConfig, Simulator
-
-    def at_rate(hz: int) -> bytes:
-        b = bytearray(blob)
-        b[16:20] = struct.pack("<I", hz * 1000)
-        b[-4:] = struct.pack("<I", zlib.crc32(bytes(b[:-4])))
-        return bytes(b)
+    from telefmg.protocol.model_blob import with_rate
 
     with Simulator(SimConfig(seed=6, faults="throttle=bt", glove=False)) as sim:
         with telefmg.open(sim.port("band"), timeout=3) as band:
-            band.upload_model(at_rate(40))
+            band.upload_model(with_rate(blob, 40))
             band.set_output(data=False, angles=True)
             rate = band.info.rate_link_max
             while rate > 0:
-                band.upload_model(at_rate(rate))
+                band.upload_model(with_rate(blob, rate))
                 band.reset_stats()
                 band.start(rate)
                 got = band.read_angles(3 * rate, timeout=8)

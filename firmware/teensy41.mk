@@ -62,7 +62,7 @@ ifeq ($(T41_MODEL_FILE),)
 $(eval $(call T41_IMAGE,band,band,-DTELEFMG_BAND,$(T41_MODEL_CHOICE)))
 else
 $(eval $(call T41_IMAGE,band,band-model,-DTELEFMG_BAND -DTELEFMG_BUILTIN_MODEL,$(T41)/band-model/builtin_model.o $(T41_MODEL_CHOICE)))
-$(T41)/band-model/builtin_model.o: firmware/ports/teensy41/builtin_model.S $(T41_MODEL_FILE) teensy-model-check
+$(T41)/band-model/builtin_model.o: firmware/ports/teensy41/builtin_model.S $(wildcard $(T41_MODEL_FILE)) | teensy-model-check
 	@mkdir -p $(dir $@)
 	arm-none-eabi-gcc $(T41_CPU) -x assembler-with-cpp -DTELEFMG_MODEL_FILE='"$(T41_MODEL_FILE)"' -c $< -o $@
 endif

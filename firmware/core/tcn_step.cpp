@@ -167,10 +167,8 @@ void conv3x3_relu(const float* w, const float* b, const float* in, size_t c_in, 
   }
 }
 
-}  // namespace
-
-namespace {
 size_t halves(size_t int16s) { return (int16s + 1) / 2; }  // floats of arena an int16 array takes
+
 }  // namespace
 
 size_t arena_floats(const Shape& s) {

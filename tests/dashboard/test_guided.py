@@ -4,15 +4,12 @@ its countdown, the fit runs, and the live model becomes the calibrated one."""
 
 import asyncio
 import json
-import subprocess
-import sys
-from pathlib import Path
 
 import pytest
 from loopback import free_port
+from view_process import serve_view, token_of
 
 pytestmark = [pytest.mark.emulator, pytest.mark.slow]
-CLI = [str(Path(sys.executable).with_name("telefmg"))]
 
 
 async def _calibrate(port: int, token: str, name: str) -> tuple[list[dict], dict, list[dict]]:
@@ -50,18 +47,9 @@ def test_the_page_prompts_each_pose_and_then_runs_the_calibrated_model(tmp_path)
     from telefmg.poses import PROMPTS
 
     port = free_port()
-    p = subprocess.Popen(
-        CLI
-        + ["view", "--http-port", str(port), "--port", "sim://?scenario=prompts&user=pop101&seed=5"]
-        + ["--data-dir", str(tmp_path)],
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-    )
+    p, url = serve_view(["--port", "sim://?scenario=prompts&user=pop101&seed=5", "--data-dir", str(tmp_path)], port)
     try:
-        line = p.stdout.readline()
-        assert "http://127.0.0.1" in line, p.stderr.read()
-        token = line.split("?token=")[1].split()[0]
+        token = token_of(url)
         seen, state, replies = asyncio.run(asyncio.wait_for(_calibrate(port, token, "me"), 200))
     finally:
         p.terminate()

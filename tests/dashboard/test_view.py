@@ -6,32 +6,20 @@ an unplug shows as a reconnect, and two tabs watch at once."""
 
 import shutil
 import subprocess
-import sys
 import time
 from pathlib import Path
 
 import pytest
-from loopback import free_port, wait_listening
+from loopback import free_port
+from view_process import CLI, serve_view
 
 pytestmark = [pytest.mark.emulator, pytest.mark.slow]
-CLI = [str(Path(sys.executable).with_name("telefmg"))]
 CHROMIUM, DRIVER = shutil.which("chromium"), shutil.which("chromedriver")
 needs_browser = pytest.mark.skipif(
     not (CHROMIUM and DRIVER), reason="needs chromium and chromium-driver (tools/system-deps.sh test installs them)"
 )
 UNPLUG_AT_S = 34  # after the recording test, which must not straddle it (with room for a loaded machine)
 RELAX_S = 8.0  # the gestures scenario rests this long first
-
-
-def serve(args, http_port):
-    p = subprocess.Popen(
-        CLI + ["view", "--http-port", str(http_port), *args], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
-    )
-    line = p.stdout.readline()
-    assert f"http://127.0.0.1:{http_port}/?token=" in line, p.stderr.read()
-    url = line.split()[2]
-    wait_listening(http_port, 10, "the page")
-    return p, url
 
 
 def model_calibrated_long_ago(folder: Path, minutes_ago: float) -> Path:
@@ -72,7 +60,7 @@ def page(tmp_path_factory):
         opts.add_argument(a)
     opts.binary_location = CHROMIUM
     driver = webdriver.Chrome(service=Service(DRIVER), options=opts)  # first: the page must see the start
-    server, url = serve(["--port", sim, "--model", str(model), "--data-dir", str(data)], port)
+    server, url = serve_view(["--port", sim, "--model", str(model), "--data-dir", str(data)], port)
     t0 = time.monotonic()  # about when the scenario (and the view's start-up baseline) began
     driver.get(url)
     yield driver, url, t0, data
@@ -230,7 +218,7 @@ def test_view_refuses_a_busy_http_port_a_busy_band_and_a_model_for_another_grid(
     band_pty = sim.stdout.readline().split(": ")[1].strip()
     glove_pty = sim.stdout.readline().split(": ")[1].strip()
     port = free_port()
-    first, _ = serve(["--port", band_pty, "--no-model", "--data-dir", str(tmp_path)], port)
+    first, _ = serve_view(["--port", band_pty, "--no-model", "--data-dir", str(tmp_path)], port)
     try:
         for args, words in (
             (["--port", "sim://?minutes=1", "--http-port", str(port)], "http port"),

@@ -4,33 +4,20 @@ a reply while the socket and the band keep running."""
 
 import asyncio
 import json
-import re
-import subprocess
-import sys
-from pathlib import Path
 
 import pytest
-from loopback import free_port, wait_listening
+from loopback import free_port
+from view_process import serve_view, token_of
 
 pytestmark = [pytest.mark.emulator, pytest.mark.slow]
-CLI = [str(Path(sys.executable).with_name("telefmg"))]
 
 
 @pytest.fixture(scope="module")
 def view(tmp_path_factory):
     data = tmp_path_factory.mktemp("view-data")
     port = free_port()
-    p = subprocess.Popen(
-        CLI + ["view", "--http-port", str(port), "--port", "sim://?seed=1&scenario=relax", "--data-dir", str(data)],
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-    )
-    line = p.stdout.readline()
-    m = re.search(r"http://127\.0\.0\.1:(\d+)/\?token=([\w-]+)", line)
-    assert m, line + p.stderr.read()
-    wait_listening(port, 10, "the view")
-    yield port, m.group(2), data
+    p, url = serve_view(["--port", "sim://?seed=1&scenario=relax", "--data-dir", str(data)], port)
+    yield port, token_of(url), data
     p.terminate()
     p.wait(timeout=10)
     err = p.stderr.read()

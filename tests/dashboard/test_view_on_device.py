@@ -3,34 +3,24 @@ its pressure frames, with no model on the host; read from the page's own state e
 
 import json
 import subprocess
-import sys
 import time
 import urllib.request
 from importlib import resources
-from pathlib import Path
 
 import pytest
-from loopback import free_port, wait_listening
+from loopback import free_port
+from view_process import CLI, serve_view
 
 pytestmark = pytest.mark.emulator
-CLI = [str(Path(sys.executable).with_name("telefmg"))]
 BLOB = resources.files("telefmg") / "assets" / "tcn_demo.fmgm"
 
 
 def test_the_view_shows_the_bands_own_angles_beside_its_frames(tmp_path):
     port = free_port()
-    cmd = CLI + ["view", "--on-device", "--http-port", str(port), "--data-dir", str(tmp_path)]
-    p = subprocess.Popen(
-        cmd + ["--port", f"sim://?model={BLOB}&scenario=gestures&seed=3"],
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-    )
+    args = ["--on-device", "--data-dir", str(tmp_path), "--port", f"sim://?model={BLOB}&scenario=gestures&seed=3"]
+    p, url = serve_view(args, port)
     try:
-        line = p.stdout.readline()
-        assert "?token=" in line, p.stderr.read()
-        url = line.split()[2].replace("/?token=", "/api/state?token=")
-        wait_listening(port, 10, "the page")
+        url = url.replace("/?token=", "/api/state?token=")
         seen, deadline = [], time.monotonic() + 20
         while time.monotonic() < deadline and len(seen) < 6:
             s = json.loads(urllib.request.urlopen(url, timeout=5).read())

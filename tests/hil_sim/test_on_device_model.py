@@ -2,8 +2,6 @@
 committed, named in INFO, its ANGLES beside DATA equal to the host's ONNX step model, and every
 refusal named while the band keeps streaming."""
 
-import struct
-import zlib
 from importlib import resources
 
 import numpy as np
@@ -15,6 +13,7 @@ from model_export.device_blob import blob_from_step_onnx
 from telefmg.errors import TeleFMGError
 from telefmg.inference import make_runner
 from telefmg.protocol import MsgType, NakCode, encode_frame
+from telefmg.protocol.model_blob import with_rate
 
 pytestmark = pytest.mark.emulator
 
@@ -24,14 +23,6 @@ STEP_ONNX = resources.files("telefmg") / "assets" / "tcn_demo.step.onnx"
 @pytest.fixture(scope="module")
 def blob():
     return blob_from_step_onnx(STEP_ONNX, "float32")  # the wire carries what the float step computes
-
-
-def with_rate(blob: bytes, hz: int) -> bytes:
-    """The same weights labelled for another rate (for link tests: what is sent, not what it means)."""
-    b = bytearray(blob)
-    b[16:20] = struct.pack("<I", hz * 1000)
-    b[-4:] = struct.pack("<I", zlib.crc32(bytes(b[:-4])))
-    return bytes(b)
 
 
 def test_an_uploaded_model_streams_angles_equal_to_the_onnx_step_model(blob):

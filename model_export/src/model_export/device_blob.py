@@ -1,4 +1,4 @@
-"""`telefmg export --device`: a TCN's streaming step as the model blob the band runs itself
+"""`telefmg export --on-device`: a TCN's streaming step as the model blob the band runs itself
 (protocol/PROTOCOL.md, "Model blob"), from a trained model (.pt) or its step model (.step.onnx)."""
 
 from __future__ import annotations

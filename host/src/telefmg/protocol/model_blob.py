@@ -22,6 +22,7 @@ __all__ = [
     "parse_blob",
     "payload_layout",
     "WEIGHT_TYPES",
+    "with_rate",
 ]
 
 MAGIC = b"FMGM"
@@ -161,6 +162,15 @@ def pack_blob(shape: BlobShape, arrays: dict[str, np.ndarray]) -> bytes:
     return body + struct.pack("<I", zlib.crc32(body))
 
 
+def with_rate(blob: bytes, rate_hz: int) -> bytes:
+    """The same blob labelled for another sample rate (header offset 16), its CRC-32 made again: for
+    link tests and benchmarks, where what is sent matters, not what the weights mean."""
+    b = bytearray(blob)
+    b[16:20] = struct.pack("<I", rate_hz * 1000)
+    b[-4:] = struct.pack("<I", zlib.crc32(bytes(b[:-4])))
+    return bytes(b)
+
+
 def parse_blob(data: bytes) -> tuple[BlobShape, dict[str, np.ndarray]]:
     """The shape and arrays of a blob, with the checks the band makes (same reasons)."""
     if len(data) < HEADER_BYTES + 4:
@@ -168,7 +178,7 @@ def parse_blob(data: bytes) -> tuple[BlobShape, dict[str, np.ndarray]]:
     f = _HEAD.unpack_from(data)
     magic, version, header, total, model_id, rate_mhz, rows, cols, gap, c, cc, k, nd, dil, outputs, wtype = f
     if magic != MAGIC:
-        raise BlobError(f"not a model blob: starts {magic!r}, not {MAGIC!r} (make one with telefmg export --device)")
+        raise BlobError(f"not a model blob: starts {magic!r}, not {MAGIC!r} (make one with telefmg export --on-device)")
     if version != VERSION or header != HEADER_BYTES:
         raise BlobError(f"blob format {version} (header {header} bytes); this version reads {VERSION}")
     if total > len(data):
