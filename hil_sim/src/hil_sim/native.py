@@ -36,7 +36,7 @@ def _load():
         )
     lib = ctypes.CDLL(str(path))
     vp, u8p = ctypes.c_void_p, ctypes.POINTER(ctypes.c_uint8)
-    dp = ctypes.POINTER(ctypes.c_double)
+    dp, fp = ctypes.POINTER(ctypes.c_double), ctypes.POINTER(ctypes.c_float)
     sigs = {
         "tf_sim_create": ([ctypes.c_int], vp),
         "tf_sim_destroy": ([vp], None),
@@ -58,6 +58,13 @@ def _load():
         "tf_sim_streaming": ([vp], ctypes.c_int),
         "tf_sim_stats": ([vp, ctypes.POINTER(ctypes.c_uint32)], None),
         "tf_sim_last_raw": ([vp, ctypes.POINTER(ctypes.c_uint16)], None),
+        # the TCN step on its own (native_model.py)
+        "tf_model_open": ([u8p, ctypes.c_size_t, ctypes.POINTER(ctypes.c_int)], vp),
+        "tf_model_close": ([vp], None),
+        "tf_model_reset": ([vp], None),
+        "tf_model_run": ([vp, fp, ctypes.c_size_t, fp], None),
+        "tf_model_id": ([vp], ctypes.c_uint32),
+        "tf_model_arena_floats": ([vp], ctypes.c_size_t),
     }
     for name, (args, res) in sigs.items():
         fn = getattr(lib, name)

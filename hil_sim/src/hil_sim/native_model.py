@@ -15,30 +15,11 @@ from .native import _load
 __all__ = ["NativeModel", "BLOB_ERRORS"]
 
 
-def _lib():
-    lib = _load()
-    if not hasattr(lib, "_model_sigs"):
-        vp, fp = ctypes.c_void_p, ctypes.POINTER(ctypes.c_float)
-        sigs = {
-            "tf_model_open": ([ctypes.POINTER(ctypes.c_uint8), ctypes.c_size_t, ctypes.POINTER(ctypes.c_int)], vp),
-            "tf_model_close": ([vp], None),
-            "tf_model_reset": ([vp], None),
-            "tf_model_run": ([vp, fp, ctypes.c_size_t, fp], None),
-            "tf_model_id": ([vp], ctypes.c_uint32),
-            "tf_model_arena_floats": ([vp], ctypes.c_size_t),
-        }
-        for name, (args, res) in sigs.items():
-            fn = getattr(lib, name)
-            fn.argtypes, fn.restype = args, res
-        lib._model_sigs = True
-    return lib
-
-
 class NativeModel:
     """A blob loaded by the firmware core; `run(frames)` steps it over (T, rows, cols) counts."""
 
     def __init__(self, blob: bytes) -> None:
-        self._lib = _lib()
+        self._lib = _load()
         err = ctypes.c_int(0)
         buf = (ctypes.c_uint8 * len(blob)).from_buffer_copy(blob)
         self._h = self._lib.tf_model_open(buf, len(blob), ctypes.byref(err))
