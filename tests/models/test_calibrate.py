@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 import torch
 
-from model_export.calibrate import prompted_labels, prompts_end_s
+from model_export.calibrate import _settled, prompted_labels, prompts_end_s
 from model_export.cli.calibration import BAND_ON_MIN_COUNTS, MAX_PROMPT_FIT_DEG, _check_band_on, checkpoint_for
 from model_export.data import Session
 from model_export.finetune import PAPER_BATCH, finetune
@@ -35,6 +35,14 @@ def test_prompted_labels_hold_each_prompt_and_move_smoothly_between():
     assert t == pytest.approx(prompts_end_s())
     path = prompted_labels(np.arange(0.0, t, 0.025))
     assert np.abs(np.diff(path, axis=0)).max() < 5.0  # deg per 25 ms frame: no jumps
+
+
+def test_the_fit_stops_once_its_loss_has_settled_and_not_while_it_still_falls():
+    falling = [1.0 / (1 + k) for k in range(100)]
+    assert not _settled(falling, 25, 1e-4)
+    flat = [1.0] * 10 + [0.5] * 26
+    assert _settled(flat, 25, 1e-4) and not _settled(flat[:-1], 25, 1e-4)
+    assert not _settled([1.0] * 300, 0, 1e-4)  # patience 0: every step runs
 
 
 def _sessions(n=3, frames=400, seed=0):

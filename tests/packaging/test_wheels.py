@@ -44,9 +44,10 @@ def installed(tmp_path_factory):
     env_dir = tmp / "venv"
     venv.create(env_dir, with_pip=True)
     py = env_dir / "bin" / "python"
-    # torch comes from the same pinned CPU build the project uses everywhere
+    # torch comes from the same pinned CPU build the project uses everywhere; --no-compile: the
+    # byte-compiling of every dependency's files (half the install) is not what is tested here
     subprocess.run(
-        [str(py), "-m", "pip", "install", "-q", "torch==2.13.0", *map(str, wheels.glob("*.whl"))],
+        [str(py), "-m", "pip", "install", "-q", "--no-compile", "torch==2.13.0", *map(str, wheels.glob("*.whl"))],
         check=True,
         capture_output=True,
         cwd=tmp,

@@ -47,6 +47,16 @@ class Link:
             except (serial.SerialException, OSError) as e:
                 raise TeleFMGError(ErrorCode.DISCONNECTED, f"port {self.url} went away: {e}") from None
 
+    def cancel_read(self) -> None:
+        """Wakes a read() blocked waiting for a first byte, where the port can (pyserial's POSIX ports
+        and sim://); elsewhere that read ends at its timeout."""
+        cancel = getattr(self._port, "cancel_read", None)
+        if cancel is not None:
+            try:
+                cancel()
+            except (serial.SerialException, OSError, AttributeError):
+                pass  # closed or half-open: its read ends on its own
+
     def reopen(self, stop: threading.Event) -> bool:
         """Closes the lost port and polls until it opens again; False if stop was set first."""
         self.close()

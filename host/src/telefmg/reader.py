@@ -153,4 +153,5 @@ class StreamReader:
     def stop(self) -> None:
         self._stop.set()
         if self._thread.is_alive() and threading.current_thread() is not self._thread:
+            self.link.cancel_read()  # closing need not wait out the read timeout (50 ms an open)
             self._thread.join(timeout=2)

@@ -27,7 +27,16 @@ __all__ = ["prompted_labels", "calibration_session", "calibrate_model", "CALIBRA
 
 # how the model is adapted (recorded in the calibrated model's metadata); the pull toward no change
 # was chosen on development users never scored elsewhere (research/calibration_dev.py, docs/RESULTS.md)
-CALIBRATION = {"adapts": "per-sensor input gain and offset", "steps": 300, "lr": 0.02, "pull": 0.5}
+# The fit stops early once `patience` steps gained less than `tolerance` of the loss: it has settled
+# by 100-150 steps (0.005 deg from 300 on two users), and each step runs the model over every frame.
+CALIBRATION = {
+    "adapts": "per-sensor input gain and offset",
+    "steps": 300,
+    "lr": 0.02,
+    "pull": 0.5,
+    "patience": 25,
+    "tolerance": 1e-4,
+}
 GAIN_RANGE = (0.5, 2.0)
 
 
@@ -84,6 +93,7 @@ def calibrate_model(trained: TrainedModel, session: Session, settings: dict | No
     opt = torch.optim.Adam([log_gain, offset], lr=st["lr"])
     warm = cfg.receptive_field - 1 if MODE[cfg.kind] == "sequence" else 0
     lo, hi = np.log(GAIN_RANGE[0]), np.log(GAIN_RANGE[1])
+    losses: list[float] = []
     for _ in range(int(st["steps"])):
         g = log_gain.clamp(lo, hi).exp().reshape(x.shape[1:])
         xa = x * g + offset.reshape(x.shape[1:])
@@ -92,6 +102,9 @@ def calibrate_model(trained: TrainedModel, session: Session, settings: dict | No
         opt.zero_grad()
         loss.backward()
         opt.step()
+        losses.append(loss.item())
+        if _settled(losses, int(st["patience"]), float(st["tolerance"])):
+            break
     for p in model.parameters():
         p.requires_grad_(True)
     g = np.exp(np.clip(log_gain.detach().numpy(), lo, hi))
@@ -100,6 +113,14 @@ def calibrate_model(trained: TrainedModel, session: Session, settings: dict | No
     x_std = (norm.x_std / g).astype(np.float32)
     x_mean = (norm.x_mean - o * norm.x_std / g).astype(np.float32)
     return dataclasses.replace(trained, norm=dataclasses.replace(norm, x_mean=x_mean, x_std=x_std))
+
+
+def _settled(losses: list[float], patience: int, tolerance: float) -> bool:
+    """The last `patience` steps lowered the best loss by less than `tolerance` of it."""
+    if patience <= 0 or len(losses) <= patience:
+        return False
+    before = min(losses[:-patience])
+    return before - min(losses[-patience:]) < tolerance * before
 
 
 def _forward(model, cfg, x):

@@ -14,12 +14,16 @@ __all__ = ["load_mujoco", "renderer"]
 
 _GL_LIBRARIES = {"osmesa": ("OSMesa", "libosmesa6"), "egl": ("EGL", "libegl1")}
 _offscreen_missing: str | None = None  # why pictures cannot be made here, once found out
+SHADOW_MAP_MAX = 1024  # texels a side; the pictures are at most a few hundred pixels
 
 
 def renderer(mj, model, height: int, width: int):
     """An offscreen renderer, or a clear error naming what to install."""
     if _offscreen_missing is not None:
         raise TeleFMGError(ErrorCode.MISSING_EXTRA, f"cannot render pictures: {_offscreen_missing}")
+    # the hand models ask for a 4096 shadow map: software OpenGL (osmesa) spends 3x the frame on it,
+    # and a picture this small shows no difference from 1024
+    model.vis.quality.shadowsize = min(int(model.vis.quality.shadowsize), SHADOW_MAP_MAX)
     return mj.Renderer(model, height, width)
 
 

@@ -63,6 +63,11 @@ class Serial(serial.SerialBase):
             raise serial.PortNotOpenError()
         return self._inner.write(data)
 
+    def cancel_read(self) -> None:
+        """Wakes a read blocked on the pseudo-terminal (pyserial's own, so a closing driver need
+        not wait out its read timeout)."""
+        self._inner.cancel_read()
+
     def flush(self) -> None:
         self._inner.flush()
 
