@@ -1,6 +1,8 @@
 """The driver's parts: open() builds a Band or Glove after the handshake, typed info, listeners and
 read() together, a failing listener reaches the caller, the stream decoder is reusable on its own."""
 
+import time
+
 import numpy as np
 import pytest
 
@@ -111,21 +113,30 @@ def test_a_model_that_fails_mid_stream_stops_inference_with_its_error():
 @pytest.mark.parametrize("low_latency", [True, False])
 def test_streaming_calls_on_idle_only_when_frames_are_overdue(low_latency):
     # a healthy 40 Hz stream has a frame every 25 ms: "idle" (the hold/ease rules) must not fire
-    # between frames, or the hand gets pose-less commands interleaved with live ones
+    # between frames, or the hand gets pose-less commands interleaved with live ones. Checked against
+    # when frames really came, so a loaded machine's stalls (real gaps) do not fail it.
     from telefmg.live_inference import StreamingInference
+
+    steps: list[float] = []
 
     class Echo:
         warming_up = False
 
         def step(self, frame):
+            steps.append(time.monotonic())
             return np.zeros(10, np.float32)
 
-    idle = []
+    idle: list[float] = []
     with telefmg.open("sim://?seed=2&minutes=1", low_latency=low_latency) as band:
         band.start(40)
-        log = StreamingInference(band, Echo()).run(duration_s=2, on_idle=lambda: idle.append(1))
+        overdue_s = 2.5 / 40 + band.batching_s
+        steps.append(time.monotonic())  # the run counts from its start until a first frame
+        log = StreamingInference(band, Echo()).run(duration_s=2, on_idle=lambda: idle.append(time.monotonic()))
     assert len(log.seq) >= 60
-    assert len(idle) <= 3, f"on_idle fired {len(idle)} times during a healthy stream"
+    for t in idle:
+        before = [s for s in steps if s <= t]
+        assert t - before[-1] > overdue_s - 1e-3, f"on_idle fired {t - before[-1]:.3f} s after a frame"
+    assert len(idle) < 20, f"on_idle fired {len(idle)} times in 2 s of streaming"
 
 
 def test_streaming_stops_at_the_frame_count_asked_even_mid_batch():
