@@ -90,3 +90,24 @@ def test_a_multi_user_model_gets_zero_shot_calibrated_and_fine_tuned_columns_per
     for rates, err in cols.values():
         assert {k: v["attempts"] for k, v in rates.items()} == {k: 1 for k in list(GESTURES) + list(GRASPS)}
         assert 0 < err < 40
+
+
+@pytest.mark.slow
+def test_on_device_each_model_gets_the_bands_own_column_scored_the_same_way():
+    """`table3 --on-device`: the model's blob run by the firmware core on the same frames, scored by
+    the same rules; its angles stay within the int8 blob's error of the host's (0.5 deg at most)."""
+    from model_export.registry import shipped_checkpoint
+    from model_export.trained import TrainedModel
+    from teleop.table3 import run_table3, success_pct
+
+    res = run_table3(TrainedModel.load(shipped_checkpoint()), users=("train",), attempts=1, seed=3, on_device=True)
+    table, err = res["table"], res["angle_error_deg"]
+    assert set(table) == {"train before", "train before on band", "exact angles"}
+    assert {k: v["attempts"] for k, v in table["train before on band"].items()} == {
+        k: 1 for k in list(GESTURES) + list(GRASPS)
+    }
+    assert abs(err["train before on band"] - err["train before"]) < 0.1 < err["train before"]
+    gap = success_pct(table["train before on band"]) - success_pct(table["train before"])
+    assert res["on_device_gap_points"] == {"columns": {"train before": round(gap, 2)}, "mean": round(gap, 2)}
+    md = markdown_table3(res)
+    assert "| train before on band |" in md.splitlines()[0] and "On the band minus on the host" in md

@@ -20,6 +20,8 @@ from .users import get_user
 
 __all__ = ["SimConfig", "Simulator"]
 
+REALTIME_SLICE_S = 0.002  # the longest step virtual time takes in real-time mode (a frame at 500 Hz)
+
 
 @dataclass
 class SimConfig:
@@ -121,7 +123,13 @@ class Simulator:
             now = time.monotonic() - t0
             if duration_s is not None and now >= duration_s:
                 break
-            self.step(now)
+            # A loaded host can hold this thread back for tens of ms: catching up in one step would
+            # hand the link a burst no real band makes (a Bluetooth UART drains as the frames come,
+            # so its buffer would overflow and drop frames the band never drops).
+            t = self.t_s
+            while t < now:
+                t = min(t + REALTIME_SLICE_S, now)
+                self.step(t)
             self._stop.wait(0.0005)
 
     def run_fast(self, duration_s: float, step_s: float = 0.05) -> None:

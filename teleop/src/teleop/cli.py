@@ -113,6 +113,12 @@ def register(sub) -> None:
         help="a multi-user model, .pt (`make new-users` writes build/new-users/multi_user.pt): adds each new "
         "user's zero-shot, calibrated and fine-tuned columns",
     )
+    p.add_argument(
+        "--on-device",
+        action="store_true",
+        help="beside each model, the band's own: its int8 blob run by the firmware core on the same frames; "
+        "writes TABLE3_ON_DEVICE.md and table3_on_device.json (the host's table stays as it is)",
+    )
     p.add_argument("--out", required=True, help="directory for TABLE3.md and table3.json")
     p.set_defaults(func=cmd_table3)
 
@@ -180,12 +186,14 @@ def cmd_table3(args) -> int:
         args.lr,
         args.seed,
         args.new_user_model,
+        args.on_device,
     )
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     res["model"] = args.model or "shipped tcn_demo.pt (model_export)"  # no machine's path in the file
-    (out / "table3.json").write_text(json.dumps(res, indent=1) + "\n")
+    name = "table3_on_device" if args.on_device else "table3"
+    (out / f"{name}.json").write_text(json.dumps(res, indent=1) + "\n")
     md = markdown_table3(res)
-    (out / "TABLE3.md").write_text(md)
+    (out / f"{name.upper()}.md").write_text(md)
     print(md)
     return 0

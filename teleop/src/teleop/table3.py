@@ -32,7 +32,7 @@ from .retarget import load_hand
 from .taskeval import POSE_TOL_RAD, score_attempts
 from .taskworld import task_worlds
 
-__all__ = ["run_table3", "run_table3_for_model", "markdown_table3"]
+__all__ = ["run_table3", "run_table3_for_model", "markdown_table3", "on_device_gaps", "success_pct"]
 
 RATE_HZ = 40
 
@@ -77,8 +77,11 @@ def run_table3(
     scenarios=("protocol", "tasks"),
     log=lambda line: print(line, file=sys.stderr, flush=True),
     multi: TrainedModel | None = None,
+    on_device: bool = False,
 ) -> dict:
-    """Success counts per column and task, mean angle errors, settings and timings."""
+    """Success counts per column and task, mean angle errors, settings and timings. With on_device,
+    each model also gets an "on band" column: the same model as the band's blob (export --on-device,
+    int8), run by the firmware core on the same frames (the emulated band runs that code)."""
     hand = load_hand("allegro")
     worlds = task_worlds(hand)
     table, errors = {}, {}
@@ -103,16 +106,20 @@ def run_table3(
             for col, (rates, err) in cols.items():
                 table[col], errors[col] = rates, err
         for tag, m in models.items():
-            pred = m.predict(x)
-            errors[f"{user} {tag}"] = float(np.abs(pred - truth)[WARMUP:].mean())
-            table[f"{user} {tag}"] = _rates(score_attempts(t, pred, truth, scenario.segments, hand, worlds, ATTEMPT))
-            log(
-                f"table3: {user} {tag}: error {errors[f'{user} {tag}']:.2f} deg, "
-                f"{sum(r['success'] for r in table[f'{user} {tag}'].values())} successes ({time.time() - t0:.0f} s)"
-            )
+            runs = {f"{user} {tag}": m.predict}
+            if on_device:
+                runs[f"{user} {tag} on band"] = _on_band(m)
+            for col, predict in runs.items():
+                pred = predict(x)
+                errors[col] = float(np.abs(pred - truth)[WARMUP:].mean())
+                table[col] = _rates(score_attempts(t, pred, truth, scenario.segments, hand, worlds, ATTEMPT))
+                log(
+                    f"table3: {col}: error {errors[col]:.2f} deg, "
+                    f"{sum(r['success'] for r in table[col].values())} successes ({time.time() - t0:.0f} s)"
+                )
         if k == 0:
             table["exact angles"] = _rates(score_attempts(t, truth, truth, scenario.segments, hand, worlds, ATTEMPT))
-    return {
+    result = {
         "table": table,
         "angle_error_deg": errors,
         "seconds": time.time() - t0,
@@ -126,8 +133,45 @@ def run_table3(
             "pose_tolerance_rad": POSE_TOL_RAD,
             "hand": "allegro",
             "multi_user_model": multi is not None,
+            "on_device": on_device,
         },
     }
+    if on_device:
+        result["on_device_gap_points"] = on_device_gaps(table)
+    return result
+
+
+def _on_band(model: TrainedModel):
+    """frames -> the angles the band's own firmware core computes for this model's blob."""
+    from hil_sim.native_model import NativeModel
+    from model_export.device_blob import blob_from_model
+
+    blob = blob_from_model(model)
+
+    def predict(x: np.ndarray) -> np.ndarray:
+        band = NativeModel(blob)
+        try:
+            return band.run(x)
+        finally:
+            band.close()
+
+    return predict
+
+
+def success_pct(rates: dict) -> float:
+    """A column's success over every task and attempt, percent."""
+    return 100.0 * sum(r["success"] for r in rates.values()) / max(sum(r["attempts"] for r in rates.values()), 1)
+
+
+def on_device_gaps(table: dict) -> dict:
+    """Per host column with an "on band" twin: the band's success minus the host's, points, and the
+    mean over them."""
+    gaps = {
+        col: round(success_pct(table[f"{col} on band"]) - success_pct(table[col]), 2)
+        for col in table
+        if f"{col} on band" in table
+    }
+    return {"columns": gaps, "mean": round(float(np.mean(list(gaps.values()))), 2) if gaps else 0.0}
 
 
 def markdown_table3(result: dict) -> str:
@@ -162,8 +206,23 @@ def markdown_table3(result: dict) -> str:
                 if st.get("multi_user_model")
                 else ""
             )
-            + "Protocol: docs/TELEOP.md; made by `make table3`.",
+            + (
+                "`on band`: the same model as the band's int8 blob (`telefmg export --on-device`), run by "
+                "the firmware core on the same frames. "
+                if st.get("on_device")
+                else ""
+            )
+            + "Protocol: docs/TELEOP.md; made by `make table3`"
+            + (" ON_DEVICE=1." if st.get("on_device") else "."),
         ]
+        gaps = result.get("on_device_gap_points")
+        if gaps:
+            lines += [
+                "",
+                "On the band minus on the host, success over all tasks (points): "
+                + ", ".join(f"{c} {g:+.1f}" for c, g in gaps["columns"].items())
+                + f"; mean {gaps['mean']:+.1f}.",
+            ]
     return "\n".join(lines) + "\n"
 
 
@@ -176,9 +235,10 @@ def run_table3_for_model(
     lr: float,
     seed: int,
     new_user_model: str | None = None,
+    on_device: bool = False,
 ) -> dict:
     """run_table3 on a model file (default: the shipped demo TCN), with the multi-user model's
-    columns when new_user_model names its file."""
+    columns when new_user_model names its file and the band's own columns with on_device."""
     model = TrainedModel.load(checkpoint or shipped_checkpoint())
     multi = TrainedModel.load(new_user_model) if new_user_model else None
-    return run_table3(model, users, attempts, finetune_minutes, epochs, lr, seed, multi=multi)
+    return run_table3(model, users, attempts, finetune_minutes, epochs, lr, seed, multi=multi, on_device=on_device)
