@@ -2,6 +2,7 @@
 committed, named in INFO, its ANGLES beside DATA equal to the host's ONNX step model, and every
 refusal named while the band keeps streaming."""
 
+import time
 from importlib import resources
 
 import numpy as np
@@ -47,6 +48,26 @@ def test_an_uploaded_model_streams_angles_equal_to_the_onnx_step_model(blob):
     mine = angles.angles[np.isin(angles.seq, both)]
     theirs = host[np.isin(frames.seq, both)]
     assert np.abs(mine - theirs).max() <= 0.006  # hundredths of a degree on the wire
+
+
+def test_after_an_unplug_the_band_gets_its_model_and_output_back_and_sends_angles_again():
+    # an unplug power-cycles the band: the uploaded model (in its RAM) and the output are gone; the
+    # driver's reconnect sends both again before it restarts the stream
+    blob = (resources.files("telefmg") / "assets" / "tcn_demo.fmgm").read_bytes()  # int8: a short upload
+    with telefmg.open("sim://?seed=7&faults=disconnect=5:1", reconnect=True, timeout=3) as band:
+        model_id = band.upload_model(blob)
+        band.set_output(data=False, angles=True)
+        band.start(40)
+        before = band.read_angles(40, timeout=5)
+        deadline = time.monotonic() + 15
+        while band.stats.reconnects == 0 and time.monotonic() < deadline:
+            time.sleep(0.05)
+        band.read_angles(10**6, timeout=0.2)  # what came before the unplug
+        after = band.read_angles(80, timeout=10)
+        info = band.info
+    assert len(before) == 40 and band.stats.reconnects == 1
+    assert len(after) == 80 and (after.model_id == model_id).all() and after.seq[0] < 40  # a fresh band's count
+    assert info.model_id == model_id and info.output == 2 and band.stats.frames == 0  # ANGLES only, as asked
 
 
 def _nak(band, msg_type, fields=None) -> dict:

@@ -106,7 +106,8 @@ class CommandChannel:
                 )
             try:
                 if self.pump is not None:
-                    self.pump()
+                    if self._replies.empty():  # replies one read brought in are taken before reading again
+                        self.pump()
                     m = self._replies.get_nowait()
                 else:
                     m = self._replies.get(timeout=min(left, 0.1))

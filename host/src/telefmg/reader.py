@@ -7,6 +7,7 @@ from __future__ import annotations
 import threading
 import time
 from collections.abc import Callable
+from dataclasses import dataclass
 
 from .byte_decoding import FrameAssembler, StreamDecoder
 from .channel import CommandChannel
@@ -14,7 +15,7 @@ from .errors import ErrorCode, TeleFMGError
 from .frames import FrameRing, Frames
 from .info import Baseline, DeviceInfo, HostStats
 from .link import Link, PortLost
-from .on_device import AngleStream
+from .on_device import AngleStream, upload_blob
 from .protocol import Message, MsgType
 
 __all__ = ["StreamReader"]
@@ -23,6 +24,25 @@ COALESCE_S = 0.05  # batching unless low_latency (infer, teleop): 20 wake-ups a 
 BASELINE_ASK_EVERY_S = 0.5  # a BASELINE message that was lost is asked for again at most this often
 
 Listener = Callable[[Frames], None]
+
+
+@dataclass
+class Restore:
+    """What the host set on the band that an unplug (a power cycle) loses: an uploaded model, kept in
+    its RAM, and the output selection; set again after each reconnect, before streaming restarts."""
+
+    blob: bytes | None = None
+    model_id: int = 0  # the id the band acknowledged for blob
+    output: int | None = None
+
+    def apply(self, channel: CommandChannel, info: DeviceInfo) -> DeviceInfo:
+        if self.blob is not None and info.model_id != self.model_id:
+            upload_blob(channel, self.blob)
+        if self.output is not None:
+            channel.request(MsgType.SET_OUTPUT, {"output": self.output})
+        if self.blob is not None or self.output is not None:
+            info = DeviceInfo.from_message(channel.request(MsgType.GET_INFO, reply=MsgType.INFO))
+        return info
 
 
 class StreamReader:
@@ -50,6 +70,7 @@ class StreamReader:
         self.error: TeleFMGError | None = None
         self.connected = True
         self.streaming_rate: int | None = None  # restarted at this rate after a reconnect
+        self.restore = Restore()  # what else a reconnect sets again before that START
         self.last_frame_t: float | None = None  # host time of the newest frame
         self.coalesce_s = 0.0 if low_latency else COALESCE_S
         self._reconnect, self._rehandshake = reconnect, rehandshake
@@ -137,6 +158,7 @@ class StreamReader:
             self.channel.pump = self.pump_once
             try:
                 self.info, baseline = self._rehandshake()
+                self.info = self.restore.apply(self.channel, self.info)
                 if self.streaming_rate:
                     self.channel.request(MsgType.START, {"rate_hz": self.streaming_rate, "oversampling": 0})
             except (TeleFMGError, PortLost):
