@@ -142,7 +142,7 @@ ladder: setup native  ## the generalisation ladder (paper protocol, emulator) an
 
 table3: setup native  ## the paper's Table III in simulation: 20 attempts per task, 5 users, before/after fine-tuning -> docs/TABLE3.md (ON_DEVICE=1: each model on the band too -> docs/TABLE3_ON_DEVICE.md)
 	MUJOCO_GL=$${MUJOCO_GL:-osmesa} $(VENV)/bin/telefmg table3 --out docs \
-	  $(if $(ON_DEVICE),--on-device,$(if $(wildcard build/new-users/multi_user.pt),--new-user-model build/new-users/multi_user.pt))
+	  $(if $(ON_DEVICE),--on-device --results bench/results.json,$(if $(wildcard build/new-users/multi_user.pt),--new-user-model build/new-users/multi_user.pt))
 
 include firmware/teensy41.mk
 

@@ -120,6 +120,12 @@ def register(sub) -> None:
         "writes TABLE3_ON_DEVICE.md and table3_on_device.json (the host's table stays as it is)",
     )
     p.add_argument("--out", required=True, help="directory for TABLE3.md and table3.json")
+    p.add_argument(
+        "--results",
+        default=None,
+        help="with --on-device: merge its figures (success on the host and the band, the gap) into this JSON "
+        "(e.g. bench/results.json)",
+    )
     p.set_defaults(func=cmd_table3)
 
 
@@ -195,5 +201,11 @@ def cmd_table3(args) -> int:
     (out / f"{name}.json").write_text(json.dumps(res, indent=1) + "\n")
     md = markdown_table3(res)
     (out / f"{name.upper()}.md").write_text(md)
+    if args.results and args.on_device:
+        from model_export.cli.common import merge_figures
+
+        from .table3 import on_device_figures
+
+        merge_figures(args.results, on_device_figures(res))
     print(md)
     return 0

@@ -32,7 +32,14 @@ from .retarget import load_hand
 from .taskeval import POSE_TOL_RAD, score_attempts
 from .taskworld import task_worlds
 
-__all__ = ["run_table3", "run_table3_for_model", "markdown_table3", "on_device_gaps", "success_pct"]
+__all__ = [
+    "run_table3",
+    "run_table3_for_model",
+    "markdown_table3",
+    "on_device_gaps",
+    "on_device_figures",
+    "success_pct",
+]
 
 RATE_HZ = 40
 
@@ -174,6 +181,19 @@ def on_device_gaps(table: dict) -> dict:
     return {"columns": gaps, "mean": round(float(np.mean(list(gaps.values()))), 2) if gaps else 0.0}
 
 
+def on_device_figures(result: dict) -> dict:
+    """Table III on the band against the host, as bench/results.json figures: success over every
+    host column and its band twin (percent) and the largest gap of one column (points)."""
+    table, gaps = result["table"], result["on_device_gap_points"]["columns"]
+    host = [success_pct(table[c]) for c in gaps]
+    band = [success_pct(table[f"{c} on band"]) for c in gaps]
+    return {
+        "table3_host_success_pct": round(float(np.mean(host)), 2),
+        "table3_ondevice_success_pct": round(float(np.mean(band)), 2),
+        "table3_ondevice_gap_max_points": round(max(abs(g) for g in gaps.values()), 2),
+    }
+
+
 def markdown_table3(result: dict) -> str:
     table, err = result["table"], result["angle_error_deg"]
     cols = list(table)
@@ -212,8 +232,8 @@ def markdown_table3(result: dict) -> str:
                 if st.get("on_device")
                 else ""
             )
-            + "Protocol: docs/TELEOP.md; made by `make table3`"
-            + (" ON_DEVICE=1." if st.get("on_device") else "."),
+            + "Protocol: docs/TELEOP.md; made by "
+            + ("`make table3 ON_DEVICE=1`." if st.get("on_device") else "`make table3`."),
         ]
         gaps = result.get("on_device_gap_points")
         if gaps:

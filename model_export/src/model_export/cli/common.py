@@ -2,9 +2,12 @@
 
 from __future__ import annotations
 
+import json
+from pathlib import Path
+
 from telefmg.cliargs import SEED, OldSpelling, number, whole
 
-__all__ = ["EPOCHS", "LR", "data_args", "train_args", "model_arg", "load_split", "train_config"]
+__all__ = ["EPOCHS", "LR", "data_args", "train_args", "model_arg", "load_split", "train_config", "merge_figures"]
 
 EPOCHS = whole(1, 10000, "an epoch count")
 LR = number(above=0, hi=1, what="a learning rate")
@@ -71,3 +74,12 @@ def train_config(args):
         augment=parse_augment(args.augment).as_dict(),
         label_lead_s=args.label_lead_ms / 1e3,
     )
+
+
+def merge_figures(path: str, figures: dict) -> None:
+    """Adds figures (name -> number) to a flat JSON such as bench/results.json, keeping the others."""
+    p = Path(path)
+    merged = json.loads(p.read_text()) if p.exists() else {}
+    merged.update(figures)
+    p.parent.mkdir(parents=True, exist_ok=True)
+    p.write_text(json.dumps(merged, indent=1) + "\n")

@@ -8,7 +8,7 @@ from pathlib import Path
 
 from telefmg.cliargs import OldSpelling, whole
 
-from .common import data_args, load_split, model_arg, train_args, train_config
+from .common import data_args, load_split, merge_figures, model_arg, train_args, train_config
 
 __all__ = ["register"]
 
@@ -188,7 +188,7 @@ def cmd_ladder(args) -> int:
     )
     print((Path(args.out) / "ladder.md").read_text())
     if args.results:
-        _merge(args.results, {k: round(res[k], 3) for k in FIGURES if k in res})
+        merge_figures(args.results, {k: round(res[k], 3) for k in FIGURES if k in res})
     return 0
 
 
@@ -198,13 +198,5 @@ def cmd_external(args) -> int:
     print(run_external_check(args.dir, args.out, train_config(args), progress=not args.no_progress))
     if args.results:
         res = json.loads((Path(args.out) / "external_check.json").read_text())
-        _merge(args.results, {"flexgrid_loso_r2": round(res["flexgrid_loso_r2"], 3)})
+        merge_figures(args.results, {"flexgrid_loso_r2": round(res["flexgrid_loso_r2"], 3)})
     return 0
-
-
-def _merge(path: str, figures: dict) -> None:
-    p = Path(path)
-    merged = json.loads(p.read_text()) if p.exists() else {}
-    merged.update(figures)
-    p.parent.mkdir(parents=True, exist_ok=True)
-    p.write_text(json.dumps(merged, indent=1) + "\n")
