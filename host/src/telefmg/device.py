@@ -44,8 +44,7 @@ def handshake(channel: CommandChannel) -> tuple[DeviceInfo, Baseline]:
 
 
 class Device:
-    """One band or glove on one port, built by open() after the handshake. Thread-safe for one
-    caller plus the internal reader."""
+    """One band or glove on one port, built by open(); thread-safe for one caller plus its reader."""
 
     def __init__(
         self,
@@ -151,8 +150,7 @@ class Device:
         """Send and commit a model blob (telefmg export --on-device); returns its id. Refusals raise, named."""
         model_id = upload_blob(self.channel, blob, progress)
         self._refresh_info()
-        # an unplug power-cycles the band and its RAM loses the model: the reader sends it again
-        self._reader.restore.blob, self._reader.restore.model_id = bytes(blob), model_id
+        self._reader.restore.blob, self._reader.restore.model_id = bytes(blob), model_id  # for a reconnect
         return model_id
 
     def set_output(self, *, data: bool = True, angles: bool = False) -> None:
@@ -160,7 +158,6 @@ class Device:
         bits = (Output.DATA if data else 0) | (Output.ANGLES if angles else 0)
         self.channel.request(MsgType.SET_OUTPUT, {"output": int(bits)})
         self._refresh_info()
-        self._reader.restore.output = int(bits)
 
     def read_angles(self, n: int, timeout: float | None = None) -> AngleFrames:
         """Block until n ANGLES frames arrived (or timeout); up to n, oldest first, in degrees."""

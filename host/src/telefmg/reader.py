@@ -33,14 +33,17 @@ class Restore:
 
     blob: bytes | None = None
     model_id: int = 0  # the id the band acknowledged for blob
-    output: int | None = None
 
-    def apply(self, channel: CommandChannel, info: DeviceInfo) -> DeviceInfo:
+    def apply(self, channel: CommandChannel, before: DeviceInfo, info: DeviceInfo) -> DeviceInfo:
+        """before: what the band said before it was lost; info: what it says now."""
+        changed = False
         if self.blob is not None and info.model_id != self.model_id:
             upload_blob(channel, self.blob)
-        if self.output is not None:
-            channel.request(MsgType.SET_OUTPUT, {"output": self.output})
-        if self.blob is not None or self.output is not None:
+            changed = True
+        if before.output != info.output:
+            channel.request(MsgType.SET_OUTPUT, {"output": before.output})
+            changed = True
+        if changed:
             info = DeviceInfo.from_message(channel.request(MsgType.GET_INFO, reply=MsgType.INFO))
         return info
 
@@ -157,8 +160,8 @@ class StreamReader:
             self.decoder.clear()
             self.channel.pump = self.pump_once
             try:
-                self.info, baseline = self._rehandshake()
-                self.info = self.restore.apply(self.channel, self.info)
+                info, baseline = self._rehandshake()
+                self.info = self.restore.apply(self.channel, self.info, info)
                 if self.streaming_rate:
                     self.channel.request(MsgType.START, {"rate_hz": self.streaming_rate, "oversampling": 0})
             except (TeleFMGError, PortLost):

@@ -202,10 +202,8 @@ def cmd_table3(args) -> int:
     md = markdown_table3(res)
     (out / f"{name.upper()}.md").write_text(md)
     if args.results and args.on_device:
-        from model_export.cli.common import merge_figures
+        from .table3 import merge_on_device_figures
 
-        from .table3 import on_device_figures
-
-        merge_figures(args.results, on_device_figures(res))
+        merge_on_device_figures(args.results, res)
     print(md)
     return 0

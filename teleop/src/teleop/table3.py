@@ -194,6 +194,12 @@ def on_device_figures(result: dict) -> dict:
     }
 
 
+def merge_on_device_figures(path: str, result: dict) -> None:
+    from model_export.cli.common import merge_figures
+
+    merge_figures(path, on_device_figures(result))
+
+
 def markdown_table3(result: dict) -> str:
     table, err = result["table"], result["angle_error_deg"]
     cols = list(table)
