@@ -58,6 +58,46 @@ inline int32_t smlad(uint32_t a, uint32_t b, int32_t acc) {
 }
 #endif
 
+#if defined(__ARM_FEATURE_DSP)
+// Four int8 rows against one int16 vector, 4 inputs a pass: LDRD takes x's 4 values, each row one
+// word of weights, post-indexed (GCC's own loop spilled a pointer and re-derived the end each pass).
+// x must be 4-aligned (LDRD); the same integers as the portable loop.
+inline void dot4_m7(const int8_t* r0, const int8_t* r1, const int8_t* r2, const int8_t* r3, const int16_t* x,
+                    const int16_t* end, int32_t& a0, int32_t& a1, int32_t& a2, int32_t& a3) {
+  if (x == end) return;  // the loop below runs at least once
+  uint32_t x02, x13, w, t;
+  __asm__ volatile(
+      "1:\n\t"
+      "ldrd %[x02], %[x13], [%[x]], #8\n\t"
+      "ldr %[w], [%[r0]], #4\n\t"
+      "sxtb16 %[t], %[w]\n\t"
+      "smlad %[a0], %[t], %[x02], %[a0]\n\t"
+      "sxtb16 %[t], %[w], ror #8\n\t"
+      "smlad %[a0], %[t], %[x13], %[a0]\n\t"
+      "ldr %[w], [%[r1]], #4\n\t"
+      "sxtb16 %[t], %[w]\n\t"
+      "smlad %[a1], %[t], %[x02], %[a1]\n\t"
+      "sxtb16 %[t], %[w], ror #8\n\t"
+      "smlad %[a1], %[t], %[x13], %[a1]\n\t"
+      "ldr %[w], [%[r2]], #4\n\t"
+      "sxtb16 %[t], %[w]\n\t"
+      "smlad %[a2], %[t], %[x02], %[a2]\n\t"
+      "sxtb16 %[t], %[w], ror #8\n\t"
+      "smlad %[a2], %[t], %[x13], %[a2]\n\t"
+      "ldr %[w], [%[r3]], #4\n\t"
+      "sxtb16 %[t], %[w]\n\t"
+      "smlad %[a3], %[t], %[x02], %[a3]\n\t"
+      "sxtb16 %[t], %[w], ror #8\n\t"
+      "smlad %[a3], %[t], %[x13], %[a3]\n\t"
+      "cmp %[x], %[end]\n\t"
+      "bne 1b"
+      : [a0] "+r"(a0), [a1] "+r"(a1), [a2] "+r"(a2), [a3] "+r"(a3), [x] "+r"(x), [r0] "+r"(r0), [r1] "+r"(r1),
+        [r2] "+r"(r2), [r3] "+r"(r3), [x02] "=&r"(x02), [x13] "=&r"(x13), [w] "=&r"(w), [t] "=&r"(t)
+      : [end] "r"(end)
+      : "cc", "memory");
+}
+#endif
+
 inline uint32_t word(const void* p) {
   uint32_t v;
   std::memcpy(&v, p, sizeof v);
@@ -91,9 +131,11 @@ void dot_rows_q(const int8_t* w, size_t stride, const int16_t* x, size_t n_in, s
   size_t o = 0;
   for (; o + 4 <= n_out; o += 4) {
     const int8_t *r0 = w + o * stride, *r1 = r0 + stride, *r2 = r1 + stride, *r3 = r2 + stride;
-    const int16_t* xp = x;
     int32_t a0 = 0, a1 = 0, a2 = 0, a3 = 0;
-    for (const int16_t* end = x + n_in; xp != end; xp += 4, r0 += 4, r1 += 4, r2 += 4, r3 += 4) {
+#if defined(__ARM_FEATURE_DSP)
+    dot4_m7(r0, r1, r2, r3, x, x + n_in, a0, a1, a2, a3);
+#else
+    for (const int16_t *xp = x, *end = x + n_in; xp != end; xp += 4, r0 += 4, r1 += 4, r2 += 4, r3 += 4) {
       const uint32_t x02 = word(xp), x13 = word(xp + 2);
       const uint32_t w0 = word(r0), w1 = word(r1), w2 = word(r2), w3 = word(r3);
       a0 = smlad(sxtb16_odd(w0), x13, smlad(sxtb16(w0), x02, a0));
@@ -101,6 +143,7 @@ void dot_rows_q(const int8_t* w, size_t stride, const int16_t* x, size_t n_in, s
       a2 = smlad(sxtb16_odd(w2), x13, smlad(sxtb16(w2), x02, a2));
       a3 = smlad(sxtb16_odd(w3), x13, smlad(sxtb16(w3), x02, a3));
     }
+#endif
     out[o] += static_cast<float>(a0) * row_scale[o] * x_scale;
     out[o + 1] += static_cast<float>(a1) * row_scale[o + 1] * x_scale;
     out[o + 2] += static_cast<float>(a2) * row_scale[o + 2] * x_scale;
