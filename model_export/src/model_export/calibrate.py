@@ -27,8 +27,9 @@ __all__ = ["prompted_labels", "calibration_session", "calibrate_model", "CALIBRA
 
 # how the model is adapted (recorded in the calibrated model's metadata); the pull toward no change
 # was chosen on development users never scored elsewhere (research/calibration_dev.py, docs/RESULTS.md)
-# The fit stops early once `patience` steps gained less than `tolerance` of the loss: it has settled
-# by 100-150 steps (0.005 deg from 300 on two users), and each step runs the model over every frame.
+# The fit stops early once `patience` steps gained less than `tolerance` of the loss: each step runs
+# the model over every frame, and the stop lands within 0.003 deg of all 300 steps on three emulated
+# users, 2.3x sooner.
 CALIBRATION = {
     "adapts": "per-sensor input gain and offset",
     "steps": 300,

@@ -38,6 +38,7 @@ __all__ = [
     "markdown_table3",
     "on_device_gaps",
     "on_device_figures",
+    "merge_on_device_figures",
     "success_pct",
 ]
 
