@@ -10,7 +10,7 @@ WARN_FLAGS := $(shell cat firmware/warning_flags.txt)  # one list for every buil
 CXXFLAGS_COMMON := -std=c++17 $(WARN_FLAGS) -fno-exceptions -fno-rtti
 SAN := -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all
 
-PHONY_EXTRA := ros demo-banner fuzz-host lint format teensy teensy-core-check system-deps-test system-deps-demo
+PHONY_EXTRA := view-assets ros demo-banner fuzz-host lint format teensy teensy-core-check system-deps-test system-deps-demo
 .PHONY: $(PHONY_EXTRA) help setup test test-firmware test-python native firmware-check bench fuzz demo model qemu-test flash clean vectors table3 calibrate-sim new-users ladder
 
 help:  ## list targets
@@ -27,7 +27,23 @@ $(VENV)/.done: $(addsuffix /pyproject.toml,$(PACKAGES))
 	@$(VPY) -m pip install -q -e 'host[dev,record,lsl]' -e hil_sim -e model_export -e 'teleop[table3,lsl,ros2]' -e 'dashboard[test,calibrate]' $(PIP_QUIET)
 	@touch $@
 
-setup: $(VENV)/.done  ## create .venv with the driver, emulator, models and test tools
+setup: $(VENV)/.done view-assets  ## create .venv with the driver, emulator, models and test tools
+
+# The page's 3-D hand: three.js from the npm registry (pinned in dashboard/package-lock.json), copied
+# into the package's static files so the view and its wheel serve it themselves (never a CDN).
+VIEW_VENDOR := dashboard/src/telefmg_dashboard/static/vendor/three
+$(VIEW_VENDOR)/.done: dashboard/package.json dashboard/package-lock.json Makefile
+	@command -v npm >/dev/null || { echo "npm missing: apt-get install npm (tools/system-deps.sh installs it)"; exit 1; }
+	@echo "view assets: three.js from npm (dashboard/package-lock.json)"
+	@npm ci --prefix dashboard --no-audit --no-fund --loglevel=error >/dev/null
+	@rm -rf $(VIEW_VENDOR) && mkdir -p $(VIEW_VENDOR)/build $(VIEW_VENDOR)/addons/loaders $(VIEW_VENDOR)/addons/controls
+	@cd dashboard/node_modules/three && cp build/three.module.js build/three.core.js ../../../$(VIEW_VENDOR)/build/ \
+	  && cp examples/jsm/loaders/STLLoader.js ../../../$(VIEW_VENDOR)/addons/loaders/ \
+	  && cp examples/jsm/controls/OrbitControls.js ../../../$(VIEW_VENDOR)/addons/controls/ \
+	  && cp LICENSE package.json ../../../$(VIEW_VENDOR)/
+	@touch $@
+
+view-assets: $(VIEW_VENDOR)/.done  ## the live view's JavaScript libraries (three.js) from npm into its static files
 
 vectors: setup  ## regenerate protocol/vectors from protocol/make_vectors.py
 	$(VPY) protocol/make_vectors.py

@@ -12,6 +12,8 @@ case "${1:-}" in
   *) echo "usage: $0 demo|test|ros" >&2; exit 2 ;;
 esac
 "${PY:-python3}" -c "import ensurepip, venv" 2>/dev/null || pkgs+=(python3-venv)
+# the view's three.js comes from npm (make view-assets); a Node.js from elsewhere may bring its own npm
+[ "$1" = ros ] || command -v npm >/dev/null || pkgs+=(npm)
 if ! command -v dpkg >/dev/null; then
   echo "note: not a Debian/Ubuntu system; make sure these are installed: ${pkgs[*]} ${optional[*]}" >&2
   exit 0

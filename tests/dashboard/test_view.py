@@ -105,7 +105,7 @@ def test_the_page_asks_to_relax_captures_a_baseline_and_only_then_shows_the_angl
             "const t = (id) => document.getElementById(id).textContent;"
             "return [document.getElementById('rest').className.split(' ').pop(), t('rest-text'), t('rest-left'),"
             "t('baseline-id'), document.getElementById('angles').classList.contains('stale'),"
-            "document.getElementById('hand').dataset.live || '0'];"
+            "document.getElementById('hand3d').dataset.live || '0'];"
         )
         seen.append(tuple(look))
         time.sleep(0.1)

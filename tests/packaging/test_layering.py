@@ -44,7 +44,7 @@ def allowed(importer: str) -> set[str]:
         "emulator": {"protocol", "driver", "emulator"},
         "models": {"protocol", "driver", "models"},
         "teleop": {"protocol", "driver", "teleop"},
-        "dashboard": {"protocol", "driver", "dashboard"},
+        "dashboard": {"protocol", "driver", "teleop", "dashboard"},  # the 3-D hand: teleop's retargeting and model
         "research": {"protocol", "driver", "emulator", "models", "teleop", "dashboard", "research"},
     }[own]
     if importer in SIM_APPS:

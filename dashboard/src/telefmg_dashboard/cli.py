@@ -18,8 +18,9 @@ def register(sub) -> None:
         "view",
         help="a live web page of the band, the link, the model, the glove and the hand",
         description="Serves a local web page (printed on start) that updates live: the 4x7 grid, "
-        "a strip chart, link health, controls (start, stop, rate, baseline, recording), the model's "
-        "and the glove's joint angles and the hand. Several tabs may watch at once.",
+        "a strip chart, the link's health and its last 5 minutes, controls (start, stop, rate, baseline, "
+        "recording), the recordings made (to download), the model's joint angles against the glove's over "
+        "the last 10 s with their error and lag, and the robot hand in 3-D. Several tabs may watch at once.",
     )
     p.add_argument("--port", required=True, help="the band: a device path, any pyserial URL, or sim://")
     p.add_argument("--glove", default=None, help="the glove's port, to show its angles beside the model's")
@@ -30,7 +31,12 @@ def register(sub) -> None:
         action="store_true",
         help="show the band's own angles (the model it runs, telefmg upload-model): no model on the host",
     )
-    p.add_argument("--hand", default="allegro", choices=["allegro", "five"], help="the hand drawn")
+    p.add_argument("--hand", default="allegro", choices=["allegro", "five"], help="the hand drawn in 3-D")
+    p.add_argument(
+        "--sim-hand",
+        action="store_true",
+        help="also run teleop's MuJoCo hand on the commands and show the joints it reaches beside those commanded",
+    )
     p.add_argument(
         "--rate", type=RATE_HZ, default=None, help="Hz to stream at (default: the model's, else the device's)"
     )
@@ -102,6 +108,7 @@ def cmd_view(args) -> int:
     from telefmg import open as open_device
     from telefmg.inference import check_against_device, default_model_path, make_runner, stale_calibration_note
 
+    from .hand_view import HandView
     from .monitor import Monitor
     from .server import make_app
 
@@ -120,6 +127,7 @@ def cmd_view(args) -> int:
         raise TeleFMGError(ErrorCode.BAD_ARGUMENT, "--on-device shows the band's own model: leave out --model")
     model_path = None if args.no_model or args.on_device else str(args.model or default_model_path())
     runner = None if model_path is None else make_runner(model_path)
+    hand_view = HandView(args.hand, simulate=args.sim_hand)
     band = open_device(args.port)  # batched reads: the page redraws at 30 Hz, whatever the stream rate
     glove = None
     try:
@@ -136,12 +144,13 @@ def cmd_view(args) -> int:
             band, runner, glove, model_path, max_recording_bytes=args.max_recording_mb << 20, on_device=args.on_device
         )
         monitor.start(args.rate if args.on_device else rate)
+        hand_view.start(lambda: monitor.angles)
         query = "" if access.token is None else f"?token={access.token}"
         print(f"telefmg view: http://{args.host}:{args.http_port}/{query} (Ctrl-C to stop)", flush=True)
         print(f"telefmg view: recordings and calibrations go to {data_dir}", file=sys.stderr)
         monitor.startup.start()  # relax, then the baseline, with its countdown on the page
         web.run_app(
-            make_app(monitor, access, data_dir, args.hand),
+            make_app(monitor, access, data_dir, args.hand, hand_view),
             host=args.host,
             port=args.http_port,
             print=None,
@@ -152,6 +161,7 @@ def cmd_view(args) -> int:
     except KeyboardInterrupt:
         pass
     finally:
+        hand_view.close()
         for d in (glove, band):
             if d is not None:
                 d.close()

@@ -14,18 +14,23 @@ from telefmg.glove import nominal_calibration
 from telefmg.inference import stale_calibration_note
 from telefmg.info import RELAXED_FRAMES, RELAXED_MAX_SPREAD
 from telefmg.joints import JOINT_NAMES
-from telefmg.protocol import ADC_MAX, Flag
 
 from .band_model import BandModel
 from .guided import GuidedCalibration
+from .history import LinkHistory, strip_tracking
 from .recorder import Recording
+from .snapshot import device_json, frame_json, link_json
 from .startup import StartupBaseline
 
 __all__ = ["Monitor"]
 
+
+def _rounded(angles: list[float] | None) -> list[float] | None:
+    return None if angles is None else [round(a, 1) for a in angles]
+
+
 STRIP_S = 10.0  # seconds of the strip chart
 STRIP_HZ = 50.0  # its resolution: one point per 20 ms, whatever the stream rate
-SATURATED = ADC_MAX - 15  # counts: a cell drawn as saturated (firmware board.hpp kSaturationThreshold)
 
 
 class Monitor:
@@ -45,7 +50,8 @@ class Monitor:
         self.capture_lock = threading.Lock()  # one baseline capture at a time: start-up, button, calibration
         self._reset_runner = False  # set by commands; the reader thread resets the model's history
         self.latest: Frames | None = None
-        self.strip: deque = deque(maxlen=int(STRIP_S * STRIP_HZ))  # (index, t, calibrated row)
+        # (index, t, calibrated row, predicted angles, glove angles): the strip chart and the angle plots
+        self.strip: deque = deque(maxlen=int(STRIP_S * STRIP_HZ))
         self._strip_n = 0  # points ever added: a page asks for those after the last it has
         self._last_strip_t = -1e9
         self._arrivals: deque = deque()  # (t, n) of the last second, for the measured rate
@@ -53,6 +59,9 @@ class Monitor:
         self.warming_up = True
         self.glove_angles: list[float] | None = None
         self.recording: Recording | None = None
+        self.recordings: list[dict] = []  # those made in this run, for the page's list and downloads
+        self.link_history = LinkHistory()
+        self._tracking: tuple[float, dict] = (0.0, {"mae": None, "lag_ms": None})
         self.baseline_t = time.time()
         self.last_error = ""
         self._cal = nominal_calibration()
@@ -75,12 +84,13 @@ class Monitor:
         with self.lock:
             self.latest = frames
             self._arrivals.append((now, len(frames)))
-            if now - self._last_strip_t >= 1.0 / STRIP_HZ:
-                self._last_strip_t = now
-                self.strip.append((self._strip_n, float(frames.t_host[-1]), frames.calibrated[-1].copy()))
-                self._strip_n += 1
             if angles is not None:
                 self.angles, self.warming_up = [float(a) for a in angles], bool(runner.warming_up)
+            if now - self._last_strip_t >= 1.0 / STRIP_HZ:
+                self._last_strip_t = now
+                point = (self._strip_n, float(frames.t_host[-1]), frames.calibrated[-1].copy())
+                self.strip.append((*point, self.angles, self.glove_angles))
+                self._strip_n += 1
             rec = self.recording
         if rec is not None:
             rec.put(frames)  # written by the recording's own thread, not here
@@ -104,10 +114,25 @@ class Monitor:
                 self._arrivals.popleft()
             return float(sum(n for _, n in self._arrivals))
 
-    def snapshot(self, strip_after: int = -1) -> dict:
-        """Everything the page draws, as JSON-ready values; the strip chart's points after index
-        strip_after only (a page keeps the rest), so an update stays small at any stream rate."""
-        b, info, st = self.band, self.band.info, self.band.stats
+    def tick(self) -> None:
+        """Each display tick, with or without a page watching: the link's history keeps its points."""
+        st = self.band.stats
+        self.link_history.sample(time.time(), self.rate_measured(), st.frames_lost, st.device_dropped, st.reconnects)
+
+    def tracking(self) -> dict:
+        """The prediction against the glove over the strip's 10 s, made again at most twice a second."""
+        now = time.time()
+        if now - self._tracking[0] >= 0.5:
+            with self.lock:
+                points = [(p[1], p[3], p[4]) for p in self.strip]
+            self._tracking = (now, strip_tracking(points))
+        return self._tracking[1]
+
+    def snapshot(self, strip_after: int = -1, link_after: int = -1) -> dict:
+        """Everything the page draws, as JSON-ready values; the strip's points after index strip_after
+        and the link history's after link_after only (a page keeps the rest), so an update stays small
+        at any stream rate."""
+        b, info = self.band, self.band.info
         newest = self.band_model.take() if self.band_model is not None else None
         with self.lock:
             if newest is not None:
@@ -115,44 +140,22 @@ class Monitor:
             f = self.latest
             strip = [p for p in self.strip if p[0] > strip_after]
             angles, warming, glove, rec = self.angles, self.warming_up, self.glove_angles, self.recording
-        frame = None
-        if f is not None and len(f):
-            raw = f.raw[-1]
-            frame = {
-                "seq": int(f.seq[-1]),
-                "raw": raw.tolist(),
-                "calibrated": [round(float(x), 1) for x in f.calibrated[-1]],
-                "saturated": (raw >= SATURATED).tolist(),
-                "baseline_applied": bool(f.flags[-1] & Flag.BASELINE_APPLIED),
-            }
         return {
             "t": time.time(),
-            "frame": frame,
+            "frame": None if f is None or not len(f) else frame_json(f),
             "grid": list(info.grid_shape),
             "strip": {
                 "last": strip[-1][0] if strip else strip_after,
-                "t": [t for _, t, _ in strip],
-                "values": [[round(float(x), 1) for x in v] for _, _, v in strip],
+                "t": [p[1] for p in strip],
+                "values": [[round(float(x), 1) for x in p[2]] for p in strip],
+                "angles": [_rounded(p[3]) for p in strip],
+                "glove": [_rounded(p[4]) for p in strip],
             },
-            "link": {
-                "rate_requested": b.rate_hz or 0,
-                "rate_measured": self.rate_measured(),
-                "frames": st.frames,
-                "frames_lost": st.frames_lost,
-                "device_dropped": st.device_dropped,
-                "crc_errors": st.crc_errors,
-                "reconnects": st.reconnects,
-                "connected": b.connected,
-            },
-            "device": {
-                "kind": info.kind,
-                "firmware": ".".join(map(str, info.firmware_version)),
-                "link": info.link.name.lower(),
-                "rate_max": min(info.rate_max, info.rate_link_max),
-                "baseline_id": b.baseline.id,
-                "baseline_valid": b.baseline.valid,
-                "baseline_age_s": round(time.time() - self.baseline_t, 1),
-            },
+            "tracking": self.tracking(),
+            "link_history": self.link_history.after(link_after),
+            "recordings": list(self.recordings),
+            "link": link_json(b, self.rate_measured()),
+            "device": device_json(b, self.baseline_t),
             "joints": list(JOINT_NAMES),
             "angles": angles,
             "warming_up": warming,
@@ -217,7 +220,11 @@ class Monitor:
     def record_stop(self) -> dict:
         with self.lock:
             rec, self.recording = self.recording, None
-        return {"ok": False, "error": "not recording"} if rec is None else rec.close()
+        if rec is None:
+            return {"ok": False, "error": "not recording"}
+        summary = rec.close()
+        self.recordings = [r for r in self.recordings if r["name"] != summary["name"]] + [summary]  # made again
+        return summary
 
     def close(self) -> None:
         if self.recording is not None:

@@ -1,10 +1,13 @@
 """A recording started from the page: the band's frames written by a thread of its own (the reader
-thread only queues them), stopped at a size cap."""
+thread only queues them), stopped at a size cap. Each one ends as a line of the page's recordings list: its file, how long,
+how many frames, and the frames the link lost or the band dropped while it ran."""
 
 from __future__ import annotations
 
+import os
 import queue
 import threading
+import time
 
 from telefmg import Device, Frames
 from telefmg.recording import RecordingWriter
@@ -23,9 +26,15 @@ class Recording:
         per_frame = 4 * len(info.sensors) * 3 + 32  # raw, calibrated and their timing, as stored (a bound)
         self.max_frames = max(1, max_bytes // per_frame)
         self.frames, self.stopped_why = 0, ""
+        self.band, self.started = band, time.time()
+        self._losses_at_start = self._losses()
         self.queue: queue.Queue[Frames | None] = queue.Queue()
         self.thread = threading.Thread(target=self._write_loop, daemon=True, name="dashboard-rec")
         self.thread.start()
+
+    def _losses(self) -> int:
+        st = self.band.stats
+        return st.frames_lost + st.device_dropped
 
     def put(self, frames: Frames) -> None:
         self.queue.put(frames)
@@ -43,4 +52,13 @@ class Recording:
         self.queue.put(None)
         self.thread.join()
         self.writer.close()
-        return {"ok": True, "path": self.path, "frames": self.frames}
+        return {
+            "ok": True,
+            "path": self.path,
+            "name": os.path.basename(self.path),
+            "frames": self.frames,
+            "duration_s": round(time.time() - self.started, 1),
+            "lost": self._losses() - self._losses_at_start,
+            "bytes": os.path.getsize(self.path),
+            "note": self.stopped_why,
+        }

@@ -15,19 +15,26 @@ from pathlib import Path
 from aiohttp import WSMsgType, web
 
 from .access import Access, CommandError, validate_command
+from .hand_view import HandView
 from .monitor import Monitor
 
 __all__ = ["make_app", "DISPLAY_HZ"]
 
 DISPLAY_HZ = 30.0  # what the page redraws at; the device may stream at 1 kHz
-STATIC = resources.files("telefmg_dashboard") / "static"
+STATIC = Path(str(resources.files("telefmg_dashboard") / "static"))
+CONTENT_TYPES = {".js": "text/javascript", ".css": "text/css", ".json": "application/json"}
 log = logging.getLogger("telefmg.view")
 
 
-def make_app(monitor: Monitor, access: Access, data_dir: Path, hand: str = "allegro") -> web.Application:
+def make_app(monitor: Monitor, access: Access, data_dir: Path, hand: str, hand_view: HandView) -> web.Application:
     app = web.Application()
     app["monitor"], app["hand"], app["sockets"], app["seeded"] = monitor, hand, set(), set()
     rate_max = min(monitor.band.info.rate_max, monitor.band.info.rate_link_max)
+    # the only files served: the page's own and its libraries (static/vendor, from npm)
+    assets = {p.relative_to(STATIC).as_posix(): p for p in STATIC.rglob("*") if p.suffix in CONTENT_TYPES}
+
+    def state_of(snapshot: dict) -> dict:
+        return {**snapshot, "hand": hand, "hand_pose": hand_view.pose(snapshot["angles"])}
 
     def check(request: web.Request) -> None:
         why = access.refusal(request.host, request.headers.get("Origin"), request.query.get("token"))
@@ -49,15 +56,35 @@ def make_app(monitor: Monitor, access: Access, data_dir: Path, hand: str = "alle
         return web.Response(text=(STATIC / "index.html").read_text(), content_type="text/html")
 
     async def asset(request: web.Request) -> web.Response:
-        name = request.match_info["name"]
-        if name not in ("app.js", "style.css"):
+        path = assets.get(request.match_info["path"])
+        if path is None:
             raise web.HTTPNotFound()
-        kind = "application/javascript" if name.endswith(".js") else "text/css"
-        return web.Response(text=(STATIC / name).read_text(), content_type=kind)
+        return web.Response(body=path.read_bytes(), content_type=CONTENT_TYPES[path.suffix], charset="utf-8")
+
+    async def hand_scene(request: web.Request) -> web.Response:
+        check(request)
+        return web.json_response(hand_view.scene.scene)
+
+    async def hand_mesh(request: web.Request) -> web.FileResponse:
+        check(request)
+        path = hand_view.scene.meshes.get(request.match_info["name"])
+        if path is None:
+            raise web.HTTPNotFound(text="not a mesh of this hand")
+        return web.FileResponse(path, headers={"Content-Type": "model/stl"})
+
+    async def recording(request: web.Request) -> web.FileResponse:
+        """A recording this run made, downloaded: only those in the page's list, from the data folder."""
+        check(request)
+        name = request.match_info["name"]
+        made = {r["name"]: Path(r["path"]) for r in monitor.recordings}
+        if name not in made or made[name].parent != data_dir or not made[name].is_file():
+            raise web.HTTPNotFound(text="not a recording of this run")
+        disposition = f'attachment; filename="{name}"'
+        return web.FileResponse(made[name], headers={"Content-Disposition": disposition})
 
     async def state(request: web.Request) -> web.Response:
         check(request)
-        return web.json_response({**monitor.snapshot(), "hand": hand})
+        return web.json_response(state_of(monitor.snapshot()))
 
     async def socket(request: web.Request) -> web.WebSocketResponse:
         check(request)  # before the upgrade: a refused caller gets a 403 and no state
@@ -77,17 +104,19 @@ def make_app(monitor: Monitor, access: Access, data_dir: Path, hand: str = "alle
         return ws
 
     async def broadcast(app_: web.Application) -> None:
-        sent = -1  # the newest strip point every open tab has; a new tab first gets the whole strip
+        # the newest strip and link-history points every open tab has; a new tab first gets them all
+        strip_sent = link_sent = -1
         while True:
             await asyncio.sleep(1.0 / DISPLAY_HZ)
+            monitor.tick()
             fresh = [ws for ws in app_["sockets"] if ws not in app_["seeded"]]
             for ws in fresh:
-                await ws.send_str(json.dumps({"state": {**monitor.snapshot(), "hand": hand}}))
+                await ws.send_str(json.dumps({"state": state_of(monitor.snapshot())}))
                 app_["seeded"].add(ws)
             if app_["sockets"]:
-                state = monitor.snapshot(strip_after=sent)
-                sent = state["strip"]["last"]
-                text = json.dumps({"state": {**state, "hand": hand}})
+                state = state_of(monitor.snapshot(strip_after=strip_sent, link_after=link_sent))
+                strip_sent, link_sent = state["strip"]["last"], state["link_history"]["last"]
+                text = json.dumps({"state": state})
                 for ws in list(app_["sockets"]):
                     if not ws.closed:
                         await ws.send_str(text)
@@ -101,8 +130,11 @@ def make_app(monitor: Monitor, access: Access, data_dir: Path, hand: str = "alle
             await ws.close()
 
     app.router.add_get("/", index)
-    app.router.add_get("/static/{name}", asset)
+    app.router.add_get("/static/{path:.+}", asset)
     app.router.add_get("/api/state", state)
+    app.router.add_get("/api/hand", hand_scene)
+    app.router.add_get("/hand/{name}", hand_mesh)
+    app.router.add_get("/recordings/{name}", recording)
     app.router.add_get("/ws", socket)
     app.on_startup.append(start_broadcast)
     app.on_shutdown.append(stop_broadcast)

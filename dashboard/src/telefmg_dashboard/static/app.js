@@ -3,7 +3,26 @@
 const $ = (id) => document.getElementById(id);
 let state = null;
 let ws = null;
-const strip = { t: [], values: [] };  // the last 10 s, grown from each update's new points
+// the last 10 s (strip chart, angle plots) and the last 5 minutes (link), grown from each update's new points
+const strip = { t: [], values: [], pred: [], glove: [] };
+const link = { t: [], rate: [], lost: [], dropped: [], reconnects: [] };
+const TOKEN = new URLSearchParams(location.search).get("token") || "";  // from the URL telefmg view printed
+// the page's own state, for hand3d.js and for tests that read what the page holds
+window.telefmgView = { state: null, strip, link, token: TOKEN, fps: null };
+
+// appends the columns' points newer than those held (a new tab's first update may repeat some), keeps `span` s
+function grow(hist, cols, t, span) {
+  const newest = hist.t.length ? hist.t[hist.t.length - 1] : -Infinity;
+  t.forEach((ti, i) => {
+    if (ti <= newest) return;
+    hist.t.push(ti);
+    for (const [k, v] of Object.entries(cols)) hist[k].push(v[i]);
+  });
+  const keys = ["t", ...Object.keys(cols)];
+  let drop = 0;
+  while (drop < hist.t.length && hist.t[drop] < hist.t[hist.t.length - 1] - span) drop++;
+  if (drop) for (const k of keys) hist[k].splice(0, drop);
+}
 
 function setText(id, value) { const el = $(id); if (el) el.textContent = value; }
 
@@ -111,33 +130,33 @@ function drawAngles(s) {
   });
 }
 
-// Each finger in side view: segments proximal, middle, distal; MCP and PIP from the angles, DIP = 2/3 PIP
-// (the Allegro's coupling and a human finger's); the thumb has MCP and IP only. The Allegro has no little finger.
-const FINGERS = [["thumb", [34, 28]], ["index", [40, 24, 18]], ["middle", [44, 27, 19]], ["ring", [41, 26, 18]],
-  ["little", [33, 20, 16]]];
-function drawHand(s) {
-  const cv = $("hand"), ctx = cv.getContext("2d");
-  ctx.clearRect(0, 0, cv.width, cv.height);
+function drawRecordings(s) {
+  const body = $("recordings").querySelector("tbody");
+  const key = JSON.stringify(s.recordings);
+  if (body.dataset.key === key) return;  // redrawn only when the list changes
+  body.dataset.key = key;
+  body.innerHTML = "";
+  for (const r of s.recordings) {
+    const tr = document.createElement("tr");
+    for (const v of [r.name, `${r.duration_s} s`, r.frames, r.lost]) {
+      const td = document.createElement("td"); td.textContent = v; tr.appendChild(td);
+    }
+    const a = document.createElement("a");
+    a.href = `/recordings/${encodeURIComponent(r.name)}?token=${encodeURIComponent(TOKEN)}`;
+    a.download = r.name; a.textContent = "download .h5"; a.className = "download";
+    const td = document.createElement("td"); td.appendChild(a); tr.appendChild(td);
+    body.appendChild(tr);
+  }
+}
+
+function drawHandState(s) {  // the 3-D hand draws itself (hand3d.js); here only whether it means something yet
   setText("hand-name", s.hand);
-  cv.dataset.live = s.angles && !s.warming_up && s.device.baseline_valid ? "1" : "0";  // grey until it means something
-  const fingers = s.hand === "allegro" ? FINGERS.slice(0, 4) : FINGERS;
-  const angles = s.angles || new Array(10).fill(0);
-  fingers.forEach(([name, lengths], k) => {
-    const f = FINGERS.findIndex((x) => x[0] === name);
-    const mcp = angles[f], pip = angles[5 + f];
-    const joints = name === "thumb" ? [mcp, pip] : [mcp, pip, (2 / 3) * pip];
-    let x = 40 + k * (cv.width - 60) / fingers.length, y = cv.height - 30, dir = -Math.PI / 2;  // pointing up
-    ctx.fillStyle = "#90a4ae"; ctx.fillRect(x - 14, y, 28, 18);  // the palm's edge
-    ctx.lineWidth = 9; ctx.lineCap = "round";
-    ctx.strokeStyle = cv.dataset.live === "1" ? "#37474f" : "#bdbdbd";
-    lengths.forEach((len, i) => {
-      dir += (joints[i] * Math.PI) / 180;  // flexion turns the finger toward the palm side
-      const nx = x + len * 1.6 * Math.cos(dir), ny = y + len * 1.6 * Math.sin(dir);
-      ctx.beginPath(); ctx.moveTo(x, y); ctx.lineTo(nx, ny); ctx.stroke();
-      x = nx; y = ny;
-    });
-    ctx.fillStyle = "#333"; ctx.font = "11px sans-serif"; ctx.fillText(name, 40 + k * (cv.width - 60) / fingers.length - 14, cv.height - 2);
-  });
+  $("hand3d").dataset.live = s.angles && !s.warming_up && s.device.baseline_valid ? "1" : "0";
+  $("show-reached-box").style.display = s.hand_pose.reached ? "" : "none";
+  const lag = s.tracking.lag_ms;
+  setText("lag", s.glove_angles === null ? "(no glove: predictions only)" :
+    lag === null ? "(pose lag: the glove has not moved enough to time it)" :
+    `(pose lag: the prediction runs ${Math.round(lag)} ms behind the glove)`);
 }
 
 function drawRest(s) {
@@ -156,22 +175,22 @@ function drawCalibration(s) {
 
 function draw() {
   if (!state) return;
-  drawHeatmap(state); drawStrip(state); drawLink(state); drawAngles(state); drawHand(state); drawRest(state);
-  drawCalibration(state);
+  drawHeatmap(state); drawStrip(state); drawLink(state); drawAngles(state); drawHandState(state); drawRest(state);
+  drawCalibration(state); drawRecordings(state);
+  drawFingerPlots(strip, state.tracking); drawSparklines(link, state.t);
 }
 
 function send(cmd) { if (ws && ws.readyState === 1) ws.send(JSON.stringify(cmd)); }
-
-const TOKEN = new URLSearchParams(location.search).get("token") || "";  // from the URL telefmg view printed
 
 function connect() {
   ws = new WebSocket(`ws://${location.host}/ws?token=${encodeURIComponent(TOKEN)}`);
   ws.onmessage = (ev) => {
     const msg = JSON.parse(ev.data);
     if (msg.state) {
-      state = msg.state;
-      strip.t.push(...state.strip.t); strip.values.push(...state.strip.values);
-      while (strip.t.length && strip.t[0] < strip.t[strip.t.length - 1] - 10) { strip.t.shift(); strip.values.shift(); }
+      state = window.telefmgView.state = msg.state;
+      const S = state.strip, L = state.link_history;
+      grow(strip, { values: S.values, pred: S.angles, glove: S.glove }, S.t, 10);
+      grow(link, { rate: L.rate, lost: L.lost, dropped: L.dropped, reconnects: L.reconnects }, L.t, 300);
       requestAnimationFrame(draw);
     }
     if (msg.reply) {
@@ -197,3 +216,9 @@ $("btn-rec-stop").onclick = () => send({ action: "record_stop" });
 $("btn-calibrate").onclick = () => send({ action: "calibrate", name: $("calib-out").value });
 $("mode-raw").onchange = draw;
 connect();
+setTimeout(() => {  // hand3d.js is a module: when its libraries are missing it never runs to say so itself
+  if (!window.telefmgHand3d && !$("hand3d-note").textContent) {
+    setText("hand3d-note", "no 3-D hand: the page could not load three.js from this view's static files " +
+      "(a source checkout: run make view-assets)");
+  }
+}, 8000);

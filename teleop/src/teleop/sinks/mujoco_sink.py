@@ -58,6 +58,10 @@ class MujocoSink:
         self.sent += 1
         return time.perf_counter()
 
+    def reached(self) -> np.ndarray:
+        """The simulated hand's joint positions now (rad, the hand's joint order): what it reached."""
+        return self.data.qpos[self._qadr].copy()
+
     def render(self, qpos_list, width: int = 320, height: int = 240) -> list[np.ndarray]:
         r = renderer(self.mj, self.model, height, width)
         d = self.mj.MjData(self.model)

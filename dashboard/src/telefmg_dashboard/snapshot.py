@@ -1,0 +1,51 @@
+"""The band's parts of the page's state, as JSON-ready values: the newest frame, the link's counters,
+the device and its baseline."""
+
+from __future__ import annotations
+
+import time
+
+from telefmg import Device, Frames
+from telefmg.protocol import ADC_MAX, Flag
+
+__all__ = ["frame_json", "link_json", "device_json", "SATURATED"]
+
+SATURATED = ADC_MAX - 15  # counts: a cell drawn as saturated (firmware board.hpp kSaturationThreshold)
+
+
+def frame_json(f: Frames) -> dict:
+    raw = f.raw[-1]
+    return {
+        "seq": int(f.seq[-1]),
+        "raw": raw.tolist(),
+        "calibrated": [round(float(x), 1) for x in f.calibrated[-1]],
+        "saturated": (raw >= SATURATED).tolist(),
+        "baseline_applied": bool(f.flags[-1] & Flag.BASELINE_APPLIED),
+    }
+
+
+def link_json(band: Device, rate_measured: float) -> dict:
+    st = band.stats
+    return {
+        "rate_requested": band.rate_hz or 0,
+        "rate_measured": rate_measured,
+        "frames": st.frames,
+        "frames_lost": st.frames_lost,
+        "device_dropped": st.device_dropped,
+        "crc_errors": st.crc_errors,
+        "reconnects": st.reconnects,
+        "connected": band.connected,
+    }
+
+
+def device_json(band: Device, baseline_t: float) -> dict:
+    info = band.info
+    return {
+        "kind": info.kind,
+        "firmware": ".".join(map(str, info.firmware_version)),
+        "link": info.link.name.lower(),
+        "rate_max": min(info.rate_max, info.rate_link_max),
+        "baseline_id": band.baseline.id,
+        "baseline_valid": band.baseline.valid,
+        "baseline_age_s": round(time.time() - baseline_t, 1),
+    }
