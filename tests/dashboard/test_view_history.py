@@ -33,7 +33,7 @@ def test_a_glove_held_still_or_no_glove_gives_no_lag():
     t, predicted, _ = glove_and_prediction(0.1)
     still = np.full_like(predicted, 30.0)
     assert tracking(t, predicted, still)["lag_ms"] is None
-    assert strip_tracking([(ti, list(p), None) for ti, p in zip(t, predicted)]) == {"mae": None, "lag_ms": None}
+    assert strip_tracking([(ti, list(p), None) for ti, p in zip(t, predicted)], 10.0) == {"mae": None, "lag_ms": None}
 
 
 def test_the_link_history_keeps_a_point_a_second_with_what_was_lost_in_it():

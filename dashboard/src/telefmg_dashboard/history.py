@@ -9,7 +9,7 @@ from collections import deque
 
 import numpy as np
 
-__all__ = ["LinkHistory", "tracking", "strip_tracking", "LINK_HISTORY_S", "MAX_LAG_S"]
+__all__ = ["LinkHistory", "tracking", "strip_picks", "strip_tracking", "LINK_HISTORY_S", "MAX_LAG_S"]
 
 LINK_HISTORY_S = 300  # one point a second
 MAX_LAG_S = 0.5  # the longest pose lag looked for
@@ -84,10 +84,22 @@ def tracking(t: np.ndarray, predicted: np.ndarray, glove: np.ndarray) -> dict:
     return {"mae": [round(float(x), 2) for x in mae], "lag_ms": lag}
 
 
-def strip_tracking(points: list[tuple]) -> dict:
-    """`tracking` over (t, predicted, glove) points, those with both sets of angles."""
-    both = [p for p in points if p[1] is not None and p[2] is not None]
+def strip_tracking(points: list[tuple], span_s: float) -> dict:
+    """`tracking` over the last span_s of (t, predicted, glove) points, those with both sets of angles."""
+    newest = points[-1][0] if points else 0.0
+    both = [p for p in points if p[1] is not None and p[2] is not None and p[0] >= newest - span_s]
     if not both:
         return {"mae": None, "lag_ms": None}
     t, predicted, glove = (np.array(c, dtype=float) for c in zip(*both))
     return tracking(t, predicted, glove)
+
+
+def strip_picks(t_host, last_t: float, hz: float) -> tuple[set[int], float]:
+    """Which frames of a batch (by their host times) become points of the 10 s plots, one each 1/hz at
+    most whatever the stream rate, and the time of the newest; a clock that went back starts afresh."""
+    picks = set()
+    for i, t in enumerate(t_host.tolist()):
+        if t - last_t >= 1.0 / hz or t < last_t - 1.0:
+            picks.add(i)
+            last_t = t
+    return picks, last_t

@@ -17,7 +17,7 @@ from telefmg.joints import JOINT_NAMES
 
 from .band_model import BandModel
 from .guided import GuidedCalibration
-from .history import LinkHistory, strip_tracking
+from .history import LinkHistory, strip_picks, strip_tracking
 from .recorder import Recording
 from .snapshot import device_json, frame_json, link_json
 from .startup import StartupBaseline
@@ -51,7 +51,7 @@ class Monitor:
         self._reset_runner = False  # set by commands; the reader thread resets the model's history
         self.latest: Frames | None = None
         # (index, t, calibrated row, predicted angles, glove angles): the strip chart and the angle plots
-        self.strip: deque = deque(maxlen=int(STRIP_S * STRIP_HZ))
+        self.strip: deque = deque(maxlen=int(STRIP_S * STRIP_HZ))  # at most: a slower stream keeps more
         self._strip_n = 0  # points ever added: a page asks for those after the last it has
         self._last_strip_t = -1e9
         self._arrivals: deque = deque()  # (t, n) of the last second, for the measured rate
@@ -77,19 +77,22 @@ class Monitor:
         if runner is not None and self._reset_runner:  # here, in the thread that steps it
             self._reset_runner = False
             runner.reset()
+        picks, self._last_strip_t = strip_picks(frames.t_host, self._last_strip_t, STRIP_HZ)
+        picked = {}  # the model's angles at the frames that become points of the 10 s plots
         if runner is not None:
-            for row in frames.calibrated:  # the model needs every frame; the page only the newest
+            for i, row in enumerate(frames.calibrated):  # the model needs every frame; the page only some
                 angles = runner.step(row)
+                if i in picks:
+                    picked[i] = [float(a) for a in angles]
         now = time.time()
         with self.lock:
             self.latest = frames
             self._arrivals.append((now, len(frames)))
             if angles is not None:
                 self.angles, self.warming_up = [float(a) for a in angles], bool(runner.warming_up)
-            if now - self._last_strip_t >= 1.0 / STRIP_HZ:
-                self._last_strip_t = now
-                point = (self._strip_n, float(frames.t_host[-1]), frames.calibrated[-1].copy())
-                self.strip.append((*point, self.angles, self.glove_angles))
+            for i in picks:
+                point = (self._strip_n, float(frames.t_host[i]), frames.calibrated[i].copy())
+                self.strip.append((*point, picked.get(i, self.angles), self.glove_angles))
                 self._strip_n += 1
             rec = self.recording
         if rec is not None:
@@ -125,7 +128,7 @@ class Monitor:
         if now - self._tracking[0] >= 0.5:
             with self.lock:
                 points = [(p[1], p[3], p[4]) for p in self.strip]
-            self._tracking = (now, strip_tracking(points))
+            self._tracking = (now, strip_tracking(points, STRIP_S))
         return self._tracking[1]
 
     def snapshot(self, strip_after: int = -1, link_after: int = -1) -> dict:
