@@ -106,7 +106,7 @@ def test_the_3d_hand_is_posed_from_the_commanded_joints(page):
 @needs_browser
 def test_the_angle_plot_holds_the_last_10_s_of_prediction_and_glove(page):
     driver = page["driver"]
-    time_left = page["opened"] + 13 - time.time()  # the strip fills 10 s after the stream began
+    time_left = page["opened"] + 14 - time.time()  # the strip fills 11 s after the stream began
     if time_left > 0:
         time.sleep(time_left)
     got = driver.execute_script(
@@ -115,7 +115,7 @@ def test_the_angle_plot_holds_the_last_10_s_of_prediction_and_glove(page):
         ".map((e) => e.textContent), lag: document.getElementById('lag').textContent};"
     )
     t = np.array(got["t"])
-    assert 9.5 <= t[-1] - t[0] <= 10.05  # the last 10 s, no more
+    assert 10.5 <= t[-1] - t[0] <= 11.05  # the 10 s drawn and one more second, no more
     rate = min(40, 50)  # a point a frame of the model's 40 Hz stream, at most the view's 50 a second
     assert abs(len(t) - rate * (t[-1] - t[0])) <= 0.1 * rate * 10
     with_both = [i for i, (p, g) in enumerate(zip(got["pred"], got["glove"])) if p and g]
@@ -124,9 +124,13 @@ def test_the_angle_plot_holds_the_last_10_s_of_prediction_and_glove(page):
     glove = np.array([got["glove"][i] for i in with_both])
     assert np.ptp(glove, 0).max() > 20  # the glove moved (the gestures), and the prediction with it
     assert np.ptp(pred, 0).max() > 10
-    # the page's error figures: the mean absolute error of what it plots (its window, within a few points)
-    mae = np.array(got["tracking"]["mae"])
-    assert np.allclose(mae, np.abs(pred - glove).mean(0), atol=2.0)
+    # the page's error figures: the mean absolute error of the points it plots, over the window they name
+    tracking = got["tracking"]
+    t0, t1 = tracking["window"]
+    inside = [i for i in with_both if t0 <= t[i] <= t1]
+    assert len(inside) > 0.8 * 40 * (t1 - t0) and t1 - t0 > 9
+    plotted = np.abs(np.array([got["pred"][i] for i in inside]) - np.array([got["glove"][i] for i in inside]))
+    assert np.allclose(tracking["mae"], plotted.mean(0), atol=0.1)  # the state rounds angles to 0.1 deg
     assert all("mean abs error over 10 s" in m for m in got["mae"])
     assert "pose lag" in got["lag"] and "ms" in got["lag"]
 

@@ -81,7 +81,8 @@ def tracking(t: np.ndarray, predicted: np.ndarray, glove: np.ndarray) -> dict:
             curve = a - 2 * b + c
             shift += 0.5 * (a - c) / curve if curve > 0 else 0.0
         lag = round(shift * dt * 1000.0, 1)
-    return {"mae": [round(float(x), 2) for x in mae], "lag_ms": lag}
+    window = [float(t[0]), float(t[-1])]  # which points it was made from: the page plots the same
+    return {"mae": [round(float(x), 2) for x in mae], "lag_ms": lag, "window": window}
 
 
 def strip_tracking(points: list[tuple], span_s: float) -> dict:

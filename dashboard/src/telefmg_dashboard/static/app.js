@@ -3,7 +3,7 @@
 const $ = (id) => document.getElementById(id);
 let state = null;
 let ws = null;
-// the last 10 s (strip chart, angle plots) and the last 5 minutes (link), grown from each update's new points
+// the last 10 s (strip chart, angle plots; a second more held) and the last 5 minutes (link), grown from each update's new points
 const strip = { t: [], values: [], pred: [], glove: [] };
 const link = { t: [], rate: [], lost: [], dropped: [], reconnects: [] };
 const TOKEN = new URLSearchParams(location.search).get("token") || "";  // from the URL telefmg view printed
@@ -189,7 +189,8 @@ function connect() {
     if (msg.state) {
       state = window.telefmgView.state = msg.state;
       const S = state.strip, L = state.link_history;
-      grow(strip, { values: S.values, pred: S.angles, glove: S.glove }, S.t, 10);
+      // 10 s drawn, 11 s held: the state's error figures name their window, made up to half a second before
+      grow(strip, { values: S.values, pred: S.angles, glove: S.glove }, S.t, 11);
       grow(link, { rate: L.rate, lost: L.lost, dropped: L.dropped, reconnects: L.reconnects }, L.t, 300);
       requestAnimationFrame(draw);
     }
