@@ -38,7 +38,12 @@ REALTIME = {
     "teleop/test_lsl.py",
 }
 
-ONE_WORKER = {"packaging/test_wheels.py", "models/test_training.py", "models/test_distributed.py"}
+ONE_WORKER = {
+    "packaging/test_wheels.py",
+    "models/test_training.py",
+    "models/test_distributed.py",
+    "dashboard/test_view_panels.py",  # its tests follow one view's timeline (the loss, then the recording)
+}
 
 
 def pytest_collection_modifyitems(config, items):

@@ -169,6 +169,9 @@ def test_a_recording_made_from_the_page_downloads_and_opens_with_h5py(page):
     import h5py
 
     driver, downloads = page["driver"], page["downloads"]
+    time_left = page["opened"] + LOSS_AT_S + LOSS_FOR_S + 2 - time.time()  # after the loss: none in the file
+    if time_left > 0:
+        time.sleep(time_left)
     field = driver.find_element("id", "rec-path")
     field.clear()
     field.send_keys("to_download.h5")
