@@ -411,9 +411,9 @@ def _wait_http(port: int, timeout: float = 10.0) -> None:
             time.sleep(0.05)
 
 
-def bench_view() -> None:
+def _view_cpu(extra: list[str]) -> tuple[float, int, dict]:
     """`telefmg view` on a 1 kHz band (the emulator in its own process) with a page's WebSocket
-    watching: the view process's CPU, and frames lost or dropped meanwhile."""
+    watching for 10 s: the view process's CPU (% of one core), the updates seen and the last state."""
     import asyncio
     import socket
 
@@ -429,14 +429,14 @@ def bench_view() -> None:
             "view",
             "--port",
             port,
-            "--model",
-            "none",
+            "--no-model",
             "--rate",
             "1000",
             "--http-port",
             str(http),
             "--data-dir",
             tempfile.mkdtemp(prefix="telefmg-bench-view-"),
+            *extra,
         ],
         stdout=subprocess.PIPE,
         text=True,
@@ -466,6 +466,13 @@ def bench_view() -> None:
         view.wait()
         p.terminate()
         p.wait()
+    return cpu, updates, state
+
+
+def bench_view() -> None:
+    """The view's own work at 1 kHz, every panel's data on (the hand posed, the link's history, the
+    plots' strip), and again with --sim-hand (teleop's MuJoCo hand stepped in the view)."""
+    cpu, updates, state = _view_cpu([])
     link = state["link"]
     loss = link["frames_lost"] + link["device_dropped"]
     report(
@@ -474,6 +481,16 @@ def bench_view() -> None:
         f"% of one core (the view process, a page watching {updates} updates, {link['rate_measured']:.0f} frames/s)",
     )
     report("view_frame_loss", loss, f"frames lost or dropped of {link['frames']}")
+    cpu, updates, state = _view_cpu(["--sim-hand"])
+    report("view_1khz_sim_hand_cpu_percent", cpu, "% of one core, with --sim-hand (MuJoCo hand in the view)")
+
+
+def bench_view_page() -> None:
+    from view_page import page_fps
+
+    drawn, flat_out = page_fps()
+    report("view_page_fps", drawn, "frames/s the 3-D hand drew in headless Chromium (glove, --sim-hand, 40 Hz)")
+    report("view_page_max_fps", flat_out, "frames/s drawing every animation frame (what the page can draw)")
 
 
 def _ros_latency(sink, rate_hz: float, seconds: float) -> None:
@@ -581,6 +598,7 @@ def main() -> int:
         bench_decode,
         bench_stream_cpu,
         bench_view,
+        bench_view_page,
         bench_inference,
         bench_training,
         bench_pose_lag,

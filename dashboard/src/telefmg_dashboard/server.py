@@ -106,8 +106,12 @@ def make_app(monitor: Monitor, access: Access, data_dir: Path, hand: str, hand_v
     async def broadcast(app_: web.Application) -> None:
         # the newest strip and link-history points every open tab has; a new tab first gets them all
         strip_sent = link_sent = -1
+        loop, tick = asyncio.get_running_loop(), 1.0 / DISPLAY_HZ
+        due = loop.time()
         while True:
-            await asyncio.sleep(1.0 / DISPLAY_HZ)
+            # on a fixed schedule (not a sleep after the work): the page gets its 30 updates a second
+            due = max(due + tick, loop.time())
+            await asyncio.sleep(due - loop.time())
             monitor.tick()
             fresh = [ws for ws in app_["sockets"] if ws not in app_["seeded"]]
             for ws in fresh:

@@ -24,7 +24,8 @@ function grow(hist, cols, t, span) {
   if (drop) for (const k of keys) hist[k].splice(0, drop);
 }
 
-function setText(id, value) { const el = $(id); if (el) el.textContent = value; }
+// DOM writes only when the text changes: each write makes the browser lay the page out again
+function setText(id, value) { const el = $(id); if (el && el.textContent !== String(value)) el.textContent = value; }
 
 function buildHeatmap(rows, cols) {
   const grid = $("heatmap");
@@ -54,11 +55,11 @@ function drawHeatmap(s) {
   if ($("heatmap").children.length !== values.length) buildHeatmap(s.grid[0], s.grid[1]);
   for (const cell of $("heatmap").children) {
     const ch = Number(cell.dataset.ch);
-    const v = values[ch];
+    const v = values[ch], shown = String(Math.round(v)), bg = color(v, lo, hi);
     cell.dataset.v = v;
-    cell.textContent = Math.round(v);
-    cell.style.background = color(v, lo, hi);
-    cell.classList.toggle("saturated", s.frame.saturated[ch]);
+    if (cell.textContent !== shown) cell.textContent = shown;
+    if (cell.dataset.bg !== bg) { cell.dataset.bg = bg; cell.style.background = bg; }
+    if (cell.classList.contains("saturated") !== s.frame.saturated[ch]) cell.classList.toggle("saturated");
   }
 }
 
@@ -125,8 +126,10 @@ function drawAngles(s) {
     const a = s.angles ? s.angles[i] : null, g = s.glove_angles ? s.glove_angles[i] : null;
     row.querySelector(".pred").style.width = a === null ? "0" : `${Math.max(0, Math.min(100, a)) }%`;
     row.querySelector(".glove").style.width = g === null ? "0" : `${Math.max(0, Math.min(100, g))}%`;
-    row.querySelector(".pred-v").textContent = a === null ? "-" : a.toFixed(1);
-    row.querySelector(".glove-v").textContent = g === null ? "" : `glove ${g.toFixed(1)}`;
+    const pv = row.querySelector(".pred-v"), gv = row.querySelector(".glove-v");
+    const pt = a === null ? "-" : a.toFixed(1), gt = g === null ? "" : `glove ${g.toFixed(1)}`;
+    if (pv.textContent !== pt) pv.textContent = pt;
+    if (gv.textContent !== gt) gv.textContent = gt;
   });
 }
 
@@ -173,11 +176,13 @@ function drawCalibration(s) {
   setText("calib-left", c.left_s === undefined ? "" : `${Math.ceil(c.left_s)} s`);
 }
 
+let sparksDrawn = 0;
 function draw() {
   if (!state) return;
   drawHeatmap(state); drawStrip(state); drawLink(state); drawAngles(state); drawHandState(state); drawRest(state);
   drawCalibration(state); drawRecordings(state);
-  drawFingerPlots(strip, state.tracking); drawSparklines(link, state.t);
+  drawFingerPlots(strip, state.tracking);
+  if (state.t - sparksDrawn >= 1) { sparksDrawn = state.t; drawSparklines(link, state.t); }  // a point a second
 }
 
 function send(cmd) { if (ws && ws.readyState === 1) ws.send(JSON.stringify(cmd)); }

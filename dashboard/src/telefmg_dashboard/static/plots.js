@@ -42,8 +42,9 @@ function drawFingerPlots(hist, tracking) {
     plotLine(ctx, hist.t, hist.pred, f, t0, ANGLE_S, yOf, "#1565c0", false);
     plotLine(ctx, hist.t, hist.pred, 5 + f, t0, ANGLE_S, yOf, "#1565c0", true);
     const mae = tracking && tracking.mae;
-    row.querySelector(".mae").textContent = mae ?
-      `mean abs error over 10 s: MCP ${mae[f].toFixed(1)} deg, PIP ${mae[5 + f].toFixed(1)} deg` : "";
+    const text = mae ? `mean abs error over 10 s: MCP ${mae[f].toFixed(1)} deg, PIP ${mae[5 + f].toFixed(1)} deg` : "";
+    const el = row.querySelector(".mae");
+    if (el.textContent !== text) el.textContent = text;
   });
 }
 
@@ -67,11 +68,14 @@ function drawSparklines(link, now) {
     });
     ctx.stroke();
     const total = v.reduce((a, b) => a + b, 0);
-    document.getElementById(`spark-${key}-v`).textContent = key === "rate" ?
-      (v.length ? `${Math.round(v[v.length - 1])} Hz` : "") : `${total} in 5 min`;
+    const text = key === "rate" ? (v.length ? `${Math.round(v[v.length - 1])} Hz` : "") : `${total} in 5 min`;
+    const el = document.getElementById(`spark-${key}-v`);
+    if (el.textContent !== text) el.textContent = text;
   }
   let last = -1;
   link.t.forEach((t, i) => { if (link.lost[i] + link.dropped[i] > 0) last = i; });
-  document.getElementById("last-loss").textContent = last < 0 ? "(no frame lost or dropped)" :
+  const text = last < 0 ? "(no frame lost or dropped)" :
     `(last loss ${Math.round(now - link.t[last])} s ago: ${link.lost[last] + link.dropped[last]} frames)`;
+  const el = document.getElementById("last-loss");
+  if (el.textContent !== text) el.textContent = text;
 }
