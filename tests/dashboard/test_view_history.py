@@ -3,7 +3,6 @@ and the link's history a second a point."""
 
 import numpy as np
 import pytest
-
 from telefmg_dashboard.history import LINK_HISTORY_S, LinkHistory, strip_tracking, tracking
 
 

@@ -69,9 +69,9 @@ return {applied: h.applied, robot: h.robot.bodyPositions(), reached: h.reached.b
 
 @needs_browser
 def test_the_3d_hand_is_posed_from_the_commanded_joints(page):
-    from teleop.retarget import load_hand, retarget
-
     from telefmg_dashboard.hand_scene import HandScene
+
+    from teleop.retarget import load_hand, retarget
 
     driver = page["driver"]
     scene = HandScene(load_hand("allegro"))

@@ -46,12 +46,13 @@ class HandView:
 
     def start(self, newest_angles: Callable[[], list[float] | None]) -> None:
         """With --sim-hand: the simulated hand follows the newest commands until close()."""
-        if self.sim is None:
+        sim = self.sim
+        if sim is None:
             return
 
         def follow() -> None:
             while not self._stop.wait(1.0 / SIM_HZ):
-                self.sim.send(self.commanded(newest_angles()))
+                sim.send(self.commanded(newest_angles()))
 
         self._thread = threading.Thread(target=follow, daemon=True, name="dashboard-sim-hand")
         self._thread.start()

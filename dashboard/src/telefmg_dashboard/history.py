@@ -44,7 +44,7 @@ class LinkHistory:
         """The points after `index` (a page keeps those it has), column by column."""
         with self.lock:
             got = [p for p in self.points if p[0] > index]
-        cols = list(zip(*got)) if got else [[]] * 6
+        cols: list = list(zip(*got)) if got else [[]] * 6
         return {
             "last": got[-1][0] if got else index,
             "t": list(cols[1]),
@@ -73,7 +73,7 @@ def tracking(t: np.ndarray, predicted: np.ndarray, glove: np.ndarray) -> dict:
         p, g = predicted[:, moving], glove[:, moving]
         n, shifts = len(p), np.arange(-max_shift, max_shift + 1)
         # the prediction at i against the glove at i - s (s > 0: the prediction behind): squared error per shift
-        err = np.array([np.mean((p[s:] - g[: n - s]) ** 2) if s >= 0 else np.mean((p[: n + s] - g[-s:]) ** 2) for s in shifts])
+        err = np.array([np.mean((p[s:] - g[: n - s]) ** 2 if s >= 0 else (p[: n + s] - g[-s:]) ** 2) for s in shifts])
         k = int(np.argmin(err))
         shift = float(shifts[k])
         if 0 < k < len(err) - 1:  # a parabola through the three around the minimum: below one sample

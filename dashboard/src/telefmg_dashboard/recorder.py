@@ -1,6 +1,6 @@
 """A recording started from the page: the band's frames written by a thread of its own (the reader
-thread only queues them), stopped at a size cap. Each one ends as a line of the page's recordings list: its file, how long,
-how many frames, and the frames the link lost or the band dropped while it ran."""
+thread only queues them), stopped at a size cap. Each one ends as a line of the page's recordings
+list: its file, how long, how many frames, and the frames the link lost or the band dropped meanwhile."""
 
 from __future__ import annotations
 
