@@ -154,3 +154,33 @@ def test_with_the_right_token_and_origin_the_controls_work(view):
     f = open_recording(data / "ok.h5")
     assert len(list_sessions(f)) == 1
     f.close()
+
+
+def test_the_hand_meshes_and_recordings_are_served_only_with_the_token_and_only_their_own_files(view):
+    import urllib.error
+    import urllib.request
+
+    port, token, data = view
+    own = f"http://127.0.0.1:{port}"
+
+    def status(path: str) -> int:
+        try:
+            with urllib.request.urlopen(own + path, timeout=5) as r:
+                return r.status
+        except urllib.error.HTTPError as e:
+            return e.code
+
+    (data / "planted.h5").write_bytes(b"not made by this run")
+    assert status(f"/api/hand?token={token}") == 200
+    assert status(f"/hand/base_link.stl?token={token}") == 200  # the hand's own mesh
+    for path in ("/api/hand", "/hand/base_link.stl", "/recordings/planted.h5"):
+        assert status(path) == 403 and status(path + "?token=wrong") == 403
+    assert status(f"/hand/right_hand.xml?token={token}") == 404  # a file beside the meshes, not one of them
+    assert status(f"/recordings/planted.h5?token={token}") == 404  # in the folder, but not recorded by this run
+    assert status(f"/recordings/..%2Fsecret.h5?token={token}") == 404
+    assert status("/static/app.js") == 200 and status("/static/vendor/three/build/three.module.js") == 200
+    assert status("/static/../server.py") == 404 and status("/static/%2e%2e/server.py") == 404
+    with urllib.request.urlopen(f"{own}/api/hand?token={token}", timeout=5) as r:
+        scene = json.loads(r.read())
+    assert scene["hand"] == "allegro" and len(scene["joints"]) == 16
+    assert {g["mesh"] for g in scene["geoms"]} >= {"base_link.stl", "link_3.0_tip.stl"}
