@@ -159,7 +159,8 @@ function drawHandState(s) {  // the 3-D hand draws itself (hand3d.js); here only
   const lag = s.tracking.lag_ms;
   setText("lag", s.glove_angles === null ? "(no glove: predictions only)" :
     lag === null ? "(pose lag: the glove has not moved enough to time it)" :
-    `(pose lag: the prediction runs ${Math.round(lag)} ms behind the glove)`);
+    lag >= 0 ? `(pose lag: the prediction runs ${Math.round(lag)} ms behind the glove)` :
+    `(pose lag: the prediction runs ${Math.round(-lag)} ms ahead of the glove)`);
 }
 
 function drawRest(s) {
