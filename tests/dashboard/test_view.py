@@ -63,6 +63,9 @@ def page(tmp_path_factory):
     server, url = serve_view(["--port", sim, "--model", str(model), "--data-dir", str(data)], port)
     t0 = time.monotonic()  # about when the scenario (and the view's start-up baseline) began
     driver.get(url)
+    # these tests read the 2-D panels: the 3-D hand (software WebGL here, a core's worth) is not drawn
+    wait_for(lambda: driver.execute_script("return document.getElementById('show-3d') !== null"))
+    driver.execute_script("document.getElementById('show-3d').checked = false;")
     yield driver, url, t0, data
     driver.quit()
     server.terminate()

@@ -101,6 +101,10 @@ def test_the_3d_hand_is_posed_from_the_commanded_joints(page):
     assert np.all(reached >= scene.hand.lower - 0.05) and np.all(reached <= scene.hand.upper + 0.05)
     assert driver.execute_script("return document.querySelector('#hand3d canvas') !== null")
     assert driver.find_element("id", "hand3d-note").text == ""
+    assert driver.execute_script("return window.telefmgView.fps") > 1  # it drew the frames it was sent
+    # the rest reads the state and the 2-D panels: the hand stops drawing (software WebGL here, most of a
+    # core), its scene graph still posed at every update
+    driver.execute_script("document.getElementById('show-3d').checked = false;")
 
 
 @needs_browser

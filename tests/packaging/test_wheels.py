@@ -107,7 +107,8 @@ def test_the_views_page_and_its_three_js_come_with_the_wheel(installed):
         "from importlib import resources; s = resources.files('telefmg_dashboard') / 'static'; "
         "names = ['index.html', 'app.js', 'plots.js', 'hand3d.js', 'vendor/three/build/three.module.js', "
         "'vendor/three/build/three.core.js', 'vendor/three/addons/loaders/STLLoader.js', "
-        "'vendor/three/addons/controls/OrbitControls.js', 'vendor/three/LICENSE']; "
+        "'vendor/three/addons/controls/OrbitControls.js', 'vendor/three/addons/utils/BufferGeometryUtils.js', "
+        "'vendor/three/LICENSE']; "
         "print(all((s / n).is_file() for n in names)); "
         "from teleop.retarget import load_hand; from telefmg_dashboard.hand_scene import HandScene; "
         "print(sorted(HandScene(load_hand('allegro')).meshes.values())[0].is_file())"  # the meshes it serves

@@ -5,6 +5,7 @@
 import * as THREE from "three";
 import { STLLoader } from "three/addons/loaders/STLLoader.js";
 import { OrbitControls } from "three/addons/controls/OrbitControls.js";
+import { mergeVertices } from "three/addons/utils/BufferGeometryUtils.js";
 
 const view = window.telefmgView;
 const box = document.getElementById("hand3d");
@@ -150,7 +151,10 @@ async function loadMeshes(desc) {
   const loader = new STLLoader(), names = [...new Set(desc.geoms.filter((g) => g.mesh).map((g) => g.mesh))];
   const meshes = {};
   await Promise.all(names.map(async (n) => {
-    meshes[n] = await loader.loadAsync(`/hand/${encodeURIComponent(n)}${query}`);
+    // an STL repeats each vertex for every triangle it is in: shared once, the vertex work is a sixth
+    const raw = await loader.loadAsync(`/hand/${encodeURIComponent(n)}${query}`);
+    raw.deleteAttribute("normal");
+    meshes[n] = mergeVertices(raw, 1e-6);
     meshes[n].computeVertexNormals();
   }));
   return meshes;
@@ -160,7 +164,7 @@ async function main() {
   const desc = await (await fetch(`/api/hand${query}`)).json();
   let renderer;
   try {
-    renderer = new THREE.WebGLRenderer({ antialias: false, preserveDrawingBuffer: true });
+    renderer = new THREE.WebGLRenderer({ antialias: false });  // no MSAA: software WebGL pays for every sample
   } catch (e) {
     note(`no 3-D hand: this browser has no WebGL (${e.message})`);
     return;
@@ -219,7 +223,9 @@ async function main() {
       human.setAngles(s.angles || new Array(10).fill(0));
       hand3d.applied = { t: s.t, angles: s.angles, commanded: s.hand_pose.commanded, reached: s.hand_pose.reached };
     }
-    if (fresh || moved || now < flatOutUntil) {
+    const drawing = document.getElementById("show-3d").checked;
+    renderer.domElement.style.visibility = drawing ? "visible" : "hidden";
+    if (drawing && (fresh || moved || now < flatOutUntil)) {
       moved = false;
       renderer.render(scene, camera);
       frames++;
