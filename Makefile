@@ -35,7 +35,7 @@ VIEW_VENDOR := dashboard/src/telefmg_dashboard/static/vendor/three
 $(VIEW_VENDOR)/.done: dashboard/package.json dashboard/package-lock.json Makefile
 	@command -v npm >/dev/null || { echo "npm missing: apt-get install npm (tools/system-deps.sh installs it)"; exit 1; }
 	@echo "view assets: three.js from npm (dashboard/package-lock.json)"
-	@npm ci --prefix dashboard --no-audit --no-fund --loglevel=error >/dev/null
+	@npm ci --prefix dashboard --no-audit --no-fund --no-update-notifier --loglevel=error >/dev/null
 	@rm -rf $(VIEW_VENDOR) && mkdir -p $(VIEW_VENDOR)/build $(VIEW_VENDOR)/addons/loaders $(VIEW_VENDOR)/addons/controls $(VIEW_VENDOR)/addons/utils
 	@cd dashboard/node_modules/three && cp build/three.module.js build/three.core.js ../../../$(VIEW_VENDOR)/build/ \
 	  && cp examples/jsm/loaders/STLLoader.js ../../../$(VIEW_VENDOR)/addons/loaders/ \
