@@ -74,6 +74,8 @@ class HandScene:
         kind = mj.mjtGeom(m.geom_type[g]).name.removeprefix("mjGEOM_").lower()
         mat = m.geom_matid[g]
         rgba = m.mat_rgba[mat] if mat >= 0 else m.geom_rgba[g]
+        if rgba[3] == 0:
+            return None  # MuJoCo does not draw it either
         out = {"body": int(m.geom_bodyid[g]) - 1, "type": kind, "rgba": _r(rgba)}
         if kind == "mesh":
             k = m.geom_dataid[g]
