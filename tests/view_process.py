@@ -1,8 +1,9 @@
 """`telefmg view` as a subprocess for the page's tests: started, the URL it prints read (with its
-token), its port listening."""
+token), its port listening; and waiting until the page shows something."""
 
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 from loopback import wait_listening
@@ -23,3 +24,14 @@ def serve_view(args: list[str], http_port: int) -> tuple[subprocess.Popen, str]:
 
 def token_of(url: str) -> str:
     return url.split("?token=")[1]
+
+
+def wait_for(predicate, timeout: float = 10.0, every: float = 0.1):
+    """predicate's first truthy value, polled every `every` s for up to `timeout` s."""
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        value = predicate()
+        if value:
+            return value
+        time.sleep(every)
+    raise AssertionError("the page never showed it")

@@ -11,7 +11,7 @@ from pathlib import Path
 
 import pytest
 from loopback import free_port
-from view_process import CLI, serve_view
+from view_process import CLI, serve_view, wait_for
 
 pytestmark = [pytest.mark.emulator, pytest.mark.slow]
 CHROMIUM, DRIVER = shutil.which("chromium"), shutil.which("chromedriver")
@@ -74,16 +74,6 @@ def page(tmp_path_factory):
 
 def text(driver, element_id: str) -> str:
     return driver.find_element("id", element_id).text
-
-
-def wait_for(predicate, timeout: float = 10.0, every: float = 0.1):
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        value = predicate()
-        if value:
-            return value
-        time.sleep(every)
-    raise AssertionError("the page never showed it")
 
 
 def cells(driver) -> list[str]:

@@ -12,6 +12,7 @@ import numpy as np
 import pytest
 from loopback import free_port
 from view_process import serve_view
+from view_process import wait_for as wait_for_shown
 
 pytestmark = [pytest.mark.emulator, pytest.mark.slow]
 CHROMIUM, DRIVER = shutil.which("chromium"), shutil.which("chromedriver")
@@ -50,14 +51,8 @@ def page(tmp_path_factory):
     server.wait(timeout=10)
 
 
-def wait_for(predicate, timeout: float = 15.0, every: float = 0.2):
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        value = predicate()
-        if value:
-            return value
-        time.sleep(every)
-    raise AssertionError("the page never showed it")
+def wait_for(predicate):  # this page's panels take longer to fill: 15 s, polled every 0.2 s
+    return wait_for_shown(predicate, timeout=15.0, every=0.2)
 
 
 READ_BACK = """

@@ -25,7 +25,8 @@ function grow(hist, cols, t, span) {
 }
 
 // DOM writes only when the text changes: each write makes the browser lay the page out again
-function setText(id, value) { const el = $(id); if (el && el.textContent !== String(value)) el.textContent = value; }
+function writeText(el, value) { if (el && el.textContent !== String(value)) el.textContent = value; }
+function setText(id, value) { writeText($(id), value); }
 
 function buildHeatmap(rows, cols) {
   const grid = $("heatmap");
@@ -126,10 +127,8 @@ function drawAngles(s) {
     const a = s.angles ? s.angles[i] : null, g = s.glove_angles ? s.glove_angles[i] : null;
     row.querySelector(".pred").style.width = a === null ? "0" : `${Math.max(0, Math.min(100, a)) }%`;
     row.querySelector(".glove").style.width = g === null ? "0" : `${Math.max(0, Math.min(100, g))}%`;
-    const pv = row.querySelector(".pred-v"), gv = row.querySelector(".glove-v");
-    const pt = a === null ? "-" : a.toFixed(1), gt = g === null ? "" : `glove ${g.toFixed(1)}`;
-    if (pv.textContent !== pt) pv.textContent = pt;
-    if (gv.textContent !== gt) gv.textContent = gt;
+    writeText(row.querySelector(".pred-v"), a === null ? "-" : a.toFixed(1));
+    writeText(row.querySelector(".glove-v"), g === null ? "" : `glove ${g.toFixed(1)}`);
   });
 }
 

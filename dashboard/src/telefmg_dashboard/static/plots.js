@@ -1,4 +1,5 @@
-// TeleFMG live view: the plots over time, drawn from the histories app.js keeps (no state of their own).
+// TeleFMG live view: the plots over time, drawn from the histories app.js keeps (no state of their own;
+// its writeText and setText write the DOM only on change).
 "use strict";
 const FINGER_NAMES = ["thumb", "index", "middle", "ring", "little"];
 const ANGLE_S = 10;  // seconds of the angle plots
@@ -42,9 +43,8 @@ function drawFingerPlots(hist, tracking) {
     plotLine(ctx, hist.t, hist.pred, f, t0, ANGLE_S, yOf, "#1565c0", false);
     plotLine(ctx, hist.t, hist.pred, 5 + f, t0, ANGLE_S, yOf, "#1565c0", true);
     const mae = tracking && tracking.mae;
-    const text = mae ? `mean abs error over 10 s: MCP ${mae[f].toFixed(1)} deg, PIP ${mae[5 + f].toFixed(1)} deg` : "";
-    const el = row.querySelector(".mae");
-    if (el.textContent !== text) el.textContent = text;
+    writeText(row.querySelector(".mae"),
+      mae ? `mean abs error over 10 s: MCP ${mae[f].toFixed(1)} deg, PIP ${mae[5 + f].toFixed(1)} deg` : "");
   });
 }
 
@@ -68,14 +68,10 @@ function drawSparklines(link, now) {
     });
     ctx.stroke();
     const total = v.reduce((a, b) => a + b, 0);
-    const text = key === "rate" ? (v.length ? `${Math.round(v[v.length - 1])} Hz` : "") : `${total} in 5 min`;
-    const el = document.getElementById(`spark-${key}-v`);
-    if (el.textContent !== text) el.textContent = text;
+    setText(`spark-${key}-v`, key === "rate" ? (v.length ? `${Math.round(v[v.length - 1])} Hz` : "") : `${total} in 5 min`);
   }
   let last = -1;
   link.t.forEach((t, i) => { if (link.lost[i] + link.dropped[i] > 0) last = i; });
-  const text = last < 0 ? "(no frame lost or dropped)" :
-    `(last loss ${Math.round(now - link.t[last])} s ago: ${link.lost[last] + link.dropped[last]} frames)`;
-  const el = document.getElementById("last-loss");
-  if (el.textContent !== text) el.textContent = text;
+  setText("last-loss", last < 0 ? "(no frame lost or dropped)" :
+    `(last loss ${Math.round(now - link.t[last])} s ago: ${link.lost[last] + link.dropped[last]} frames)`);
 }
