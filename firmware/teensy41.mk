@@ -16,10 +16,11 @@ T41_CXXFLAGS := -felide-constructors -fno-exceptions -fpermissive -fno-rtti -Wno
 # The project's own flags: one list, shared with platformio.ini (warnings are errors in our files only).
 T41_OWN_FLAGS := -std=gnu++17 $(WARN_FLAGS)
 T41_LDFLAGS := -Os -Wl,--gc-sections,--relax $(T41_CPU) -T$(TEENSY_CORE)/imxrt1062_t41.ld
-# Budgets (ours, far below the chip's 7936 KB flash and 512 KB RAM1 = ITCM + DTCM in 32 KB banks):
-# the firmware is ~30 KB; a budget this tight catches an accidental library or table pulled in.
+# Budgets (ours, below the chip's 7936 KB flash and 512 KB RAM1 = ITCM + DTCM in 32 KB banks): the
+# firmware is ~50 KB; a budget this tight catches an accidental library or table pulled in. RAM1 holds
+# the model's 320 KB arena besides (main.cpp), and leaves 128 KB of DTCM to the stack.
 T41_FLASH_BUDGET := 131072
-T41_RAM1_BUDGET := 131072
+T41_RAM1_BUDGET := 393216
 
 T41_CORE_SRC := $(wildcard $(TEENSY_CORE)/*.c $(TEENSY_CORE)/*.cpp $(TEENSY_CORE)/*.S)
 T41_CORE_OBJ := $(patsubst $(TEENSY_CORE)/%,$(T41)/core/%.o,$(T41_CORE_SRC))

@@ -108,14 +108,23 @@ TEST_CASE("an int8 blob steps like its float twin within the quantization of its
   CHECK(view.shape.int8());
   CHECK(view.w.proj_w == nullptr);
   CHECK(view.w.proj_q == reinterpret_cast<const int8_t*>(blob.bytes + tf::model::kHeaderBytes + 4 * (8 + 10 + 20)));
-  float arena[128];
-  tf::model::TcnStepper step;
-  REQUIRE(step.bind(view, arena, sizeof(arena) / sizeof(arena[0])));
+  // the int8 rows read in place (the smallest arena), or widened to int16 at bind (room for it)
+  const size_t compact = tf::model::arena_floats(view.shape), fast = tf::model::fast_arena_floats(view.shape);
+  CHECK(fast > compact);
+  std::vector<float> arena(fast);
+  tf::model::TcnStepper in_place, widened;
+  REQUIRE(in_place.bind(view, arena.data(), compact));
+  CHECK_FALSE(in_place.widened());
+  std::vector<float> arena2(fast);
+  REQUIRE(widened.bind(view, arena2.data(), fast));
+  CHECK(widened.widened());
   for (int t = 0; t < 12; ++t) {
-    float counts[4], angles[4];
+    float counts[4], angles[4], angles_widened[4];
     for (int i = 0; i < 4; ++i) counts[i] = static_cast<float>(10 * t + i);
-    step.step(counts, angles);
+    in_place.step(counts, angles);
+    widened.step(counts, angles_widened);
     for (int i = 0; i < 4; ++i) {
+      CHECK(angles_widened[i] == angles[i]);  // the same integers either way
       const float want = counts[i] + (t >= 4 ? static_cast<float>(10 * (t - 4) + i) : 0.0f);
       CHECK(angles[i] == doctest::Approx(want).epsilon(2e-4));  // int16 activations: 1 part in 32767
     }

@@ -61,6 +61,24 @@ def test_the_int8_blob_is_a_quarter_of_the_size_and_within_half_a_degree_of_onnx
     assert err.mean() < 0.1 * MAX_INT8_DEG  # not an offset: the rounding of a few rows
 
 
+def test_the_int8_rows_widened_at_bind_give_the_same_angles_and_fit_the_bands_arena(protocol_frames):
+    """An arena with room widens the int8 matrices to int16 once (fewer instructions a step); the angles
+    are the same bits, and the shipped model has that room on the Teensy and in the emulator."""
+    import re
+    from pathlib import Path
+
+    blob = blob_from_step_onnx(STEP_ONNX)
+    in_place, widened = NativeModel(blob), NativeModel(blob, widen=True)
+    assert not in_place.widened and widened.widened
+    frames = protocol_frames[:2000]
+    assert np.array_equal(in_place.run(frames), widened.run(frames))
+    ports = Path(__file__).resolve().parents[2] / "firmware" / "ports"
+    teensy = re.search(r"float model_arena\[(\d+)\]", (ports / "teensy41" / "main.cpp").read_text())
+    sim = re.search(r"kModelArena = (\d+)", (ports / "native" / "sim_api.cpp").read_text())
+    assert teensy and sim and int(teensy.group(1)) == int(sim.group(1))
+    assert widened.fast_arena_floats <= int(teensy.group(1))
+
+
 def _demo():
     from model_export.trained import TrainedModel
 

@@ -20,7 +20,8 @@ struct NativeModel {
 extern "C" {
 
 // Returns a handle, or null with *err set to the core's BlobError (or 100: out of memory).
-void* tf_model_open(const uint8_t* data, size_t len, int* err) {
+// widen: an arena with room for an int8 blob's matrices widened to int16 (as the Teensy and the sim give).
+void* tf_model_open(const uint8_t* data, size_t len, int widen, int* err) {
   auto* m = new (std::nothrow) NativeModel;
   float* words = m ? new (std::nothrow) float[len / sizeof(float) + 1] : nullptr;  // 4-byte aligned copy
   if (!words) {
@@ -36,7 +37,7 @@ void* tf_model_open(const uint8_t* data, size_t len, int* err) {
     *err = static_cast<int>(e);
     return nullptr;
   }
-  const size_t need = tf::model::arena_floats(m->view.shape);
+  const size_t need = widen ? tf::model::fast_arena_floats(m->view.shape) : tf::model::arena_floats(m->view.shape);
   m->arena = new (std::nothrow) float[need];
   if (!m->arena || !m->stepper.bind(m->view, m->arena, need)) {
     delete m;
@@ -61,5 +62,11 @@ void tf_model_run(void* h, const float* frames, size_t n, float* angles) {
 uint32_t tf_model_id(void* h) { return static_cast<NativeModel*>(h)->view.shape.model_id; }
 
 size_t tf_model_arena_floats(void* h) { return tf::model::arena_floats(static_cast<NativeModel*>(h)->view.shape); }
+
+size_t tf_model_fast_arena_floats(void* h) {
+  return tf::model::fast_arena_floats(static_cast<NativeModel*>(h)->view.shape);
+}
+
+int tf_model_widened(void* h) { return static_cast<NativeModel*>(h)->stepper.widened() ? 1 : 0; }
 
 }  // extern "C"

@@ -8,7 +8,7 @@
 
 namespace {
 // The band's model memory as a Teensy 4.1 port would set it aside: the upload area and the step's arena.
-constexpr size_t kModelArea = 1u << 20, kModelArena = 16384;
+constexpr size_t kModelArea = 1u << 20, kModelArena = 81920;
 
 struct SimDevice {
   explicit SimDevice(const tf::BoardConfig& b) : hal(b), dev(b, hal, tf::kFirmwareVersion) {

@@ -16,7 +16,7 @@ constexpr uintptr_t kSysTickCtrl = 0xE000E010, kSysTickLoad = 0xE000E014, kSysTi
 constexpr uint32_t kInstructionsPerTick = 1000000000u / 25000000u;
 
 alignas(8) uint8_t g_blob[2u << 20];  // the upload area of this port: 2 MB of its 4 MB RAM
-float g_arena[32768];
+float g_arena[131072];                // room for an int8 blob widened (fast_arena_floats)
 constexpr size_t kChunk = 64;
 float g_frames[kChunk * tf::model::kMaxInputs], g_angles[kChunk * tf::model::kMaxOutputs];
 

@@ -17,8 +17,10 @@ tf::Device device(board, hal, tf::kFirmwareVersion);
 // The model's upload area in RAM2 (OCRAM, 512 KB; the USB and serial buffers take the rest) and the
 // step's arena in the fast DTCM. An upload over 384 KB (the shipped model as float32: 600 KB) is
 // refused with MODEL_TOO_LARGE; int8 (158 KB) fits, and a model compiled into flash has no limit here.
+// The arena (320 KB) has room for the shipped int8 model's matrices widened to int16 (fast_arena_floats:
+// 317 KB), read from DTCM each step instead of flash; a bigger model runs its int8 rows in place.
 DMAMEM alignas(8) uint8_t model_area[384u * 1024u];
-float model_arena[16384];
+float model_arena[81920];
 #endif
 #if defined(TELEFMG_BUILTIN_MODEL)  // make teensy MODEL=FILE.fmgm (builtin_model.S)
 extern "C" const uint8_t telefmg_builtin_model[], telefmg_builtin_model_end[];

@@ -59,12 +59,14 @@ def _load():
         "tf_sim_stats": ([vp, ctypes.POINTER(ctypes.c_uint32)], None),
         "tf_sim_last_raw": ([vp, ctypes.POINTER(ctypes.c_uint16)], None),
         # the TCN step on its own (native_model.py)
-        "tf_model_open": ([u8p, ctypes.c_size_t, ctypes.POINTER(ctypes.c_int)], vp),
+        "tf_model_open": ([u8p, ctypes.c_size_t, ctypes.c_int, ctypes.POINTER(ctypes.c_int)], vp),
         "tf_model_close": ([vp], None),
         "tf_model_reset": ([vp], None),
         "tf_model_run": ([vp, fp, ctypes.c_size_t, fp], None),
         "tf_model_id": ([vp], ctypes.c_uint32),
         "tf_model_arena_floats": ([vp], ctypes.c_size_t),
+        "tf_model_fast_arena_floats": ([vp], ctypes.c_size_t),
+        "tf_model_widened": ([vp], ctypes.c_int),
     }
     for name, (args, res) in sigs.items():
         fn = getattr(lib, name)

@@ -16,13 +16,14 @@ __all__ = ["NativeModel", "BLOB_ERRORS"]
 
 
 class NativeModel:
-    """A blob loaded by the firmware core; `run(frames)` steps it over (T, rows, cols) counts."""
+    """A blob loaded by the firmware core; `run(frames)` steps it over (T, rows, cols) counts. `widen`:
+    give it the arena a band with room gives (an int8 blob's matrices widened to int16 at bind)."""
 
-    def __init__(self, blob: bytes) -> None:
+    def __init__(self, blob: bytes, widen: bool = False) -> None:
         self._lib = _load()
         err = ctypes.c_int(0)
         buf = (ctypes.c_uint8 * len(blob)).from_buffer_copy(blob)
-        self._h = self._lib.tf_model_open(buf, len(blob), ctypes.byref(err))
+        self._h = self._lib.tf_model_open(buf, len(blob), int(widen), ctypes.byref(err))
         if not self._h:
             if err.value == 100:
                 raise TeleFMGError(ErrorCode.SIM_UNAVAILABLE, "out of memory loading the model blob")
@@ -37,6 +38,14 @@ class NativeModel:
     @property
     def arena_floats(self) -> int:
         return int(self._lib.tf_model_arena_floats(self._h))
+
+    @property
+    def fast_arena_floats(self) -> int:
+        return int(self._lib.tf_model_fast_arena_floats(self._h))
+
+    @property
+    def widened(self) -> bool:
+        return bool(self._lib.tf_model_widened(self._h))
 
     def reset(self) -> None:
         self._lib.tf_model_reset(self._h)
