@@ -1,12 +1,15 @@
-// The TCN step's inner loops: float dot products and 3x3 convolutions, and the integer dot products
-// of int8 blobs (Cortex-M4/M7 SMLAD where the core is built for one; the same integers elsewhere).
+// The TCN step's inner loops (tcn_kernels.cpp: float; tcn_kernels_int.cpp: the integer ones of int8
+// blobs, Cortex-M4/M7 SMLAD where the core is built for one and the same integers elsewhere).
 #pragma once
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 
 #include "model_blob.hpp"
 
 namespace tf::model::kernels {
+
+inline float relu(float v) { return std::fmax(v, 0.0f); }  // VMAXNM on an FPv5 M7
 
 // out[o] += sum_j w[o * stride + j] * x[j] for o < n_out (float).
 void dot_rows(const float* w, size_t stride, const float* x, size_t n_in, size_t n_out, float* out);

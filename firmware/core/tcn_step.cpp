@@ -9,8 +9,6 @@ namespace {
 
 using namespace kernels;
 
-float relu(float v) { return v > 0.0f ? v : 0.0f; }
-
 // int8 blobs run the encoder's second and third convolutions in integers (int16 SMLAD): weights to
 // +-5461 a channel, so that 8-channel maps quantize to the same +-5461 and a 3x3 window sums in int32
 // (with 32 channels the maps get 11 bits).
