@@ -43,7 +43,7 @@ size_t arena_floats(const Shape& s) {
   const size_t padded = s.padded_cells(), c = s.conv_channels, cc = s.tcn_channels;
   size_t total = 2 * s.inputs() + padded + 2 * c * padded + s.proj_inputs() + 2 * cc;
   if (s.int8()) {
-    total += halves(s.proj_inputs()) + (c > cc ? c : cc);                       // quantized features, accumulators
+    total += halves(s.proj_inputs()) + c;  // quantized features, the convolution's accumulators
     total += 2 * (halves(c * 9 * round4(c)) + c) + halves(padded * round4(c));  // integer convs, their map
   }
   for (size_t b = 0; b < s.n_dilations; ++b) {
@@ -95,7 +95,7 @@ bool TcnStepper::bind(const ModelView& model, float* arena, size_t arena_len) {
   for (auto& t : taps16_) t = nullptr;
   if (s.int8()) {
     features_q_ = take_i16(s.proj_inputs());
-    acc_ = reinterpret_cast<int32_t*>(take(c > cc ? c : cc));
+    acc_ = reinterpret_cast<int32_t*>(take(c));
     map_q_ = take_i16(padded * c4);
     for (size_t k = 0; k < 2; ++k) {
       conv_q_[k] = take_i16(c * 9 * c4);

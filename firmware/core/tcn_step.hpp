@@ -9,11 +9,12 @@
 namespace tf::model {
 
 // Floats of arena a model needs: its input normalisation (a RAM copy, so adaptation can rewrite
-// it), one ring of past features per dilated block (int16 with a scale each in int8 blobs), and the
-// per-frame maps.
+// it), one ring of past features per dilated block (int16 with a scale each in int8 blobs), the
+// per-frame maps, and for int8 blobs the int16 weights and map of the encoder's integer convolutions.
 size_t arena_floats(const Shape& s);
 // With room for this many, an int8 blob's projection and taps are also widened to int16 at bind (two
-// bytes a weight, in fast RAM on the band): the same integers, a third fewer instructions a step.
+// bytes a weight, in fast RAM on the band): the same integers, about a quarter fewer instructions a
+// step (the shipped model on the M7: 271,502 against 352,110).
 size_t fast_arena_floats(const Shape& s);
 
 class TcnStepper {
