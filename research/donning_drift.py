@@ -1,6 +1,9 @@
 """Does the donning adaptation keep its gain over a long donning, as the band drifts (sweat, creep,
 migration)? The new-donning models `make ladder` saved (build/ladder/emulator/models) on fresh 16-minute
-donnings of the train user, scored in 4-minute spans; the rise from the first span to the last.
+donnings of the train user, scored in 4-minute spans; the rise from the first span to the last. The
+same donnings are generated a second time with every slow drift off (DRIFTS), so that what the drift
+costs is told apart from what the protocol's later phases cost: `drift_excess_percent` is, per span,
+the error with drift over the error without.
 Usage: .venv/bin/python -m research.donning_drift [LADDER_DIR] [DONNINGS]   (build/ladder, 3)"""
 
 from __future__ import annotations
@@ -18,6 +21,8 @@ from model_export.trained import TrainedModel
 from .sim_command import sim_dataset
 
 SPAN_MIN, MINUTES = 4.0, 16.0
+# what changes within a donning as time passes (hil_sim/realism.py); everything else stays as fitted
+DRIFTS = ("fsr_creep_per_decade", "skin_warming_k", "sweat_drift_sd", "migration_cm_per_hour")
 
 
 def spans(model: TrainedModel, s: Session) -> list[float]:
@@ -27,18 +32,30 @@ def spans(model: TrainedModel, s: Session) -> list[float]:
     return [float(err[max(k * n, WARMUP) : (k + 1) * n].mean()) for k in range(int(MINUTES / SPAN_MIN))]
 
 
-def main(ladder: str = "build/ladder", donnings: str = "3") -> None:
-    data = Path(ladder) / "long"
-    path = data / "train.h5"
+def donnings(folder: Path, count: str, drift: bool) -> list[Session]:
+    path = folder / "train.h5"
     if not path.exists():
-        sim_dataset(*("--out", str(data), "--user", "train", "--sessions", donnings, "--minutes", str(MINUTES)),
-                    *("--seed", "900", "--jobs", "2"))  # fmt: skip
-    sessions = load_recordings([path])
+        off = [] if drift else [a for name in DRIFTS for a in ("--effect", f"{name}=0")]
+        sim_dataset(*("--out", str(folder), "--user", "train", "--sessions", count, "--minutes", str(MINUTES)),
+                    *("--seed", "900", "--jobs", "2"), *off)  # fmt: skip
+    return load_recordings([path])
+
+
+def main(ladder: str = "build/ladder", count: str = "3") -> None:
+    drifting = donnings(Path(ladder) / "long", count, drift=True)
+    still = donnings(Path(ladder) / "long-nodrift", count, drift=False)
     out = {}
     for pt in sorted((Path(ladder) / "emulator" / "models").glob("*.pt")):
         model = TrainedModel.load(pt)
-        per = np.mean([spans(model, s) for s in sessions], axis=0)
-        out[pt.stem] = {"spans_deg": [round(float(v), 2) for v in per], "rise_percent": 100 * (per[-1] / per[0] - 1)}
+        per = np.mean([spans(model, s) for s in drifting], axis=0)
+        base = np.mean([spans(model, s) for s in still], axis=0)
+        out[pt.stem] = {
+            "spans_deg": [round(float(v), 2) for v in per],
+            "rise_percent": 100 * (per[-1] / per[0] - 1),
+            "spans_without_drift_deg": [round(float(v), 2) for v in base],
+            "rise_without_drift_percent": 100 * (base[-1] / base[0] - 1),
+            "drift_excess_percent": [round(float(100 * (a / b - 1)), 1) for a, b in zip(per, base)],
+        }
         print(json.dumps({pt.stem: out[pt.stem]}), flush=True)
     (Path(ladder) / "donning_drift.json").write_text(json.dumps(out, indent=1))
 
