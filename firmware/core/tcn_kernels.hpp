@@ -39,12 +39,15 @@ inline size_t pair_order(size_t i) {
   return (i & ~size_t{3}) + kOrder[i & 3];
 }
 
-// An int8 row widened to int16 in pair order, so dot_rows_i16 gives dot_rows_i8's integers.
+// An int8 row widened to int16 in pair order, so dot_taps_i16 gives dot_taps_i8's integers.
 void widen_row(const int8_t* w, size_t n, int16_t* out);
 
 // The largest |q| for a vector of n terms against weights up to w_peak, such that no int32 sum
 // of their products can overflow (and at most 32767).
 int32_t quantize_limit(size_t n, int32_t w_peak);
+
+// [c][c][3][3] float weights to [c][3][3][c4] int16 (spare channels zero), w_peak a channel (scale[o]).
+void quantize_conv_weights(const float* w, size_t c, size_t c4, int32_t w_peak, int16_t* q, float* scale);
 
 // x quantized to int16 in pair order: x = q * scale (the returned scale), |q| <= limit.
 float quantize_pairs(const float* x, size_t n, int32_t limit, int16_t* q);
@@ -56,11 +59,10 @@ float quantize_channels_last(const float* planes, float peak, size_t c, size_t r
                              int32_t limit, int16_t* q);
 
 // The 3x3 convolution of int8 blobs in integers: xq a channels-last map as above, wq [c_out][3][3][c4]
-// int16 with a scale per output channel. out interior = relu(b + acc * w_scale[o] * x_scale) +
-// residual's interior; out's border is left as it is. acc: c_out int32 of scratch (c_out <=
-// kMaxConvChannels). Returns the largest |out| of the interior.
+// int16 with a scale per output channel, c_out <= kMaxConvChannels. out interior = relu(b + acc *
+// w_scale[o] * x_scale) + residual's interior; out's border is left as it is. Returns the largest |out|
+// of the interior.
 float conv3x3_relu_i16(const int16_t* wq, const float* w_scale, const float* b, const int16_t* xq, float x_scale,
-                       size_t c4, size_t c_out, size_t rows, size_t cols, const float* residual, float* out,
-                       int32_t* acc);
+                       size_t c4, size_t c_out, size_t rows, size_t cols, const float* residual, float* out);
 
 }  // namespace tf::model::kernels

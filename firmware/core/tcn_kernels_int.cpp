@@ -57,8 +57,8 @@ inline int32_t smlad(uint32_t a, uint32_t b, int32_t acc) {
 // Four int8 rows against one int16 vector, 4 inputs a pass: LDRD takes x's 4 values, each row one
 // word of weights, post-indexed (GCC's own loop spilled a pointer and re-derived the end each pass).
 // The rows advance past what they read.
-inline void dot4_i8_m7(const int8_t*& r0, const int8_t*& r1, const int8_t*& r2, const int8_t*& r3, const int16_t* x,
-                       const int16_t* end, int32_t* acc) {
+inline void dot4(const int8_t*& r0, const int8_t*& r1, const int8_t*& r2, const int8_t*& r3, const int16_t* x,
+                 const int16_t* end, int32_t* acc) {
   int32_t a0 = acc[0], a1 = acc[1], a2 = acc[2], a3 = acc[3];
   uint32_t x02, x13, w, t;
   __asm__ volatile(
@@ -115,8 +115,8 @@ inline void dot4_i8_m7(const int8_t*& r0, const int8_t*& r1, const int8_t*& r2, 
     [r2] "+r"(r2), [r3] "+r"(r3), [x01] "=&r"(x01), [x23] "=&r"(x23), [w01] "=&r"(w01), [w23] "=&r"(w23)      \
   : [end] "r"(end)                                                                                              \
   : "cc", "memory"
-inline void dot4_i16_m7(const int16_t*& r0, const int16_t*& r1, const int16_t*& r2, const int16_t*& r3,
-                        const int16_t* x, const int16_t* end, int32_t* acc) {
+inline void dot4(const int16_t*& r0, const int16_t*& r1, const int16_t*& r2, const int16_t*& r3, const int16_t* x,
+                 const int16_t* end, int32_t* acc) {
   int32_t a0 = acc[0], a1 = acc[1], a2 = acc[2], a3 = acc[3];
   uint32_t x01, x23, w01, w23;
   // an odd number of steps (bit 3 of the byte count): one before the loop
@@ -129,7 +129,8 @@ inline void dot4_i16_m7(const int16_t*& r0, const int16_t*& r1, const int16_t*& 
 #undef TF_DOT4_I16_OPERANDS
 #endif
 
-int32_t dot_i8(const int8_t* r, const int16_t* x, size_t n, int32_t a) {
+// One row: acc + sum_j r[j] * x[j], int8 rows in pair order as above.
+int32_t dot1(const int8_t* r, const int16_t* x, size_t n, int32_t a) {
   for (size_t j = 0; j < n; j += 4) {
     const uint32_t w = word(r + j);
     a = smlad(sxtb16_odd(w), word(x + j + 2), smlad(sxtb16(w), word(x + j), a));
@@ -137,19 +138,26 @@ int32_t dot_i8(const int8_t* r, const int16_t* x, size_t n, int32_t a) {
   return a;
 }
 
-int32_t dot_i16(const int16_t* r, const int16_t* x, size_t n, int32_t a) {
+int32_t dot1(const int16_t* r, const int16_t* x, size_t n, int32_t a) {
   for (size_t j = 0; j < n; j += 2) a = smlad(word(r + j), word(x + j), a);
   return a;
 }
 
-}  // namespace
-
-namespace {
+#if !defined(__ARM_FEATURE_DSP)
+// the portable four-row pass: the same integers as the M7's
+template <typename W>
+void dot4(const W*& r0, const W*& r1, const W*& r2, const W*& r3, const int16_t* x, const int16_t* end, int32_t* acc) {
+  const size_t n = static_cast<size_t>(end - x);
+  acc[0] = dot1(r0, x, n, acc[0]), acc[1] = dot1(r1, x, n, acc[1]);
+  acc[2] = dot1(r2, x, n, acc[2]), acc[3] = dot1(r3, x, n, acc[3]);
+  r0 += n, r1 += n, r2 += n, r3 += n;
+}
+#endif
 
 // dot_taps for int8 or int16 rows: four rows a pass, the taps of a row read in one sweep.
-template <typename W, typename Dot4, typename Dot1>
+template <typename W>
 void dot_taps(const W* w, size_t stride, const int16_t* const* x, const float* x_scale, size_t taps, size_t n,
-              size_t n_out, const float* row_scale, float* out, Dot4 dot4, Dot1 dot1) {
+              size_t n_out, const float* row_scale, float* out) {
   size_t o = 0;
   if (n > 0) {
     for (; o + 4 <= n_out; o += 4) {
@@ -170,36 +178,16 @@ void dot_taps(const W* w, size_t stride, const int16_t* const* x, const float* x
   }
 }
 
-// the portable four-row pass: the same integers as the M7's
-template <typename W, typename Dot1>
-auto dot4_portable(Dot1 dot1) {
-  return [dot1](const W*& r0, const W*& r1, const W*& r2, const W*& r3, const int16_t* x, const int16_t* end,
-                int32_t* acc) {
-    const size_t n = static_cast<size_t>(end - x);
-    acc[0] = dot1(r0, x, n, acc[0]), acc[1] = dot1(r1, x, n, acc[1]);
-    acc[2] = dot1(r2, x, n, acc[2]), acc[3] = dot1(r3, x, n, acc[3]);
-    r0 += n, r1 += n, r2 += n, r3 += n;
-  };
-}
-
 }  // namespace
 
 void dot_taps_i8(const int8_t* w, size_t stride, const int16_t* const* x, const float* x_scale, size_t taps, size_t n,
                  size_t n_out, const float* row_scale, float* out) {
-#if defined(__ARM_FEATURE_DSP)
-  dot_taps(w, stride, x, x_scale, taps, n, n_out, row_scale, out, dot4_i8_m7, dot_i8);
-#else
-  dot_taps(w, stride, x, x_scale, taps, n, n_out, row_scale, out, dot4_portable<int8_t>(dot_i8), dot_i8);
-#endif
+  dot_taps(w, stride, x, x_scale, taps, n, n_out, row_scale, out);
 }
 
 void dot_taps_i16(const int16_t* w, size_t stride, const int16_t* const* x, const float* x_scale, size_t taps, size_t n,
                   size_t n_out, const float* row_scale, float* out) {
-#if defined(__ARM_FEATURE_DSP)
-  dot_taps(w, stride, x, x_scale, taps, n, n_out, row_scale, out, dot4_i16_m7, dot_i16);
-#else
-  dot_taps(w, stride, x, x_scale, taps, n, n_out, row_scale, out, dot4_portable<int16_t>(dot_i16), dot_i16);
-#endif
+  dot_taps(w, stride, x, x_scale, taps, n, n_out, row_scale, out);
 }
 
 void widen_row(const int8_t* w, size_t n, int16_t* out) {
@@ -210,6 +198,19 @@ int32_t quantize_limit(size_t n, int32_t w_peak) {
   const uint64_t terms = uint64_t{n} * static_cast<uint64_t>(w_peak > 0 ? w_peak : 1);
   const uint64_t limit = terms ? 2147483647u / terms : 32767u;
   return limit > 32767u ? 32767 : static_cast<int32_t>(limit);
+}
+
+void quantize_conv_weights(const float* w, size_t c, size_t c4, int32_t w_peak, int16_t* q, float* scale) {
+  const size_t taps = c * 9;
+  std::memset(q, 0, c * 9 * c4 * sizeof(int16_t));
+  for (size_t o = 0; o < c; ++o) {
+    const float* wo = w + o * taps;
+    const float peak = peak_of(wo, taps);
+    scale[o] = peak / static_cast<float>(w_peak);
+    const float inv = peak > 0.0f ? static_cast<float>(w_peak) / peak : 0.0f;
+    for (size_t i = 0; i < c; ++i)
+      for (size_t t = 0; t < 9; ++t) q[(o * 9 + t) * c4 + i] = to_q(wo[i * 9 + t] * inv);
+  }
 }
 
 float quantize_pairs(const float* x, size_t n, int32_t limit, int16_t* q) {
@@ -238,11 +239,11 @@ float quantize_channels_last(const float* planes, float peak, size_t c, size_t r
 }
 
 float conv3x3_relu_i16(const int16_t* wq, const float* w_scale, const float* b, const int16_t* xq, float x_scale,
-                       size_t c4, size_t c_out, size_t rows, size_t cols, const float* residual, float* out,
-                       int32_t* acc) {
+                       size_t c4, size_t c_out, size_t rows, size_t cols, const float* residual, float* out) {
   const size_t pc = cols + 2, plane = (rows + 2) * pc, span = 3 * c4;  // span: one row of the window
   const size_t stride = 3 * span, row_step = pc * c4;
   float scale[kMaxConvChannels], peak = 0;
+  int32_t acc[kMaxConvChannels];
   for (size_t o = 0; o < c_out; ++o) scale[o] = w_scale[o] * x_scale;
   for (size_t y = 1; y <= rows; ++y)
     for (size_t x = 1; x <= cols; ++x) {
@@ -254,14 +255,14 @@ float conv3x3_relu_i16(const int16_t* wq, const float* w_scale, const float* b, 
         int32_t a[4] = {};
         for (size_t ky = 0; ky < 3; ++ky) {
           const int16_t* row = window + ky * row_step;
-          dot4_i16_m7(r0, r1, r2, r3, row, row + span, a);
+          dot4(r0, r1, r2, r3, row, row + span, a);
         }
         for (size_t k = 0; k < 4; ++k) acc[o + k] = a[k];
       }
 #endif
       for (; o < c_out; ++o) {
         int32_t a = 0;
-        for (size_t ky = 0; ky < 3; ++ky) a = dot_i16(wq + o * stride + ky * span, window + ky * row_step, span, a);
+        for (size_t ky = 0; ky < 3; ++ky) a = dot1(wq + o * stride + ky * span, window + ky * row_step, span, a);
         acc[o] = a;
       }
       const size_t cell = y * pc + x;

@@ -17,24 +17,6 @@ constexpr int32_t kInt8Peak = 128;
 
 size_t round4(size_t n) { return (n + 3) & ~size_t{3}; }
 
-// [c][c][3][3] float weights to [c][3][3][c4] int16 (spare channels zero), kConvWeightPeak a channel.
-void quantize_conv(const float* w, size_t c, int16_t* q, float* scale) {
-  const size_t c4 = round4(c), taps = c * 9;
-  std::memset(q, 0, c * 9 * c4 * sizeof(int16_t));
-  for (size_t o = 0; o < c; ++o) {
-    const float* wo = w + o * taps;
-    float peak = 0;
-    for (size_t j = 0; j < taps; ++j) peak = wo[j] > peak ? wo[j] : (-wo[j] > peak ? -wo[j] : peak);
-    scale[o] = peak / static_cast<float>(kConvWeightPeak);
-    const float inv = peak > 0.0f ? static_cast<float>(kConvWeightPeak) / peak : 0.0f;
-    for (size_t i = 0; i < c; ++i)
-      for (size_t t = 0; t < 9; ++t) {
-        const float v = wo[i * 9 + t] * inv;
-        q[(o * 9 + t) * c4 + i] = static_cast<int16_t>(v + (v >= 0 ? 0.5f : -0.5f));
-      }
-  }
-}
-
 size_t halves(size_t int16s) { return (int16s + 1) / 2; }  // floats of arena an int16 array takes
 
 }  // namespace
@@ -43,7 +25,7 @@ size_t arena_floats(const Shape& s) {
   const size_t padded = s.padded_cells(), c = s.conv_channels, cc = s.tcn_channels;
   size_t total = 2 * s.inputs() + padded + 2 * c * padded + s.proj_inputs() + 2 * cc;
   if (s.int8()) {
-    total += halves(s.proj_inputs()) + c;  // quantized features, the convolution's accumulators
+    total += halves(s.proj_inputs());                                           // quantized features
     total += 2 * (halves(c * 9 * round4(c)) + c) + halves(padded * round4(c));  // integer convs, their map
   }
   for (size_t b = 0; b < s.n_dilations; ++b) {
@@ -95,14 +77,13 @@ bool TcnStepper::bind(const ModelView& model, float* arena, size_t arena_len) {
   for (auto& t : taps16_) t = nullptr;
   if (s.int8()) {
     features_q_ = take_i16(s.proj_inputs());
-    acc_ = reinterpret_cast<int32_t*>(take(c));
     map_q_ = take_i16(padded * c4);
     for (size_t k = 0; k < 2; ++k) {
       conv_q_[k] = take_i16(c * 9 * c4);
       conv_scale_[k] = take(c);
-      quantize_conv(model.w.conv_w[k + 1], c, conv_q_[k], conv_scale_[k]);
+      quantize_conv_weights(model.w.conv_w[k + 1], c, c4, kConvWeightPeak, conv_q_[k], conv_scale_[k]);
     }
-    if (arena_len >= fast_arena_floats(s)) {  // the int8 matrices widened once: 15 instructions a 16 MACs, not 23
+    if (arena_len >= fast_arena_floats(s)) {  // the int8 matrices widened once: 13 instructions a 16 MACs, not 21
       const size_t n = s.proj_inputs(), row = size_t{s.kernel} * cc;
       proj16_ = take_i16(cc * n);
       for (size_t o = 0; o < cc; ++o) widen_row(model.w.proj_q + o * n, n, proj16_ + o * n);
@@ -147,9 +128,9 @@ void TcnStepper::encode() {
     const int32_t limit = quantize_limit(9 * c4, kConvWeightPeak);
     float x_scale = quantize_channels_last(a_, peak, c, rows, cols, c4, limit, map_q_);
     const float peak2 =
-        conv3x3_relu_i16(conv_q_[0], conv_scale_[0], w.conv_b[1], map_q_, x_scale, c4, c, rows, cols, a_, b_, acc_);
+        conv3x3_relu_i16(conv_q_[0], conv_scale_[0], w.conv_b[1], map_q_, x_scale, c4, c, rows, cols, a_, b_);
     x_scale = quantize_channels_last(b_, peak2, c, rows, cols, c4, limit, map_q_);
-    conv3x3_relu_i16(conv_q_[1], conv_scale_[1], w.conv_b[2], map_q_, x_scale, c4, c, rows, cols, b_, a_, acc_);
+    conv3x3_relu_i16(conv_q_[1], conv_scale_[1], w.conv_b[2], map_q_, x_scale, c4, c, rows, cols, b_, a_);
   } else {
     conv3x3_relu(w.conv_w[1], w.conv_b[1], a_, c, c, rows, cols, a_, b_);
     conv3x3_relu(w.conv_w[2], w.conv_b[2], b_, c, c, rows, cols, b_, a_);

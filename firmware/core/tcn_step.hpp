@@ -14,7 +14,7 @@ namespace tf::model {
 size_t arena_floats(const Shape& s);
 // With room for this many, an int8 blob's projection and taps are also widened to int16 at bind (two
 // bytes a weight, in fast RAM on the band): the same integers, about a quarter fewer instructions a
-// step (the shipped model on the M7: 271,502 against 352,110).
+// step (the shipped model on the M7: 270,715 against 351,323).
 size_t fast_arena_floats(const Shape& s);
 
 class TcnStepper {
@@ -48,7 +48,6 @@ class TcnStepper {
   int16_t* map_q_ = nullptr;  // int8 blobs: the encoder's map, channels last, for the integer convs
   int16_t* conv_q_[2] = {};
   float* conv_scale_[2] = {};
-  int32_t* acc_ = nullptr;
   int16_t* proj16_ = nullptr;  // widened int8 matrices (nullptr: read in place)
   int16_t* taps16_[kMaxDilations] = {};
   uint16_t head_[kMaxDilations] = {};
