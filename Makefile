@@ -152,7 +152,7 @@ ladder: setup native  ## the generalisation ladder (paper protocol, emulator) an
 	for u in 100 101 102 103 104; do $(VENV)/bin/telefmg sim-dataset --out $(LADDER)/data/new --user pop$$u \
 	  --sessions 1 --minutes 5 --seed 500 --jobs 2 --force || exit 1; done
 	$(VENV)/bin/telefmg ladder --data $(LADDER)/data/train.h5 --new-users $(LADDER)/data/new/pop10[0-4].h5 \
-	  --val-donnings 1 --test-donnings 5 --archs mean,ridge,rf,fcnn,tcn,ridge+donning,rf+donning,fcnn+donning,tcn+donning \
+	  --val-donnings 1 --test-donnings 5 --archs mean,ridge,rf,fcnn,tcn,ridge+donning,rf+donning,fcnn+donning,tcn+donning,fcnn+film,tcn+film,fcnn+coral,tcn+coral \
 	  --augment physics --epochs 10 --max-steps 300 --no-progress --out $(LADDER)/emulator --results bench/results.json
 	$(VENV)/bin/telefmg external-check --dir datasets/flexgrid --epochs 15 --no-progress --out $(LADDER)/flexgrid \
 	  --results bench/results.json

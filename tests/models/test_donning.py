@@ -8,30 +8,15 @@ import dataclasses
 import numpy as np
 import pytest
 import torch
+from models.donning_data import RATE
+from models.donning_data import synthetic_donning as _donning
 
 from model_export.config import TrainConfig
-from model_export.data import Session
 from model_export.donning import ADAPT_S, adabn, donning_stats, standardise
 from model_export.trained import TrainedModel
 from telefmg.donning_adapt import DonningAdapter
 from telefmg.errors import TeleFMGError
 from telefmg.inference import make_runner
-
-RATE = 40.0
-
-
-def _donning(seed: int, frames: int = 4000, dead: int | None = None) -> Session:
-    """One donning: the same hand signal read through this donning's own per-cell gain and offset."""
-    rng = np.random.default_rng(seed)
-    t = np.arange(frames) / RATE
-    y = np.stack([30 + 25 * np.sin(2 * np.pi * (0.2 + 0.03 * j) * t + j) for j in range(10)], 1)
-    mix = np.random.default_rng(99).normal(0, 1, (10, 28))  # how the hand presses the cells: fixed
-    pressure = 400 + (y - 30) @ mix * 4
-    gain, offset = rng.uniform(0.5, 1.6, 28), rng.normal(0, 150, 28)
-    x = pressure * gain + offset + rng.normal(0, 3, pressure.shape)
-    if dead is not None:
-        x[:, dead] = 0.0
-    return Session(f"d{seed}", "u", x.reshape(frames, 4, 7).astype(np.float32), y.astype(np.float32), RATE)
 
 
 def test_a_donnings_gain_and_offset_are_gone_after_its_first_minute_standardisation():

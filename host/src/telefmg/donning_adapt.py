@@ -18,7 +18,15 @@ SPREAD_FLOOR_SHARE = 0.1  # no channel's spread counts as less than a tenth of t
 
 def spread_floor(std: np.ndarray) -> np.ndarray:
     """Per-channel spread for standardising, floored relative to the typical channel: a dead cell
-    (spread ~0) would otherwise turn into inputs of |z| ~ 1e5 once it reads anything."""
+    (spread ~0) would otherwise turn into inputs of |z| ~ 1e5 once it reads anything. Over the last
+    axis: (..., channels), each leading row floored by its own typical channel."""
+    std = np.asarray(std)
+    if std.ndim > 1 and (std > 0).all():  # a training batch: one median per row
+        typical = np.median(std, -1, keepdims=True)
+        return np.maximum(std, np.maximum(SPREAD_FLOOR_SHARE * typical, 1e-3))
+    if std.ndim > 1:
+        rows = [spread_floor(row) for row in std.reshape(-1, std.shape[-1])]
+        return np.stack(rows).reshape(std.shape)
     typical = float(np.median(std[std > 0])) if (std > 0).any() else 1.0
     return np.maximum(std, max(SPREAD_FLOOR_SHARE * typical, 1e-3))
 
@@ -37,6 +45,7 @@ class DonningAdapter:
         self.frames = 0
         self.mean = np.zeros(cells, np.float32)
         self.std = np.ones(cells, np.float32)
+        self.adapting_just_ended = False  # this step read the minute's last frame
 
     @property
     def adapting(self) -> bool:
@@ -61,14 +70,27 @@ class DonningAdapter:
         self.frames = 0
 
     def step(self, frame: np.ndarray) -> np.ndarray:
-        flat = np.asarray(frame, np.float64).reshape(-1)
+        u = self.model_units(np.asarray(frame, np.float64).reshape(-1))
+        self.adapting_just_ended = False
         if self.adapting:
-            self._sum += flat
-            self._sumsq += flat * flat
+            self._sum += u
+            self._sumsq += u * u
             self.frames += 1
+            self.remember(u)
             mean = self._sum / self.frames
             var = np.maximum(self._sumsq / self.frames - mean * mean, 0.0)
             self.mean = mean.astype(np.float32)
             self.std = spread_floor(np.sqrt(var)).astype(np.float32)
-        z = (flat - self.mean) / self.std
-        return self.inner.step(z.astype(np.float32))
+            self.adapting_just_ended = not self.adapting
+        z = (u - self.mean) / self.std
+        return self.inner.step(self.model_input(z).astype(np.float32))
+
+    # hooks for a conditioned model (donning_film.FilmAdapter); a plain donning model takes z as it is
+    def model_units(self, flat: np.ndarray) -> np.ndarray:
+        return flat
+
+    def remember(self, u: np.ndarray) -> None:
+        pass
+
+    def model_input(self, z: np.ndarray) -> np.ndarray:
+        return z

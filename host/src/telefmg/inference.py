@@ -240,19 +240,23 @@ def stale_calibration_note(meta: dict, now_s: float | None = None) -> str | None
 
 def make_runner(path: str | Path, rate_hz: float | None = None):
     """The runner for an ONNX model; a model that adapts to each donning comes wrapped in a
-    DonningAdapter reading the stream at rate_hz (default: the model's rate)."""
+    DonningAdapter (FilmAdapter for a conditioned one) reading the stream at rate_hz (default: the
+    model's rate)."""
     sess, meta = load_model(path)
     _check_input_shape(sess, meta, path)
     runner = (StepRunner if meta["telefmg_model"] == "step" else WindowRunner)(sess, meta)
     adaptation = meta.get("adaptation")
-    if not adaptation:
+    kind = adaptation.get("kind") if isinstance(adaptation, dict) else adaptation
+    if not adaptation or kind == "coral":  # trained with its features aligned: runs as it is
         return runner
-    if not isinstance(adaptation, dict) or adaptation.get("kind") != "donning":
+    if kind not in ("donning", "film"):
         raise TeleFMGError(
             ErrorCode.BAD_FILE,
-            f"{path} adapts by {adaptation!r}, which needs torch at run time; export a model trained with "
-            "`telefmg train --adapt donning` to run it live",
+            f"{path} adapts by {kind!r}, which needs torch at run time; export a model trained with "
+            "`telefmg train --adapt donning` (or film, coral) to run it live",
         )
     from .donning_adapt import DonningAdapter
+    from .donning_film import FilmAdapter
 
-    return DonningAdapter(runner, rate_hz or float(meta["sample_rate_hz"]))
+    adapter = FilmAdapter if kind == "film" else DonningAdapter
+    return adapter(runner, rate_hz or float(meta["sample_rate_hz"]))

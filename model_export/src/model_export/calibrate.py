@@ -75,11 +75,11 @@ def calibrate_model(trained: TrainedModel, session: Session, settings: dict | No
     from .registry import MODE
 
     model, cfg, norm = trained.net, trained.config, trained.norm
-    if trained.adaptation is not None and trained.adaptation["kind"] != "donning":
+    if trained.adaptation is not None and trained.adaptation["kind"] not in ("donning", "coral"):
         raise TeleFMGError(
             ErrorCode.BAD_ARGUMENT,
             f"a model that adapts by {trained.adaptation['kind']} cannot be calibrated; calibrate a model "
-            "trained with --adapt donning or none",
+            "trained with --adapt donning, coral or none",
         )
     (session,) = trained.seen([session])  # a donning model reads the prompts' minute standardised
     st = {**CALIBRATION, **(settings or {})}

@@ -67,7 +67,7 @@ def blob_from_model(model, weights: str = DEFAULT_WEIGHTS) -> bytes:
 
     if model.config.kind != "tcn":
         raise BlobError(f"the band runs the TCN's streaming step only; this model is a {model.config.kind}")
-    if model.adaptation is not None:
+    if model.adaptation is not None and model.adaptation["kind"] != "coral":  # coral runs as a plain model
         raise BlobError(
             "the model adapts to each donning on the host; the band does not yet: train one with --adapt none"
         )

@@ -34,7 +34,17 @@ __all__ = ["run_ladder", "ROWS", "PLAIN", "ADAPTED", "FIGURES"]
 ROWS = ("random", "temporal", "new_donning", "new_user")
 NEURAL = ("fcnn", "tcn")
 PLAIN = (*CLASSICAL, *NEURAL)
-ADAPTED = ("ridge+donning", "rf+donning", "fcnn+donning", "tcn+donning", "tcn+adabn")
+ADAPTED = (
+    "ridge+donning",
+    "rf+donning",
+    "fcnn+donning",
+    "tcn+donning",
+    "tcn+adabn",
+    "fcnn+film",
+    "tcn+film",
+    "fcnn+coral",
+    "tcn+coral",
+)
 TEST_SHARE = 0.3
 FIGURES = (
     "donning_oracle_gap_percent",
@@ -44,7 +54,12 @@ FIGURES = (
     "ladder_temporal_to_new_donning_gap_percent",
 )
 NAMES = {**CLASSICAL_NAMES, "fcnn": "FC-NN", "tcn": "TCN"}
-ADAPT_NAMES = {"donning": "donning normalisation", "adabn": "AdaBN"}
+ADAPT_NAMES = {
+    "donning": "donning normalisation",
+    "adabn": "AdaBN",
+    "film": "donning conditioning (FiLM)",
+    "coral": "feature alignment (CORAL)",
+}
 
 
 def display(kind: str) -> str:

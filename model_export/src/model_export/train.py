@@ -8,11 +8,13 @@ import copy
 import dataclasses
 import math
 import time
+from types import SimpleNamespace
 
 import numpy as np
 import torch
 from torch import nn
 
+from .alignment import ALIGN_GROUPS, FeatureAlignment
 from .augment import Augment, augment_batch
 from .config import ModelConfig, TrainConfig
 from .data import Normalizer, Session
@@ -57,35 +59,58 @@ class Prepared:
     def frames(self) -> int:
         return int(self.lengths.sum())
 
-    def chunks(self, rng, batch: int, length: int):
+    def sessions_for(self, rng, batch: int, groups: int = 0) -> np.ndarray:
+        """Which session each sample of a batch comes from: in proportion to length, or, with groups,
+        `groups` sessions of equal share (feature alignment compares donnings inside one batch)."""
+        p = self.lengths / self.lengths.sum()
+        if groups < 2 or len(self.x) < 2:
+            idx = rng.choice(len(self.x), size=batch, p=p)
+        else:
+            chosen = rng.choice(len(self.x), size=min(groups, len(self.x)), replace=False, p=p)
+            idx = np.resize(np.repeat(chosen, -(-batch // len(chosen))), batch)
+        self.last_index = idx
+        return idx
+
+    def chunks(self, rng, batch: int, length: int, groups: int = 0):
         length = int(min(length, self.lengths.min()))
-        idx = rng.choice(len(self.x), size=batch, p=self.lengths / self.lengths.sum())
+        idx = self.sessions_for(rng, batch, groups)
         starts = [int(rng.integers(0, self.lengths[i] - length + 1)) for i in idx]
         xb = torch.stack([self.x[i][s : s + length] for i, s in zip(idx, starts)])
         yb = torch.stack([self.y[i][s : s + length] for i, s in zip(idx, starts)])
         return xb, yb
 
-    def windows(self, rng, batch: int, window: int):
-        idx = rng.choice(len(self.x), size=batch, p=self.lengths / self.lengths.sum())
+    def windows(self, rng, batch: int, window: int, groups: int = 0):
+        idx = self.sessions_for(rng, batch, groups)
         ends = [int(rng.integers(window - 1, self.lengths[i])) for i in idx]
         xb = torch.stack([self.x[i][e - window + 1 : e + 1] for i, e in zip(idx, ends)])
         yb = torch.stack([self.y[i][e] for i, e in zip(idx, ends)])
         return xb, yb
 
 
-def _step_loss(model, cfg: ModelConfig, tcfg: TrainConfig, data: Prepared, rng, loss_fn, aug, gen) -> torch.Tensor:
+def _step_loss(
+    model, cfg: ModelConfig, tcfg: TrainConfig, data: Prepared, rng, loss_fn, aug, gen, extras
+) -> torch.Tensor:
+    film, align = extras.film, extras.align
+    groups = ALIGN_GROUPS if align is not None else 0
+
+    def inputs(xb: torch.Tensor) -> torch.Tensor:
+        if film is not None:  # augmented with its donning's first minute, then conditioned
+            xb = film.batch(xb, data.last_index, lambda b: data.augmented(b, aug, gen))
+        else:
+            xb = data.augmented(xb, aug, gen)
+        return xb + tcfg.noise_std * torch.randn_like(xb) if tcfg.noise_std else xb
+
     if MODE[cfg.kind] == "sequence":
-        xb, yb = data.chunks(rng, tcfg.batch_chunks, tcfg.chunk)
-        xb = data.augmented(xb, aug, gen)
+        xb, yb = data.chunks(rng, tcfg.batch_chunks, tcfg.chunk, groups)
         warm = cfg.receptive_field - 1
-        if tcfg.noise_std:
-            xb = xb + tcfg.noise_std * torch.randn_like(xb)
-        return loss_fn(model(xb)[:, warm:], yb[:, warm:])  # a label left out (NaN) counts for nothing
-    xb, yb = data.windows(rng, tcfg.batch_windows, cfg.window)
-    xb = data.augmented(xb, aug, gen)
-    if tcfg.noise_std:
-        xb = xb + tcfg.noise_std * torch.randn_like(xb)
-    return loss_fn(model(xb)[:, -1], yb)
+        loss = loss_fn(model(inputs(xb))[:, warm:], yb[:, warm:])  # a label left out (NaN) counts for nothing
+    else:
+        xb, yb = data.windows(rng, tcfg.batch_windows, cfg.window, groups)
+        warm = 0
+        loss = loss_fn(model(inputs(xb))[:, -1], yb)
+    if align is not None:
+        loss = loss + align.weight * align.loss(data.last_index, warm)
+    return loss
 
 
 def masked_mse(pred: torch.Tensor, target: torch.Tensor) -> torch.Tensor:
@@ -140,10 +165,10 @@ def lead_labels(sessions: list[Session], lead_s: float) -> list[Session]:
     return out
 
 
-def _val_loss(model, cfg, sessions: list[Session], norm: Normalizer, device) -> float:
+def _val_loss(model, cfg, sessions: list[Session], norm: Normalizer, device, film=None) -> float:
     errs = []
     for s in sessions:
-        p = predict(model, cfg, norm.x(s.x), device)
+        p = predict(model, cfg, film.donning(s.x, s.rate_hz) if film is not None else norm.x(s.x), device)
         skip = min(64, len(s) // 4)  # the warm-up; a short session (real data at 9 Hz) keeps 3/4 of itself
         errs.append(np.nanmean((p[skip:] - norm.y(s.y)[skip:]) ** 2))
     return float(np.mean(errs))
@@ -158,7 +183,12 @@ def train_model(
     norm: Normalizer,
     progress: bool = True,
     lr: float | None = None,
+    film=None,
+    align_weight: float = 0.0,
 ) -> dict:
+    """Trains `model` in place, early-stopping on the validation sessions; film (conditioning.FilmInputs)
+    conditions every input on its donning's first minute and trains its conditioner too; align_weight
+    adds the feature alignment between donnings (alignment.py)."""
     parallel = torch.distributed.is_available() and torch.distributed.is_initialized()
     rank, world = (torch.distributed.get_rank(), torch.distributed.get_world_size()) if parallel else (0, 1)
     seed_everything(tcfg.seed + rank)  # each worker its own batches and noise; DDP keeps the weights equal
@@ -171,7 +201,14 @@ def train_model(
     train, val_sessions = lead_labels(train, tcfg.label_lead_s), lead_labels(val_sessions, tcfg.label_lead_s)
     data = Prepared(train[rank::world], norm, device)  # under DDP each worker has its shard of sessions
     net = nn.parallel.DistributedDataParallel(model) if parallel else model
-    opt = torch.optim.AdamW(model.parameters(), lr=lr or tcfg.lr, weight_decay=tcfg.weight_decay)
+    params = list(model.parameters())
+    if film is not None:
+        film.conditioner.to(device)
+        film.bind(train[rank::world], device)
+        params += list(film.conditioner.parameters())
+    opt = torch.optim.AdamW(params, lr=lr or tcfg.lr, weight_decay=tcfg.weight_decay)
+    extras = SimpleNamespace(film=film, align=FeatureAlignment(model, align_weight) if align_weight else None)
+    snapshot = lambda: copy.deepcopy((model.state_dict(), film.conditioner.state_dict() if film else None))  # noqa: E731
     loss_fn = masked_mse
     rng = np.random.default_rng(tcfg.seed + rank)
     aug, gen = Augment.from_dict(tcfg.augment), torch.Generator().manual_seed(tcfg.seed + rank)
@@ -182,7 +219,7 @@ def train_model(
             batch_windows=math.ceil(tcfg.batch_windows / world),
             batch_chunks=math.ceil(tcfg.batch_chunks / world),
         )
-    best, best_state, bad, history = math.inf, copy.deepcopy(model.state_dict()), 0, []
+    best, best_state, bad, history = math.inf, snapshot(), 0, []
     bar = None
     done_steps = 0
     if progress:  # a bar on a terminal, a plain line every few seconds in a log or a pipe
@@ -197,7 +234,7 @@ def train_model(
                     layer.eval()
         t0, total = time.perf_counter(), 0.0
         for _ in range(steps):
-            loss = _step_loss(net, cfg, tcfg, data, rng, loss_fn, aug, gen)
+            loss = _step_loss(net, cfg, tcfg, data, rng, loss_fn, aug, gen, extras)
             opt.zero_grad(set_to_none=True)
             loss.backward()
             opt.step()
@@ -205,7 +242,7 @@ def train_model(
             done_steps += 1
             if bar is not None:
                 bar.update_to(done_steps)
-        val = _val_loss(model, cfg, val_sessions, norm, device) if val_sessions else total / steps
+        val = _val_loss(model, cfg, val_sessions, norm, device, film) if val_sessions else total / steps
         if parallel:  # rank 0's figure decides for every worker, so all stop at the same epoch
             shared = torch.tensor([val], dtype=torch.float64, device=device)
             torch.distributed.broadcast(shared, 0)
@@ -214,13 +251,17 @@ def train_model(
             {"epoch": epoch, "train_loss": total / steps, "val_loss": val, "seconds": time.perf_counter() - t0}
         )
         if val < best - 1e-5:
-            best, best_state, bad = val, copy.deepcopy(model.state_dict()), 0
+            best, best_state, bad = val, snapshot(), 0
         else:
             bad += 1
             if bad >= tcfg.patience:
                 break
     if bar is not None:
         bar.close()
-    model.load_state_dict(best_state)
+    model.load_state_dict(best_state[0])
+    if film is not None:
+        film.conditioner.load_state_dict(best_state[1])
+    if extras.align is not None:
+        extras.align.close()
     model.eval()
     return {"history": history, "best_val_loss": best, "steps_per_epoch": steps, "device": str(device)}

@@ -14,6 +14,8 @@ from torch import nn
 
 from telefmg.errors import ErrorCode, TeleFMGError
 
+from .alignment import ALIGN_WEIGHT
+from .conditioning import Conditioner, FilmInputs
 from .config import ModelConfig, TrainConfig
 from .data import Normalizer, Session, data_hash
 from .donning import ADAPT_S, adabn, donning_stats, standardise, standardise_sessions
@@ -22,7 +24,7 @@ from .registry import build_model, default_config
 __all__ = ["TrainedModel", "FORMAT", "ADAPTATIONS"]
 
 FORMAT = "telefmg-model"
-ADAPTATIONS = ("donning", "adabn")
+ADAPTATIONS = ("donning", "adabn", "film", "coral")
 
 
 def _adaptation(kind: str | None) -> dict | None:
@@ -43,8 +45,10 @@ class TrainedModel:
     meta: dict = field(default_factory=dict)
     calibration: dict | None = None  # how it was adapted to a person after training (`telefmg calibrate`)
     # how it adapts to each new donning from its unlabeled first minute (donning.py): None, or
-    # {"kind": "donning" | "adabn", "seconds": 60}
+    # {"kind": "donning" | "adabn" | "film" | "coral", "seconds": 60}
     adaptation: dict | None = None
+    # film: maps a summary of the donning's first minute to a gain and offset per cell (conditioning.py)
+    conditioner: Conditioner | None = None
 
     @classmethod
     def new(
@@ -56,13 +60,20 @@ class TrainedModel:
         adaptation: str | None = None,
     ) -> TrainedModel:
         """An untrained `arch` sized for these sessions' grid and labels, normalised on them;
-        adaptation "donning" trains it on per-donning standardised frames (donning.py)."""
+        adaptation "donning" trains it on per-donning standardised frames (donning.py), "film" also on a
+        summary of each donning's first minute (conditioning.py), "coral" with its features aligned
+        between donnings (alignment.py)."""
         rows, cols = sessions[0].x.shape[1:]
         cfg = default_config(arch, rows, cols, sessions[0].y.shape[1])
         adapt = _adaptation(adaptation)
-        if adapt is not None and adapt["kind"] == "donning" and norm is None:
-            norm = Normalizer.fit(standardise_sessions(sessions, adapt["seconds"]))
-        return cls(build_model(cfg, seed), cfg, norm or Normalizer.fit(sessions), adaptation=adapt)
+        kind = adapt["kind"] if adapt is not None else None
+        if kind == "donning" and norm is None:
+            norm = Normalizer.fit(standardise_sessions(sessions, ADAPT_S))
+        model = cls(build_model(cfg, seed), cfg, norm or Normalizer.fit(sessions), adaptation=adapt)
+        if kind == "film":
+            model.conditioner = Conditioner(rows, cols)
+            FilmInputs(model.conditioner, model.norm, ADAPT_S).fit(sessions)
+        return model
 
     @classmethod
     def fit(
@@ -85,7 +96,19 @@ class TrainedModel:
         from .train import train_model
 
         seen, seen_val = self.seen(train), self.seen(val)
-        result = train_model(self.net, self.config, tcfg, seen, seen_val, self.norm, progress=progress)
+        kind = self.adaptation["kind"] if self.adaptation is not None else None
+        align = ALIGN_WEIGHT if kind == "coral" else 0.0
+        result = train_model(
+            self.net,
+            self.config,
+            tcfg,
+            seen,
+            seen_val,
+            self.norm,
+            progress=progress,
+            film=self.film(),
+            align_weight=align,
+        )
         self.record_training(train, result["history"])
         return result
 
@@ -95,6 +118,12 @@ class TrainedModel:
         if self.adaptation is not None and self.adaptation["kind"] == "donning":
             return standardise_sessions(sessions, self.adaptation["seconds"])
         return sessions
+
+    def film(self) -> FilmInputs | None:
+        """How a conditioned model's inputs are made (None for any other model)."""
+        if self.conditioner is None or self.adaptation is None:
+            return None
+        return FilmInputs(self.conditioner, self.norm, self.adaptation["seconds"])
 
     def record_training(self, train: list[Session], history: list[dict]) -> None:
         """The provenance of a training on `train` (also for one run elsewhere, e.g. data-parallel)."""
@@ -112,9 +141,13 @@ class TrainedModel:
         from .train import predict
 
         net, norm = self.net, self.norm
-        if self.adaptation is not None:
-            rate, seconds = rate_hz or self.rate_hz, self.adaptation["seconds"]
-            if self.adaptation["kind"] == "donning":
+        adaptation = self.adaptation or {}
+        if adaptation.get("kind") in ("donning", "film", "adabn"):
+            kind, rate, seconds = adaptation["kind"], rate_hz or self.rate_hz, adaptation["seconds"]
+            film = self.film()
+            if film is not None:
+                return norm.y_inverse(predict(net, self.config, film.donning(x, rate)))
+            if kind == "donning":
                 x = standardise(x, donning_stats(x, rate, seconds))
             else:
                 net, norm = adabn(net, self.config, norm, x, rate, seconds)
@@ -146,6 +179,7 @@ class TrainedModel:
                 "config": self.config.as_dict(),
                 "state_dict": self.net.state_dict(),
                 "norm": {k: torch.as_tensor(v) for k, v in self.norm.as_dict().items()},
+                **({"conditioner": self.conditioner.state_dict()} if self.conditioner is not None else {}),
                 "meta": meta,
             },
             path,
@@ -174,7 +208,11 @@ class TrainedModel:
         calibration = meta.pop("calibration", None)
         adaptation = meta.pop("adaptation", None)
         norm = Normalizer.from_dict({k: v.numpy() for k, v in ck["norm"].items()})
-        return cls(net, cfg, norm, meta, calibration, adaptation)
+        conditioner = None
+        if "conditioner" in ck:
+            conditioner = Conditioner(cfg.grid_rows, cfg.grid_cols)
+            conditioner.load_state_dict(ck["conditioner"])
+        return cls(net, cfg, norm, meta, calibration, adaptation, conditioner)
 
     def export(self, out_dir: str | Path, name: str = "model", notes: dict | None = None) -> dict[str, Path]:
         """NAME.window.onnx and, for the TCN, NAME.step.onnx (the streaming model) into out_dir; notes
@@ -185,7 +223,9 @@ class TrainedModel:
         if self.calibration is not None:
             extra["calibration"] = self.calibration
         if self.adaptation is not None:  # the host standardises each donning's frames before the graph
-            extra["adaptation"] = self.adaptation
+            extra["adaptation"] = dict(self.adaptation)
+            if self.conditioner is not None:  # and conditions them (telefmg.donning_film)
+                extra["adaptation"].update(self.conditioner.as_metadata())
         return export_onnx(
             self.net,
             self.config,

@@ -13,7 +13,10 @@ from .common import data_args, load_split, merge_figures, model_arg, train_args,
 __all__ = ["register"]
 
 # ladder.py's PLAIN + ADAPTED, written here so that building the CLI does not import torch
-LADDER_KINDS = "mean,ridge,rf,gbm,fcnn,tcn,ridge+donning,rf+donning,fcnn+donning,tcn+donning,tcn+adabn"
+LADDER_KINDS = (
+    "mean,ridge,rf,gbm,fcnn,tcn,ridge+donning,rf+donning,fcnn+donning,tcn+donning,tcn+adabn,"
+    "fcnn+film,tcn+film,fcnn+coral,tcn+coral"
+)
 
 
 def register(sub) -> None:
@@ -62,7 +65,9 @@ def register(sub) -> None:
     donnings = whole(1, 1000, "a donning count")
     p.add_argument("--val-donnings", type=donnings, default=2, help="donnings for early stopping and the choice")
     p.add_argument("--test-donnings", type=donnings, default=5, help="the last N donnings held out")
-    p.add_argument("--archs", default=LADDER_KINDS, help="comma-separated models; NAME+donning and NAME+adabn adapt")
+    p.add_argument(
+        "--archs", default=LADDER_KINDS, help="comma-separated models; NAME+donning, NETWORK+adabn, +film, +coral adapt"
+    )
     p.add_argument(
         "--label",
         default="angles",
@@ -133,7 +138,8 @@ def cmd_importance(args) -> int:
 
 
 def _check_ladder_kinds(kinds: tuple[str, ...]) -> None:
-    """Each kind an architecture or classical model, adapted by donning (any) or adabn (networks only),
+    """Each kind an architecture or classical model, adapted by donning (any) or adabn, film, coral
+    (networks only),
     and at least one plain model: the figures compare against the best of them."""
     from telefmg.errors import ErrorCode, TeleFMGError
 
@@ -143,7 +149,7 @@ def _check_ladder_kinds(kinds: tuple[str, ...]) -> None:
     bad = []
     for k in kinds:
         arch, _, adapt = k.partition("+")
-        ok_adapt = adapt in ("", "donning") or (adapt == "adabn" and arch in MODEL_KINDS)
+        ok_adapt = adapt in ("", "donning") or (adapt in ("adabn", "film", "coral") and arch in MODEL_KINDS)
         if arch not in (*MODEL_KINDS, *classical) or not ok_adapt:
             bad.append(k)
     if bad or not any("+" not in k for k in kinds):
@@ -151,7 +157,8 @@ def _check_ladder_kinds(kinds: tuple[str, ...]) -> None:
             ErrorCode.BAD_ARGUMENT,
             f"--archs {','.join(kinds)}: "
             + (f"cannot run {', '.join(bad)}; " if bad else "no plain model to compare with; ")
-            + f"give plain models ({', '.join((*MODEL_KINDS, *classical))}) and NAME+donning or NETWORK+adabn",
+            + f"give plain models ({', '.join((*MODEL_KINDS, *classical))}) and NAME+donning or "
+            "NETWORK+adabn, NETWORK+film, NETWORK+coral",
         )
 
 

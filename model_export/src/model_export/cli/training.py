@@ -6,6 +6,7 @@ import json
 from pathlib import Path
 
 from telefmg.cliargs import OldSpelling, whole
+from telefmg.errors import ErrorCode, TeleFMGError
 
 from ..config import MODEL_KINDS
 from .common import EPOCHS, LR, data_args, load_split, model_arg, train_args, train_config
@@ -29,11 +30,13 @@ def register(sub) -> None:
     p.add_argument(
         "--adapt",
         default="donning",
-        choices=["none", "donning", "adabn"],
+        choices=["none", "donning", "film", "coral", "adabn"],
         help="how the model adapts to each new donning from its unlabeled first minute: donning "
         "(per-donning standardisation trained in, runs live; the ladder's choice for one person's model), "
-        "adabn (normalisation and batch norm re-estimated; offline only) or none (better for a model of "
-        "many users; docs/RESULTS.md)",
+        "film (that standardisation re-scaled per cell from a summary of the minute, runs live), coral "
+        "(features aligned between donnings in training, runs as a plain model), adabn (normalisation "
+        "and batch norm re-estimated; offline only) or none (better for a model of many users; "
+        "docs/RESULTS.md)",
     )
     p.add_argument("--out", required=True, help="the trained model (.pt)")
     p.add_argument(
@@ -104,6 +107,10 @@ def cmd_train(args) -> int:
     train, test, norm = load_split(args)
     adapt = None if args.adapt == "none" else args.adapt
     model = TrainedModel.new(args.arch, train, args.seed, None if adapt == "donning" else norm, adapt)
+    if (args.nproc > 1 or under_torchrun()) and adapt in ("film", "coral"):
+        raise TeleFMGError(
+            ErrorCode.BAD_ARGUMENT, f"--adapt {adapt} trains on one process only: drop --nproc or adapt by donning"
+        )
     if args.nproc > 1 or under_torchrun():
         seen, seen_test = model.seen(train), model.seen(test)  # what TrainedModel.train feeds the network
         result = train_parallel(
