@@ -3,8 +3,9 @@ donning adaptation: the ladder's rows (c) and (d) for a model trained on many vi
 (`new_user_adapt_ratio`: unseen users' error over the training users' new-donning error).
 Data: pop0..pop15, 3 donnings of 4 minutes each (2 train, the third held out: 4 users' for validation,
 12 users' scored), unseen pop100..pop109, one 5-minute donning each.
-Usage: .venv/bin/python -m research.multi_user_ladder [WORK] [UNSEEN_MINUTES]
-(build/multi-user-ladder, 5; about 12 min)"""
+Usage: .venv/bin/python -m research.multi_user_ladder [WORK] [UNSEEN_MINUTES] [KINDS]
+(build/multi-user-ladder, 5, every kind: plain, donning normalisation, conditioning, alignment;
+about 12 min for four kinds)"""
 
 from __future__ import annotations
 
@@ -19,7 +20,7 @@ from model_export.ladder import Ladder
 
 from .sim_command import sim_dataset
 
-KINDS = ("tcn", "tcn+donning", "fcnn", "fcnn+donning")
+KINDS = ("tcn", "tcn+donning", "fcnn", "fcnn+donning", "tcn+film", "fcnn+film", "tcn+coral", "fcnn+coral")
 
 
 def _sim(out: Path, user: str, sessions: int, minutes: float, seed: int) -> Path:
@@ -30,7 +31,7 @@ def _sim(out: Path, user: str, sessions: int, minutes: float, seed: int) -> Path
     return path
 
 
-def main(work: str = "build/multi-user-ladder", unseen_minutes: str = "5") -> None:
+def main(work: str = "build/multi-user-ladder", unseen_minutes: str = "5", kinds: str = ",".join(KINDS)) -> None:
     w = Path(work)
     train, val, test = [], [], []
     for k in range(16):
@@ -42,16 +43,17 @@ def main(work: str = "build/multi-user-ladder", unseen_minutes: str = "5") -> No
     unseen = [load_recordings([_sim(where, f"pop{k}", 1, minutes, 500)])[0] for k in range(100, 110)]
     tcfg = TrainConfig(epochs=10, max_steps_per_epoch=300, seed=0, augment=parse_augment("physics").as_dict())
     lad = Ladder(train, val, test, unseen, tcfg, log=lambda m: print(m, file=sys.stderr, flush=True))
-    lad.run(KINDS, within=False)
+    chosen = tuple(kinds.split(","))
+    lad.run(chosen, within=False)
     out = {
         k: {
             "new_donnings_deg": lad.mean("new_donning", k),
             "unseen_users_deg": lad.mean("new_user", k),
             "new_user_adapt_ratio": lad.mean("new_user", k) / lad.mean("new_donning", k),
         }
-        for k in KINDS
+        for k in chosen
     }
-    (w / f"multi_user_ladder_unseen_{minutes:g}min.json").write_text(json.dumps(out, indent=1))
+    (w / f"multi_user_ladder_unseen_{minutes:g}min{'' if chosen == KINDS else '_' + '_'.join(chosen)}.json").write_text(json.dumps(out, indent=1))
     print(json.dumps(out, indent=1))
 
 
