@@ -4,7 +4,10 @@ donnings of the train user, scored in 4-minute spans; the rise from the first sp
 same donnings are generated a second time with every slow drift off (DRIFTS), so that what the drift
 costs is told apart from what the protocol's later phases cost: `drift_excess_percent` is, per span,
 the error with drift over the error without.
-Usage: .venv/bin/python -m research.donning_drift [LADDER_DIR] [DONNINGS]   (build/ladder, 3)"""
+With `live`, the adapting models instead run as a user runs them - exported to ONNX, through the
+driver's make_runner, frame by frame - once with the statistics fixed after the first minute and once
+tracking the drift (telefmg.drift_tracker).
+Usage: .venv/bin/python -m research.donning_drift [LADDER_DIR] [DONNINGS] [live]   (build/ladder, 3)"""
 
 from __future__ import annotations
 
@@ -25,8 +28,8 @@ SPAN_MIN, MINUTES = 4.0, 16.0
 DRIFTS = ("fsr_creep_per_decade", "skin_warming_k", "sweat_drift_sd", "migration_cm_per_hour")
 
 
-def spans(model: TrainedModel, s: Session) -> list[float]:
-    pred = model.predict(s.x, s.rate_hz)
+def spans(model: TrainedModel, s: Session, pred: np.ndarray | None = None) -> list[float]:
+    pred = model.predict(s.x, s.rate_hz) if pred is None else pred
     err = np.abs(pred - s.y).mean(1)
     n = int(SPAN_MIN * 60 * s.rate_hz)
     return [float(err[max(k * n, WARMUP) : (k + 1) * n].mean()) for k in range(int(MINUTES / SPAN_MIN))]
@@ -41,9 +44,43 @@ def donnings(folder: Path, count: str, drift: bool) -> list[Session]:
     return load_recordings([path])
 
 
-def main(ladder: str = "build/ladder", count: str = "3") -> None:
+def live_predictions(path: Path, s: Session, track: bool) -> np.ndarray:
+    """The angles as `telefmg infer` gives them: ONNX through the driver's runner, frame by frame."""
+    from telefmg.inference import make_runner
+
+    runner = make_runner(path, s.rate_hz)
+    runner.track_drift = track
+    return np.array([runner.step(f) for f in s.x])
+
+
+def live(ladder: Path, drifting: list[Session], still: list[Session]) -> dict:
+    out = {}
+    for pt in sorted((ladder / "emulator" / "models").glob("*.pt")):
+        model = TrainedModel.load(pt)
+        if model.adaptation is None or model.adaptation["kind"] not in ("donning", "film"):
+            continue
+        onnx = model.export(ladder / "live-onnx", pt.stem)
+        path = onnx.get("step", onnx["window"])
+        for track in (False, True):
+            per = np.mean([spans(model, s, live_predictions(path, s, track)) for s in drifting], axis=0)
+            base = np.mean([spans(model, s, live_predictions(path, s, track)) for s in still], axis=0)
+            name = f"{pt.stem} live" + (", tracking drift" if track else "")
+            out[name] = {
+                "spans_deg": [round(float(v), 2) for v in per],
+                "rise_percent": 100 * (per[-1] / per[0] - 1),
+                "spans_without_drift_deg": [round(float(v), 2) for v in base],
+                "drift_excess_percent": [round(float(100 * (a / b - 1)), 1) for a, b in zip(per, base)],
+            }
+            print(json.dumps({name: out[name]}), flush=True)
+    return out
+
+
+def main(ladder: str = "build/ladder", count: str = "3", mode: str = "") -> None:
     drifting = donnings(Path(ladder) / "long", count, drift=True)
     still = donnings(Path(ladder) / "long-nodrift", count, drift=False)
+    if mode == "live":
+        (Path(ladder) / "donning_drift_live.json").write_text(json.dumps(live(Path(ladder), drifting, still), indent=1))
+        return
     out = {}
     for pt in sorted((Path(ladder) / "emulator" / "models").glob("*.pt")):
         model = TrainedModel.load(pt)

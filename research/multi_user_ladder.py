@@ -53,7 +53,9 @@ def main(work: str = "build/multi-user-ladder", unseen_minutes: str = "5", kinds
         }
         for k in chosen
     }
-    (w / f"multi_user_ladder_unseen_{minutes:g}min{'' if chosen == KINDS else '_' + '_'.join(chosen)}.json").write_text(json.dumps(out, indent=1))
+    (w / f"multi_user_ladder_unseen_{minutes:g}min{'' if chosen == KINDS else '_' + '_'.join(chosen)}.json").write_text(
+        json.dumps(out, indent=1)
+    )
     print(json.dumps(out, indent=1))
 
 

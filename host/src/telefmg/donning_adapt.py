@@ -34,8 +34,12 @@ def spread_floor(std: np.ndarray) -> np.ndarray:
 class DonningAdapter:
     """A runner (`step(frame) -> angles`) whose frames are standardised by the donning's first minute."""
 
-    def __init__(self, runner, rate_hz: float) -> None:
+    def __init__(self, runner, rate_hz: float, track_drift: bool = False) -> None:
+        """track_drift: after the minute, re-estimate the statistics while the wearer moves as in the
+        first minute (drift_tracker.DriftTracker); off, they stay those of the first minute."""
         self.inner, self.meta = runner, runner.meta
+        self.track_drift = track_drift
+        self.tracker = None
         self.seconds = float(self.meta["adaptation"]["seconds"])
         self.rate_hz = float(rate_hz)
         self.needed = max(2, int(round(self.seconds * self.rate_hz)))
@@ -46,6 +50,8 @@ class DonningAdapter:
         self.mean = np.zeros(cells, np.float32)
         self.std = np.ones(cells, np.float32)
         self.adapting_just_ended = False  # this step read the minute's last frame
+        joints = len(self.meta.get("joint_names", [])) or 10
+        self._ref_angles = np.zeros((self.needed - self.needed // 2, joints))  # the minute's settled half
 
     @property
     def adapting(self) -> bool:
@@ -60,7 +66,12 @@ class DonningAdapter:
     def state(self) -> str:
         if self.adapting:
             return f"adapting: {self.frames / self.rate_hz:.0f} s of {self.seconds:.0f}"
-        return f"adapted to this donning ({self.seconds:.0f} s read)"
+        done = f"adapted to this donning ({self.seconds:.0f} s read)"
+        if self.tracker is None:
+            return done
+        return (
+            done + f"; tracking drift: {self.tracker.updates} s updated" + (", now" if self.tracker.gate_open else "")
+        )
 
     def reset(self) -> None:
         """A new donning: the statistics start again."""
@@ -68,6 +79,7 @@ class DonningAdapter:
         self._sum[:] = 0
         self._sumsq[:] = 0
         self.frames = 0
+        self.tracker = None
 
     def step(self, frame: np.ndarray) -> np.ndarray:
         u = self.model_units(np.asarray(frame, np.float64).reshape(-1))
@@ -83,7 +95,24 @@ class DonningAdapter:
             self.std = spread_floor(np.sqrt(var)).astype(np.float32)
             self.adapting_just_ended = not self.adapting
         z = (u - self.mean) / self.std
-        return self.inner.step(self.model_input(z).astype(np.float32))
+        angles = self.inner.step(self.model_input(z).astype(np.float32))
+        if self.track_drift:
+            self._follow(u, np.asarray(angles, np.float64).reshape(-1))
+        return angles
+
+    def _follow(self, u: np.ndarray, angles: np.ndarray) -> None:
+        from .drift_tracker import DriftTracker
+
+        if self.tracker is not None:
+            if self.tracker.observe(u, angles):
+                self.mean = self.tracker.mean.astype(np.float32)
+                self.std = self.tracker.std.astype(np.float32)
+            return
+        settled = self.frames - 1 - self.needed // 2
+        if 0 <= settled < len(self._ref_angles) and len(angles) == self._ref_angles.shape[1]:
+            self._ref_angles[settled] = angles
+        if self.adapting_just_ended:
+            self.tracker = DriftTracker(self.rate_hz, self.mean, self.std, self._ref_angles)
 
     # hooks for a conditioned model (donning_film.FilmAdapter); a plain donning model takes z as it is
     def model_units(self, flat: np.ndarray) -> np.ndarray:
