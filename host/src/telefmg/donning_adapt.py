@@ -9,7 +9,12 @@ of the activity would follow the person (the failure of the tracker tried with g
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
+
+if TYPE_CHECKING:
+    from .drift_tracker import DriftTracker
 
 __all__ = ["spread_floor", "SPREAD_FLOOR_SHARE", "DonningAdapter"]
 
@@ -39,7 +44,7 @@ class DonningAdapter:
         first minute (drift_tracker.DriftTracker); off, they stay those of the first minute."""
         self.inner, self.meta = runner, runner.meta
         self.track_drift = track_drift
-        self.tracker = None
+        self.tracker: DriftTracker | None = None
         self.seconds = float(self.meta["adaptation"]["seconds"])
         self.rate_hz = float(rate_hz)
         self.needed = max(2, int(round(self.seconds * self.rate_hz)))
