@@ -48,8 +48,7 @@ def live_predictions(path: Path, s: Session, track: bool) -> np.ndarray:
     """The angles as `telefmg infer` gives them: ONNX through the driver's runner, frame by frame."""
     from telefmg.inference import make_runner
 
-    runner = make_runner(path, s.rate_hz)
-    runner.track_drift = track
+    runner = make_runner(path, s.rate_hz, track_drift=track)
     return np.array([runner.step(f) for f in s.x])
 
 

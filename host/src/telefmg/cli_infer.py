@@ -43,6 +43,13 @@ def add_model_args(p) -> None:
 def register(sub) -> None:
     p = sub.add_parser("infer", help="streaming inference: joint angles as a table or JSON lines")
     add_model_args(p)
+    p.add_argument(
+        "--track-drift",
+        action="store_true",
+        help="for a model that adapts to each donning: after the first minute, re-estimate its statistics "
+        "while the wearer moves as in that minute (off by default: on the emulator it did not help, "
+        "docs/RESULTS.md)",
+    )
     p.add_argument("--format", default="table", choices=["table", "jsonl"], help="output format")
     p.add_argument("--count", type=COUNT, default=None, help="stop after this many frames (default: until Ctrl-C)")
     p.set_defaults(func=cmd_infer)
@@ -53,7 +60,7 @@ def start_band(args):
     from .device import open as open_device
     from .inference import check_against_device, make_runner, stale_calibration_note
 
-    runner = make_runner(args.model, args.rate)
+    runner = make_runner(args.model, args.rate, track_drift=args.track_drift)
     note = stale_calibration_note(runner.meta)
     if note:
         print(note, file=sys.stderr)

@@ -81,8 +81,8 @@ class FilmAdapter(DonningAdapter):
     units; once the first minute is read, its summary sets each cell's gain and offset, then both stay
     fixed (the same guard against following the activity). During the minute the gain is 1, offset 0."""
 
-    def __init__(self, runner, rate_hz: float) -> None:
-        super().__init__(runner, rate_hz)
+    def __init__(self, runner, rate_hz: float, track_drift: bool = False) -> None:
+        super().__init__(runner, rate_hz, track_drift)
         norm = self.meta["normalization"]
         self.x_mean = np.asarray(norm["x_mean"], np.float64).reshape(-1)
         self.x_std = np.asarray(norm["x_std"], np.float64).reshape(-1)

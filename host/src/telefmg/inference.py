@@ -238,10 +238,10 @@ def stale_calibration_note(meta: dict, now_s: float | None = None) -> str | None
     )
 
 
-def make_runner(path: str | Path, rate_hz: float | None = None):
+def make_runner(path: str | Path, rate_hz: float | None = None, track_drift: bool = False):
     """The runner for an ONNX model; a model that adapts to each donning comes wrapped in a
     DonningAdapter (FilmAdapter for a conditioned one) reading the stream at rate_hz (default: the
-    model's rate)."""
+    model's rate), tracking the drift after the minute when asked (drift_tracker.py)."""
     sess, meta = load_model(path)
     _check_input_shape(sess, meta, path)
     runner = (StepRunner if meta["telefmg_model"] == "step" else WindowRunner)(sess, meta)
@@ -259,4 +259,4 @@ def make_runner(path: str | Path, rate_hz: float | None = None):
     from .donning_film import FilmAdapter
 
     adapter = FilmAdapter if kind == "film" else DonningAdapter
-    return adapter(runner, rate_hz or float(meta["sample_rate_hz"]))
+    return adapter(runner, rate_hz or float(meta["sample_rate_hz"]), track_drift)
