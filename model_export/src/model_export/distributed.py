@@ -53,6 +53,7 @@ def _train_here(payload: dict) -> dict:
         p["val"],
         p["norm"],
         progress=p["progress"] and dist.get_rank() == 0,
+        align_weight=p["align_weight"],
     )
 
 
@@ -86,9 +87,11 @@ def train_parallel(
     val: list[Session],
     norm: Normalizer,
     progress: bool = True,
+    align_weight: float = 0.0,
 ) -> dict:
+    """align_weight: the feature alignment between donnings (alignment.py), inside each worker's batch."""
     payload = {"model": model, "cfg": cfg, "tcfg": tcfg, "train": train, "val": val, "norm": norm}
-    payload["progress"] = progress
+    payload["progress"], payload["align_weight"] = progress, align_weight
     if under_torchrun():  # this process is one rank of a group torchrun started; every rank returns
         dist.init_process_group(_backend(tcfg))
         try:

@@ -29,14 +29,13 @@ def register(sub) -> None:
     )
     p.add_argument(
         "--adapt",
-        default="donning",
-        choices=["none", "donning", "film", "coral", "adabn"],
-        help="how the model adapts to each new donning from its unlabeled first minute: donning "
-        "(per-donning standardisation trained in, runs live; the ladder's choice for one person's model), "
-        "film (that standardisation re-scaled per cell from a summary of the minute, runs live), coral "
-        "(features aligned between donnings in training, runs as a plain model), adabn (normalisation "
-        "and batch norm re-estimated; offline only) or none (better for a model of many users; "
-        "docs/RESULTS.md)",
+        default="coral",
+        choices=["none", "coral", "donning", "film", "adabn"],
+        help="how the model copes with each new donning: coral (features aligned between the training "
+        "donnings, runs as a plain model, on the band too; the ladder's choice on its validation donning), "
+        "donning (each donning standardised by its unlabeled first minute, runs live), film (that "
+        "standardisation re-scaled per cell from a summary of the minute, runs live), adabn (normalisation "
+        "and batch norm re-estimated; offline only) or none (docs/RESULTS.md)",
     )
     p.add_argument("--out", required=True, help="the trained model (.pt)")
     p.add_argument(
@@ -101,20 +100,30 @@ def register(sub) -> None:
 def cmd_train(args) -> int:
     import os
 
+    from ..alignment import ALIGN_WEIGHT
     from ..distributed import train_parallel, under_torchrun
     from ..trained import TrainedModel
 
     train, test, norm = load_split(args)
     adapt = None if args.adapt == "none" else args.adapt
     model = TrainedModel.new(args.arch, train, args.seed, None if adapt == "donning" else norm, adapt)
-    if (args.nproc > 1 or under_torchrun()) and adapt in ("film", "coral"):
+    if (args.nproc > 1 or under_torchrun()) and adapt == "film":
         raise TeleFMGError(
-            ErrorCode.BAD_ARGUMENT, f"--adapt {adapt} trains on one process only: drop --nproc or adapt by donning"
+            ErrorCode.BAD_ARGUMENT, "--adapt film trains on one process only: drop --nproc or adapt by coral or donning"
         )
     if args.nproc > 1 or under_torchrun():
         seen, seen_test = model.seen(train), model.seen(test)  # what TrainedModel.train feeds the network
+        align = ALIGN_WEIGHT if adapt == "coral" else 0.0
         result = train_parallel(
-            args.nproc, model.net, model.config, train_config(args), seen, seen_test, model.norm, not args.no_progress
+            args.nproc,
+            model.net,
+            model.config,
+            train_config(args),
+            seen,
+            seen_test,
+            model.norm,
+            not args.no_progress,
+            align,
         )
         if int(os.environ.get("RANK", "0")) != 0:
             return 0  # under torchrun, rank 0 writes the model
