@@ -147,7 +147,7 @@ new-users: setup native  ## zero-shot multi-user model, glove-free calibration, 
 	$(VPY) -m research.new_users --work build/new-users --results bench/results.json
 
 LADDER := build/ladder
-ladder: setup native  ## the generalisation ladder (paper protocol, emulator) and on the shipped FlexGrid data -> build/ladder, bench/results.json (about 35 min)
+ladder: setup native  ## the generalisation ladder (paper protocol, emulator) and on the shipped FlexGrid data -> build/ladder, bench/results.json (about 50 min)
 	$(VENV)/bin/telefmg sim-dataset --out $(LADDER)/data --user train --sessions 20 --minutes 10.6375 --seed 0 --jobs 2 --force
 	for u in 100 101 102 103 104; do $(VENV)/bin/telefmg sim-dataset --out $(LADDER)/data/new --user pop$$u \
 	  --sessions 1 --minutes 5 --seed 500 --jobs 2 --force || exit 1; done

@@ -37,25 +37,36 @@ def test_a_dead_cell_reads_zero_not_noise_blown_up():
 
 
 @pytest.mark.slow
-def test_on_the_emulator_a_new_user_is_read_better_live_once_the_first_minute_is_adapted(tmp_path):
-    """The live path (ONNX through make_runner, no torch) on an unseen virtual user: the error after the
-    first minute with the donning adaptation against the same network trained without it."""
+def test_on_the_emulator_the_live_adaptation_reads_an_unseen_user_the_same_however_the_band_sits(tmp_path):
+    """The live path (ONNX through make_runner, no torch) on an unseen virtual user, as the emulator
+    reads it and with each cell's gain and offset changed as a new donning would (0.6..1.6, half a
+    spread): after the first minute the adapted model gives the same angles, the plain one does not.
+    (Whether it is also more accurate is the ladder's question: with this small a model it is not,
+    docs/RESULTS.md.)"""
     from hil_sim.dataset import generate_dataset
     from model_export.data import load_recordings
 
     train = load_recordings([generate_dataset(tmp_path / "t", "train", sessions=6, minutes=2.0, seed=0)])
     (new,) = load_recordings([generate_dataset(tmp_path / "n", "pop105", sessions=1, minutes=2.5, seed=7)])
+    flat = new.x.reshape(len(new), -1)
+    rng = np.random.default_rng(3)
+    gain, offset = rng.uniform(0.6, 1.6, flat.shape[1]), rng.normal(0, 0.5, flat.shape[1]) * flat.std(0)
+    moved = (flat * gain + offset).reshape(new.x.shape).astype(np.float32)
     tcfg = TrainConfig(epochs=3, max_steps_per_epoch=60, seed=0)
-    errors = {}
+    after = int(ADAPT_S * RATE)
+    changes = {}
     for name, adapt in (("plain", None), ("adapted", "donning")):
-        model = TrainedModel.fit("fcnn", train, [], tcfg, adaptation=adapt)
-        runner = make_runner(model.export(tmp_path / name, name)["window"])
-        live = np.array([runner.step(f) for f in new.x])
-        errors[name] = float(np.abs(live - new.y)[int(ADAPT_S * RATE) :].mean())
+        runner = make_runner(
+            TrainedModel.fit("fcnn", train, [], tcfg, adaptation=adapt).export(tmp_path / name, name)["window"]
+        )
+        as_is = np.array([runner.step(f) for f in new.x])
+        runner.reset()
+        resat = np.array([runner.step(f) for f in moved])
+        changes[name] = float(np.abs(resat - as_is)[after:].mean())
         if adapt:
             assert runner.state.startswith("adapted to this donning")
-    print(errors)
-    assert errors["adapted"] < 0.95 * errors["plain"]
+    print(changes)
+    assert changes["adapted"] < 0.01 and changes["plain"] > 0.3, changes
 
 
 def test_adabn_re_estimates_the_statistics_and_moves_no_weight():

@@ -60,7 +60,7 @@ def start_band(args):
     from .device import open as open_device
     from .inference import check_against_device, make_runner, stale_calibration_note
 
-    runner = make_runner(args.model, args.rate, track_drift=args.track_drift)
+    runner = make_runner(args.model, args.rate, track_drift=getattr(args, "track_drift", False))  # teleop has none
     note = stale_calibration_note(runner.meta)
     if note:
         print(note, file=sys.stderr)
