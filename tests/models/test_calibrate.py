@@ -79,7 +79,7 @@ def test_the_paper_epoch_is_every_window_of_the_new_data_once(monkeypatch):
 
     seen = {}
 
-    def fake_train(model, cfg, tcfg, train, val, norm, progress=False, lr=None):
+    def fake_train(model, cfg, tcfg, train, val, norm, progress=False, lr=None, film=None):
         from model_export.train import steps_per_epoch
 
         seen["steps"] = steps_per_epoch(cfg, tcfg, sum(len(s) for s in train))

@@ -186,7 +186,7 @@ def test_fine_tuning_and_calibration_feed_a_donning_model_its_standardised_frame
     model = TrainedModel.new("fcnn", [s], adaptation="donning")
     seen = {}
 
-    def fake_train(net, cfg, tcfg, train, val, norm, progress=False, lr=None):
+    def fake_train(net, cfg, tcfg, train, val, norm, progress=False, lr=None, film=None):
         seen["x"] = train[0].x
         return {}
 

@@ -89,7 +89,7 @@ def finetune(
         noise_std=0.0,
         freeze_batchnorm=freeze_batchnorm,
     )
-    train_model(m.net, cfg, tcfg, m.seen(sessions), [], m.norm, progress=progress, lr=lr)
+    train_model(m.net, cfg, tcfg, m.seen(sessions), [], m.norm, progress=progress, lr=lr, film=m.film())
     return m
 
 
