@@ -84,8 +84,8 @@ def test_adabn_re_estimates_the_statistics_and_moves_no_weight():
 
 
 def test_an_unknown_adaptation_is_refused_with_the_choices():
-    with pytest.raises(TeleFMGError, match="choose none, donning, adabn"):
-        TrainedModel.new("fcnn", [_donning(4)], adaptation="coral")
+    with pytest.raises(TeleFMGError, match="choose none, donning, adabn, film, coral"):
+        TrainedModel.new("fcnn", [_donning(4)], adaptation="dann")
 
 
 @pytest.fixture(scope="module")
