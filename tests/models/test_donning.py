@@ -46,13 +46,13 @@ def test_on_the_emulator_the_live_adaptation_reads_an_unseen_user_the_same_howev
     from hil_sim.dataset import generate_dataset
     from model_export.data import load_recordings
 
-    train = load_recordings([generate_dataset(tmp_path / "t", "train", sessions=6, minutes=2.0, seed=0)])
-    (new,) = load_recordings([generate_dataset(tmp_path / "n", "pop105", sessions=1, minutes=2.5, seed=7)])
+    train = load_recordings([generate_dataset(tmp_path / "t", "train", sessions=3, minutes=1.5, seed=0)])
+    (new,) = load_recordings([generate_dataset(tmp_path / "n", "pop105", sessions=1, minutes=1.5, seed=7)])
     flat = new.x.reshape(len(new), -1)
     rng = np.random.default_rng(3)
     gain, offset = rng.uniform(0.6, 1.6, flat.shape[1]), rng.normal(0, 0.5, flat.shape[1]) * flat.std(0)
     moved = (flat * gain + offset).reshape(new.x.shape).astype(np.float32)
-    tcfg = TrainConfig(epochs=3, max_steps_per_epoch=60, seed=0)
+    tcfg = TrainConfig(epochs=2, max_steps_per_epoch=30, seed=0)  # how well it reads is not the question
     after = int(ADAPT_S * RATE)
     changes = {}
     for name, adapt in (("plain", None), ("adapted", "donning")):
