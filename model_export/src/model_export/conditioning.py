@@ -99,9 +99,9 @@ class FilmInputs:
         mean, std = first_minute_moments(flat_first)
         summary = donning_summary(flat_first, self.conditioner.rows, self.conditioner.cols, (mean, std))
         gain, offset = self.conditioner(torch.as_tensor(summary, dtype=x.dtype, device=x.device))
-        as_grid = lambda v: torch.as_tensor(v, dtype=x.dtype, device=x.device).reshape(len(x), 1, *x.shape[2:])  # noqa: E731
-        z = (x - as_grid(mean)) / as_grid(std)
-        return z * gain.reshape(as_grid(mean).shape) + offset.reshape(as_grid(mean).shape)
+        shape = (len(x), 1, *x.shape[2:])  # one value per sample and cell, for every frame
+        as_grid = lambda v: torch.as_tensor(v, dtype=x.dtype, device=x.device).reshape(shape)  # noqa: E731
+        return (x - as_grid(mean)) / as_grid(std) * gain.reshape(shape) + offset.reshape(shape)
 
     def batch(self, xb: torch.Tensor, index: np.ndarray, augment) -> torch.Tensor:
         """A training batch (normalised) of sessions `index`: augmented with its first minutes as one
