@@ -55,8 +55,7 @@ class DonningAdapter:
         self.mean = np.zeros(cells, np.float32)
         self.std = np.ones(cells, np.float32)
         self.adapting_just_ended = False  # this step read the minute's last frame
-        joints = len(self.meta.get("joint_names", [])) or 10
-        self._ref_angles = np.zeros((self.needed - self.needed // 2, joints))  # the minute's settled half
+        self._ref_angles: np.ndarray | None = None  # the model's angles over the minute's settled half
 
     @property
     def adapting(self) -> bool:
@@ -114,9 +113,11 @@ class DonningAdapter:
                 self.std = self.tracker.std.astype(np.float32)
             return
         settled = self.frames - 1 - self.needed // 2
-        if 0 <= settled < len(self._ref_angles) and len(angles) == self._ref_angles.shape[1]:
+        if settled == 0:
+            self._ref_angles = np.zeros((self.needed - self.needed // 2, len(angles)))
+        if self._ref_angles is not None and settled >= 0:
             self._ref_angles[settled] = angles
-        if self.adapting_just_ended:
+        if self.adapting_just_ended and self._ref_angles is not None:
             self.tracker = DriftTracker(self.rate_hz, self.mean, self.std, self._ref_angles)
 
     # hooks for a conditioned model (donning_film.FilmAdapter); a plain donning model takes z as it is

@@ -18,6 +18,7 @@ from torch import nn
 from telefmg.donning_film import LOG_GAIN_BOUND, OFFSET_BOUND, donning_summary, first_minute_moments, summary_size
 
 from .data import Normalizer, Session
+from .donning import first_frames
 
 __all__ = ["Conditioner", "FilmInputs", "FIRST_MINUTE_SAMPLES"]
 
@@ -41,6 +42,13 @@ class Conditioner(nn.Module):
         self.out = nn.Linear(HIDDEN, 2 * rows * cols)
         nn.init.zeros_(self.out.weight)
         nn.init.zeros_(self.out.bias)
+
+    @classmethod
+    def restored(cls, rows: int, cols: int, state: dict) -> Conditioner:
+        """A conditioner from a checkpoint's state_dict."""
+        cond = cls(rows, cols)
+        cond.load_state_dict(state)
+        return cond
 
     def fit_summary_scale(self, summaries: np.ndarray) -> None:
         """The training donnings' summaries set the features' scale (spread floored: few donnings)."""
@@ -66,10 +74,6 @@ class Conditioner(nn.Module):
         }
 
 
-def first_minute_frames(s: Session, seconds: float) -> int:
-    return max(2, min(len(s), int(round(seconds * s.rate_hz))))
-
-
 class FilmInputs:
     """The conditioned inputs of a donning (prediction, validation) and of a training batch."""
 
@@ -79,14 +83,14 @@ class FilmInputs:
 
     def fit(self, sessions: list[Session]) -> None:
         """The summary scale from the training donnings' first minutes."""
-        summaries = [self._summary(self.norm.x(s.x[: first_minute_frames(s, self.seconds)])) for s in sessions]
+        summaries = [self._summary(self.norm.x(s.x[: first_frames(len(s), s.rate_hz, self.seconds)])) for s in sessions]
         self.conditioner.fit_summary_scale(np.stack(summaries))
 
     def bind(self, sessions: list[Session], device: torch.device) -> None:
         """Each training session's first-minute subsample, in the order Prepared holds them."""
         self.first = []
         for s in sessions:
-            n = first_minute_frames(s, self.seconds)
+            n = first_frames(len(s), s.rate_hz, self.seconds)
             step = max(1, n // FIRST_MINUTE_SAMPLES)
             self.first.append(torch.from_numpy(self.norm.x(s.x[:n:step])).to(device))
 
@@ -115,5 +119,5 @@ class FilmInputs:
         """Raw (T, rows, cols) frames of one donning -> the network's inputs, read from its first minute."""
         device = self.conditioner.summary_mean.device
         u = torch.from_numpy(self.norm.x(x)).to(device)
-        n = max(2, min(len(x), int(round(self.seconds * rate_hz))))
+        n = first_frames(len(x), rate_hz, self.seconds)
         return self._apply(u[None], u[None, :n])[0].cpu().numpy()

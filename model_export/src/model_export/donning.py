@@ -25,7 +25,7 @@ import numpy as np
 
 from .data import Normalizer, Session, spread_floor
 
-__all__ = ["ADAPT_S", "DonningStats", "donning_stats", "standardise", "standardise_sessions", "adabn"]
+__all__ = ["ADAPT_S", "DonningStats", "first_frames", "donning_stats", "standardise", "standardise_sessions", "adabn"]
 
 ADAPT_S = 60.0  # seconds of a donning's unlabeled frames the adaptation reads
 
@@ -37,9 +37,14 @@ class DonningStats:
     frames: int
 
 
+def first_frames(length: int, rate_hz: float, seconds: float = ADAPT_S) -> int:
+    """How many frames of a donning of `length` frames its first `seconds` are (all of it when shorter)."""
+    return max(2, min(length, int(round(seconds * rate_hz))))
+
+
 def donning_stats(x: np.ndarray, rate_hz: float, seconds: float = ADAPT_S) -> DonningStats:
     """The statistics of a donning's first `seconds` (all of it when shorter) of raw (T, rows, cols) frames."""
-    n = max(2, min(len(x), int(round(seconds * rate_hz))))
+    n = first_frames(len(x), rate_hz, seconds)
     first = np.asarray(x[:n], np.float64).reshape(n, -1)
     return DonningStats(first.mean(0).astype(np.float32), spread_floor(first.std(0)).astype(np.float32), n)
 

@@ -96,18 +96,9 @@ class TrainedModel:
         from .train import train_model
 
         seen, seen_val = self.seen(train), self.seen(val)
-        kind = self.adaptation["kind"] if self.adaptation is not None else None
-        align = ALIGN_WEIGHT if kind == "coral" else 0.0
+        film, align = self.film(), self.align_weight  # conditioning, feature alignment
         result = train_model(
-            self.net,
-            self.config,
-            tcfg,
-            seen,
-            seen_val,
-            self.norm,
-            progress=progress,
-            film=self.film(),
-            align_weight=align,
+            self.net, self.config, tcfg, seen, seen_val, self.norm, progress, film=film, align_weight=align
         )
         self.record_training(train, result["history"])
         return result
@@ -115,15 +106,29 @@ class TrainedModel:
     def seen(self, sessions: list[Session]) -> list[Session]:
         """The sessions as the network is trained on them: each donning standardised by its own first
         minute for a donning model, as they are otherwise (fine-tuning and calibration use this too)."""
-        if self.adaptation is not None and self.adaptation["kind"] == "donning":
-            return standardise_sessions(sessions, self.adaptation["seconds"])
+        if self.adaptation_kind == "donning":
+            return standardise_sessions(sessions, self.adaptation_seconds)
         return sessions
+
+    @property
+    def adaptation_kind(self) -> str | None:
+        return self.adaptation["kind"] if self.adaptation is not None else None
+
+    @property
+    def adaptation_seconds(self) -> float:
+        """How much of each donning's start an adapting model reads."""
+        return float(self.adaptation["seconds"]) if self.adaptation is not None else ADAPT_S
+
+    @property
+    def align_weight(self) -> float:
+        """The feature alignment's weight in training: a coral model's, 0 for any other."""
+        return ALIGN_WEIGHT if self.adaptation_kind == "coral" else 0.0
 
     def film(self) -> FilmInputs | None:
         """How a conditioned model's inputs are made (None for any other model)."""
         if self.conditioner is None or self.adaptation is None:
             return None
-        return FilmInputs(self.conditioner, self.norm, self.adaptation["seconds"])
+        return FilmInputs(self.conditioner, self.norm, self.adaptation_seconds)
 
     def record_training(self, train: list[Session], history: list[dict]) -> None:
         """The provenance of a training on `train` (also for one run elsewhere, e.g. data-parallel)."""
@@ -140,17 +145,14 @@ class TrainedModel:
         for an adapting model, which reads the donning's first minute (unlabeled) before it answers."""
         from .train import predict
 
-        net, norm = self.net, self.norm
-        adaptation = self.adaptation or {}
-        if adaptation.get("kind") in ("donning", "film", "adabn"):
-            kind, rate, seconds = adaptation["kind"], rate_hz or self.rate_hz, adaptation["seconds"]
-            film = self.film()
-            if film is not None:
-                return norm.y_inverse(predict(net, self.config, film.donning(x, rate)))
-            if kind == "donning":
-                x = standardise(x, donning_stats(x, rate, seconds))
-            else:
-                net, norm = adabn(net, self.config, norm, x, rate, seconds)
+        net, norm, rate = self.net, self.norm, rate_hz or self.rate_hz
+        film = self.film()
+        if film is not None:
+            return norm.y_inverse(predict(net, self.config, film.donning(x, rate)))
+        if self.adaptation_kind == "donning":
+            x = standardise(x, donning_stats(x, rate, self.adaptation_seconds))
+        elif self.adaptation_kind == "adabn":
+            net, norm = adabn(net, self.config, norm, x, rate, self.adaptation_seconds)
         return norm.y_inverse(predict(net, self.config, norm.x(x)))
 
     def errors(self, sessions: list[Session]) -> np.ndarray:
@@ -208,10 +210,9 @@ class TrainedModel:
         calibration = meta.pop("calibration", None)
         adaptation = meta.pop("adaptation", None)
         norm = Normalizer.from_dict({k: v.numpy() for k, v in ck["norm"].items()})
-        conditioner = None
-        if "conditioner" in ck:
-            conditioner = Conditioner(cfg.grid_rows, cfg.grid_cols)
-            conditioner.load_state_dict(ck["conditioner"])
+        conditioner = (
+            Conditioner.restored(cfg.grid_rows, cfg.grid_cols, ck["conditioner"]) if "conditioner" in ck else None
+        )
         return cls(net, cfg, norm, meta, calibration, adaptation, conditioner)
 
     def export(self, out_dir: str | Path, name: str = "model", notes: dict | None = None) -> dict[str, Path]:

@@ -100,7 +100,6 @@ def register(sub) -> None:
 def cmd_train(args) -> int:
     import os
 
-    from ..alignment import ALIGN_WEIGHT
     from ..distributed import train_parallel, under_torchrun
     from ..trained import TrainedModel
 
@@ -113,7 +112,6 @@ def cmd_train(args) -> int:
         )
     if args.nproc > 1 or under_torchrun():
         seen, seen_test = model.seen(train), model.seen(test)  # what TrainedModel.train feeds the network
-        align = ALIGN_WEIGHT if adapt == "coral" else 0.0
         result = train_parallel(
             args.nproc,
             model.net,
@@ -123,7 +121,7 @@ def cmd_train(args) -> int:
             seen_test,
             model.norm,
             not args.no_progress,
-            align,
+            model.align_weight,
         )
         if int(os.environ.get("RANK", "0")) != 0:
             return 0  # under torchrun, rank 0 writes the model
