@@ -159,3 +159,22 @@ def test_export_on_device_writes_the_blob_and_refuses_what_the_band_cannot_run(t
     assert "Traceback" not in r.stderr and not (tmp_path / "w.fmgm").exists()
     r = telefmg("export", "--on-device", "--model", str(tmp_path / "none.pt"), "--out", str(tmp_path / "n.fmgm"))
     assert r.returncode == 2 and "no such model file" in r.stderr
+
+
+@pytest.mark.parametrize("adaptation, runs_on_band", [("coral", True), ("donning", False), ("film", False)])
+def test_the_band_takes_a_feature_aligned_model_and_refuses_one_the_host_must_adapt(tmp_path, adaptation, runs_on_band):
+    from model_export.data import Session
+    from model_export.trained import TrainedModel
+
+    rng = np.random.default_rng(2)
+    sessions = [
+        Session(f"d{k}", "u", rng.normal(300, 80, (3000, 4, 7)).astype(np.float32), rng.normal(30, 20, (3000, 10)))
+        for k in range(2)
+    ]
+    step = TrainedModel.new("tcn", sessions, seed=0, adaptation=adaptation).export(tmp_path, "m")["step"]
+    if runs_on_band:
+        frames = sessions[0].x[:200]
+        assert np.abs(NativeModel(blob_from_step_onnx(step, "float32")).run(frames) - onnx_steps(step, frames)).max() <= MAX_DEG
+    else:
+        with pytest.raises(BlobError, match="adapts to each donning on the host"):
+            blob_from_step_onnx(step)

@@ -26,8 +26,11 @@ def main(argv=None) -> int:
     ap.add_argument("--epochs", type=int, default=15)
     ap.add_argument("--augment", default="none", help="augment.py: 'none' (default; see above), 'physics' or key=value")
     ap.add_argument("--label-lead-ms", type=float, default=0.0, help="label lead (train.lead_labels); default 0")
-    ap.add_argument("--onnx-out", required=True, help="folder for tcn_demo.{window,step}.onnx, .fmgm and .json")
-    ap.add_argument("--model-out", required=True, help="tcn_demo.pt to write")
+    ap.add_argument("--arch", default="tcn", help="the network (default tcn)")
+    ap.add_argument("--adapt", default="none", help="how it adapts to a new donning (telefmg train --adapt); default none")
+    ap.add_argument("--name", default="tcn_demo", help="the files' stem (default tcn_demo)")
+    ap.add_argument("--onnx-out", required=True, help="folder for NAME.{window,step}.onnx, .fmgm and .json")
+    ap.add_argument("--model-out", required=True, help="NAME.pt to write")
     args = ap.parse_args(argv)
     t0 = time.time()
     sessions = load_recordings(args.data)
@@ -35,7 +38,7 @@ def main(argv=None) -> int:
     train = [s for i, s in enumerate(sessions) if i != args.val_session - 1]
     augment = parse_augment(args.augment).as_dict()
     tcfg = TrainConfig(epochs=args.epochs, seed=0, augment=augment, label_lead_s=args.label_lead_ms / 1e3)
-    model = TrainedModel.new("tcn", train, seed=0)
+    model = TrainedModel.new(args.arch, train, seed=0, adaptation=args.adapt)
     res = model.train(tcfg, train, val, progress=True)
     val_err = float(model.errors(val).mean())
     out = Path(args.onnx_out)
@@ -43,11 +46,12 @@ def main(argv=None) -> int:
     model.save(args.model_out)
     paths = model.export(
         out,
-        "tcn_demo",
+        args.name,
         {
             "trained_on": "hil_sim train user, protocol + tasks scenarios",
             "augment": args.augment,
             "label_lead_ms": f"{args.label_lead_ms:g}",
+            "adapt": args.adapt,
         },
     )
     report = {
@@ -55,6 +59,8 @@ def main(argv=None) -> int:
         "epochs": len(res["history"]),
         "augment": augment,
         "label_lead_ms": args.label_lead_ms,
+        "arch": args.arch,
+        "adapt": args.adapt,
         "train_sessions": len(train),
         "train_frames": sum(len(s) for s in train),
         "seconds": time.time() - t0,
@@ -63,8 +69,9 @@ def main(argv=None) -> int:
     }
     from .device_blob import blob_from_step_onnx
 
-    (out / "tcn_demo.fmgm").write_bytes(blob_from_step_onnx(paths["step"]))  # the band's own (int8)
-    (out / "tcn_demo.json").write_text(json.dumps(report, indent=1) + "\n")
+    if "step" in paths:  # the band's own (int8): streaming models only
+        (out / f"{args.name}.fmgm").write_bytes(blob_from_step_onnx(paths["step"]))
+    (out / f"{args.name}.json").write_text(json.dumps(report, indent=1) + "\n")
     print(json.dumps(report))
     return 0
 

@@ -94,7 +94,7 @@ def blob_from_step_onnx(path: str | Path, weights: str = DEFAULT_WEIGHTS) -> byt
     meta = {p.key: p.value for p in m.metadata_props}
     if meta.get("telefmg_model") != "step":
         raise BlobError("not a TeleFMG streaming step model (NAME.step.onnx from telefmg export, or the .pt)")
-    if "adaptation" in meta:
+    if "adaptation" in meta and json.loads(meta["adaptation"]).get("kind") != "coral":  # coral runs as a plain model
         raise BlobError(
             "the model adapts to each donning on the host; the band does not yet: train one with --adapt none"
         )
