@@ -134,3 +134,17 @@ def test_a_model_trained_with_aligned_features_runs_as_a_plain_model(tmp_path):
     runner = make_runner(model.export(tmp_path, "m")["step"])
     assert type(runner).__name__ == "StepRunner"
     assert len(blob_from_model(model, "float32")) > 0  # the band can run it too
+
+
+@pytest.mark.parametrize("adaptation", ["film", "coral"])
+def test_both_train_and_predict_on_9_hz_donnings_of_unequal_length_one_shorter_than_a_minute(adaptation):
+    import dataclasses
+
+    # FlexGrid's sessions: ~9 Hz, a few hundred frames each, one under a minute (its whole length is its minute)
+    train = [dataclasses.replace(donning(k, frames=n, dead=5 if k == 1 else None), rate_hz=9.0) for k, n in
+             enumerate((300, 700, 1000, 560))]  # fmt: skip
+    model = TrainedModel.fit("fcnn", train, [], TrainConfig(epochs=1, max_steps_per_epoch=4, augment=PHYSICS.as_dict()),
+                             adaptation=adaptation)  # fmt: skip
+    test = dataclasses.replace(donning(50, frames=400), rate_hz=9.0)
+    pred = model.predict(test.x, test.rate_hz)
+    assert pred.shape == (400, 10) and np.isfinite(pred).all()

@@ -22,7 +22,7 @@ from .donning import first_frames
 
 __all__ = ["Conditioner", "FilmInputs", "FIRST_MINUTE_SAMPLES"]
 
-FIRST_MINUTE_SAMPLES = 240  # frames of the first minute a training sample's summary reads (every k-th)
+FIRST_MINUTE_SAMPLES = 240  # frames of the first minute a training sample's summary reads, evenly spaced
 HIDDEN = 64
 
 
@@ -89,10 +89,10 @@ class FilmInputs:
     def bind(self, sessions: list[Session], device: torch.device) -> None:
         """Each training session's first-minute subsample, in the order Prepared holds them."""
         self.first = []
-        for s in sessions:
+        for s in sessions:  # the same count from each, however long its minute is (rate, length)
             n = first_frames(len(s), s.rate_hz, self.seconds)
-            step = max(1, n // FIRST_MINUTE_SAMPLES)
-            self.first.append(torch.from_numpy(self.norm.x(s.x[:n:step])).to(device))
+            pick = np.linspace(0, n - 1, FIRST_MINUTE_SAMPLES).round().astype(int)
+            self.first.append(torch.from_numpy(self.norm.x(s.x[pick])).to(device))
 
     def _summary(self, u: np.ndarray) -> np.ndarray:
         return donning_summary(u.reshape(*u.shape[:-2], -1), self.conditioner.rows, self.conditioner.cols)
