@@ -159,3 +159,5 @@ def test_the_random_frame_row_holds_out_a_share_of_every_session():
         assert len(a) + len(b) == 1000 and 250 < len(b) < 350
     rows = [{"input_norm": "first_minute", "leave_one_out": 0.07}, {"input_norm": "baseline", "leave_one_out": 0.2}]
     assert flexgrid_loso_r2({"input_normalisation": rows}) == 0.07
+    loso = [{"model": "fcnn+coral", "r2": 0.09}, {"model": "rf", "r2": 0.3}]  # a plain model is not adapted
+    assert flexgrid_loso_r2({"input_normalisation": rows, "splits": {"leave one session out": loso}}) == 0.09

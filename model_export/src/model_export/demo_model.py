@@ -69,7 +69,7 @@ def main(argv=None) -> int:
     }
     from .device_blob import blob_from_step_onnx
 
-    if "step" in paths:  # the band's own (int8): streaming models only
+    if "step" in paths and model.adaptation_kind in (None, "coral"):  # the band's own (int8): what it can run
         (out / f"{args.name}.fmgm").write_bytes(blob_from_step_onnx(paths["step"]))
     (out / f"{args.name}.json").write_text(json.dumps(report, indent=1) + "\n")
     print(json.dumps(report))

@@ -15,9 +15,9 @@ from pathlib import Path
 import numpy as np
 
 from .classical import CLASSICAL, fit_predict
-from .data import Normalizer, Session, cut_session
+from .data import Session, cut_session
 from .external import INPUT_NORMS, Skipped, load_flexgrid_dir
-from .registry import build_model, default_config
+from .registry import build_model
 from .trained import TrainedModel
 from .tuned import fit_predict_tuned
 
@@ -25,6 +25,9 @@ __all__ = ["run_external_check", "r2_score", "flexgrid_loso_r2"]
 
 NEURAL = ("tcn", "fcnn", "cnn", "fcnn_tuned")
 PER_FOLD_NEURAL = ("tcn", "fcnn", "fcnn_tuned")  # the per-session and leave-one-out splits train many models
+# trained across donnings to read a new one (conditioning.py, alignment.py): on the splits with several
+# training sessions, not within one session
+ADAPTED = ("fcnn+film", "fcnn+coral", "tcn+coral")
 
 
 def r2_score(y: np.ndarray, p: np.ndarray) -> float:
@@ -34,15 +37,15 @@ def r2_score(y: np.ndarray, p: np.ndarray) -> float:
 
 
 def _neural(kind: str, train: list[Session], test: list[Session], tcfg, progress: bool) -> list[np.ndarray]:
-    norm = Normalizer.fit(train)
-    rows, cols = train[0].x.shape[1:]
-    cfg = default_config(kind, rows, cols, train[0].y.shape[1])
-    if kind == "tcn":
-        cfg.kernel, cfg.dilations = 4, (1, 2, 4)  # ~9 Hz data: 22 frames = 2.4 s of history
-        cfg.window = cfg.receptive_field
-    m = TrainedModel(build_model(cfg, tcfg.seed), cfg, norm)
+    """A network (ARCH or ARCH+ADAPTATION) trained on `train`; each test session read as one donning."""
+    arch, _, adaptation = kind.partition("+")
+    m = TrainedModel.new(arch, train, tcfg.seed, adaptation=adaptation or None)
+    if arch == "tcn":
+        m.config.kernel, m.config.dilations = 4, (1, 2, 4)  # ~9 Hz data: 22 frames = 2.4 s of history
+        m.config.window = m.config.receptive_field
+        m.net = build_model(m.config, tcfg.seed)
     m.train(type(tcfg)(**{**tcfg.as_dict(), "chunk": 96, "batch_chunks": 8, "batch_windows": 128}), train, [], progress)
-    return [m.predict(s.x) for s in test]
+    return [m.predict(s.x, s.rate_hz) for s in test]
 
 
 def _predict(kind: str, train, test, tcfg, progress) -> list[np.ndarray]:
@@ -140,17 +143,18 @@ def _random_frames(sessions: list[Session], seed: int, share: float = 0.3) -> tu
 
 
 def flexgrid_loso_r2(result: dict) -> float:
-    """The best leave-one-session-out R^2 (median over folds) among the donning-adapted models
-    (inputs standardised by each session's first minute, donning.py)."""
-    return max(r["leave_one_out"] for r in result["input_normalisation"] if r["input_norm"] == "first_minute")
+    """The best leave-one-session-out R^2 (median over folds) among the donning-adapted models: inputs
+    standardised by each session's first minute (donning.py), conditioned on it, or features aligned."""
+    first_minute = [r["leave_one_out"] for r in result["input_normalisation"] if r["input_norm"] == "first_minute"]
+    trained_in = [r["r2"] for r in result.get("splits", {}).get("leave one session out", []) if r["model"] in ADAPTED]
+    return max(first_minute + trained_in)
 
 
 def run_external_check(directory: str, out: str, tcfg, progress: bool = False) -> str:
     skipped: list[Skipped] = []
     sessions = load_flexgrid_dir(directory, skipped)
     cuts = [cut_session(s, 0.7) for s in sessions]
-    kinds = (*CLASSICAL, *NEURAL)
-    fold_kinds = (*CLASSICAL, *PER_FOLD_NEURAL)
+    kinds, fold_kinds = (*CLASSICAL, *NEURAL, *ADAPTED), (*CLASSICAL, *PER_FOLD_NEURAL)
     result: dict = {
         "sessions": len(sessions),
         "skipped": [{"session": s.name, "reason": s.reason} for s in skipped],
@@ -165,7 +169,10 @@ def run_external_check(directory: str, out: str, tcfg, progress: bool = False) -
             "within session, per session": _folds(fold_kinds, [([a], b) for a, b in cuts], tcfg, progress),
             "across sessions (last 3)": _pooled(kinds, sessions[:-3], sessions[-3:], tcfg, progress),
             "leave one session out": _folds(
-                fold_kinds, [(sessions[:i] + sessions[i + 1 :], s) for i, s in enumerate(sessions)], tcfg, progress
+                (*fold_kinds, *ADAPTED),
+                [(sessions[:i] + sessions[i + 1 :], s) for i, s in enumerate(sessions)],
+                tcfg,
+                progress,
             ),
         },
     }
@@ -191,7 +198,7 @@ def run_external_check(directory: str, out: str, tcfg, progress: bool = False) -
     for r in result["input_normalisation"]:
         lines.append(f"| {r['input_norm']} | {r['model']} | {r['within_pooled']:.3f} | {r['leave_one_out']:.3f} |")
     loso = result["flexgrid_loso_r2"]
-    lines += ["", f"flexgrid_loso_r2 (the best first-minute-adapted model, leave one session out): {loso:.3f}"]
+    lines += ["", f"flexgrid_loso_r2 (the best donning-adapted model, leave one session out): {loso:.3f}"]
     best = max(result["label_alignment"], key=lambda r: r["rf_r2"])
     lines += [
         "",
