@@ -133,12 +133,15 @@ demo-banner:
 	@echo "make demo: the emulated band drives the Allegro hand through 5 gestures and 5 grasps; about 2 minutes, plus about 3 to install on a fresh machine"
 
 MODEL_DATA := $(BUILD)/model-data
-model: setup native  ## regenerate the shipped demo model (ONNX in host/src/telefmg/assets, checkpoint in model_export) from emulator data
+model: setup native  ## regenerate the shipped demo models (ONNX in host/src/telefmg/assets, the plain TCN's checkpoint in model_export) from emulator data
 	rm -rf $(MODEL_DATA)
 	$(VENV)/bin/telefmg sim-dataset --out $(MODEL_DATA)/protocol --user train --sessions 15 --minutes 10.6375 --seed 100 --jobs 2
 	$(VENV)/bin/telefmg sim-dataset --out $(MODEL_DATA)/tasks --user train --sessions 3 --minutes 5 --scenario tasks --seed 200 --jobs 2
 	cd $(MODEL_DATA) && $(abspath $(VPY)) -m model_export.demo_model --data protocol/train.h5 tasks/train.h5 \
 	  --val-session 15 --onnx-out $(abspath host/src/telefmg/assets) --model-out $(abspath model_export/src/model_export/assets/tcn_demo.pt)
+	cd $(MODEL_DATA) && $(abspath $(VPY)) -m model_export.demo_model --data protocol/train.h5 tasks/train.h5 \
+	  --val-session 15 --adapt donning --name tcn_donning --onnx-out $(abspath host/src/telefmg/assets) \
+	  --model-out $(abspath $(MODEL_DATA))/tcn_donning.pt
 
 calibrate-sim: setup native  ## fit the emulator's one severity to the paper's FC-NN error (13.3 deg); writes hil_sim/src/hil_sim/calibration.json
 	$(VPY) -m research.sim_calibration --out hil_sim/src/hil_sim/calibration.json

@@ -174,7 +174,10 @@ def test_the_band_takes_a_feature_aligned_model_and_refuses_one_the_host_must_ad
     step = TrainedModel.new("tcn", sessions, seed=0, adaptation=adaptation).export(tmp_path, "m")["step"]
     if runs_on_band:
         frames = sessions[0].x[:200]
-        assert np.abs(NativeModel(blob_from_step_onnx(step, "float32")).run(frames) - onnx_steps(step, frames)).max() <= MAX_DEG
+        assert (
+            np.abs(NativeModel(blob_from_step_onnx(step, "float32")).run(frames) - onnx_steps(step, frames)).max()
+            <= MAX_DEG
+        )
     else:
         with pytest.raises(BlobError, match="adapts to each donning on the host"):
             blob_from_step_onnx(step)

@@ -24,7 +24,9 @@ def register(sub) -> None:
     )
     p.add_argument("--port", required=True, help="the band: a device path, any pyserial URL, or sim://")
     p.add_argument("--glove", default=None, help="the glove's port, to show its angles beside the model's")
-    p.add_argument("--model", default=None, help="ONNX model (default: the shipped TCN)")
+    p.add_argument(
+        "--model", default=None, help="ONNX model, or a shipped one by name: tcn_demo (the default), tcn_donning"
+    )
     p.add_argument("--no-model", action="store_true", help="run no model: the band, the link and the glove only")
     p.add_argument(
         "--on-device",
@@ -106,7 +108,13 @@ def cmd_view(args) -> int:
     from aiohttp import web
 
     from telefmg import open as open_device
-    from telefmg.inference import check_against_device, default_model_path, make_runner, stale_calibration_note
+    from telefmg.inference import (
+        check_against_device,
+        default_model_path,
+        make_runner,
+        model_file,
+        stale_calibration_note,
+    )
 
     from .hand_view import HandView
     from .monitor import Monitor
@@ -125,7 +133,7 @@ def cmd_view(args) -> int:
         args.no_model = True
     if args.on_device and args.model:
         raise TeleFMGError(ErrorCode.BAD_ARGUMENT, "--on-device shows the band's own model: leave out --model")
-    model_path = None if args.no_model or args.on_device else str(args.model or default_model_path())
+    model_path = None if args.no_model or args.on_device else str(model_file(args.model or default_model_path()))
     runner = None if model_path is None else make_runner(model_path)
     hand_view = HandView(args.hand, simulate=args.sim_hand)
     band = open_device(args.port)  # batched reads: the page redraws at 30 Hz, whatever the stream rate

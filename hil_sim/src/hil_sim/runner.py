@@ -133,13 +133,17 @@ class Simulator:
             self._stop.wait(0.0005)
 
     def run_fast(self, duration_s: float, step_s: float = 0.05) -> None:
-        """As fast as possible, never dropping: virtual time waits while a link is backed up."""
+        """As fast as possible, never dropping: virtual time waits while a link is backed up. Until a
+        device streams it passes in real time: a band waits on its host, and the virtual arm would
+        otherwise be minutes into its scenario (moving) when the host asks for a relaxed baseline."""
         t = self.t_s
         while not self._stop.is_set() and t < duration_s:
             if self.step(t) > 0:
                 for d in self.devices.values():
                     d.endpoint.wait(0.01)
                 continue
+            if not any(d.dev.streaming for d in self.devices.values()):
+                self._stop.wait(step_s)
             t = min(t + step_s, duration_s)
 
     def start(self) -> Simulator:

@@ -17,7 +17,10 @@ def add_model_args(p) -> None:
 
     p.add_argument("--port", required=True, help="serial device, any pyserial URL, or sim:// for the emulator")
     p.add_argument(
-        "--model", default=str(default_model_path()), help="ONNX step or window model (default: shipped demo)"
+        "--model",
+        default=str(default_model_path()),
+        help="ONNX step or window model, or a shipped one by name: tcn_demo (the default), tcn_donning (adapts to "
+        "each donning from its first minute)",
     )
     p.add_argument("--rate", type=RATE_HZ, default=None, help="Hz (default: the model's rate)")
     p.add_argument(

@@ -18,6 +18,8 @@ __all__ = [
     "WindowRunner",
     "make_runner",
     "default_model_path",
+    "model_file",
+    "shipped_models",
     "stale_calibration_note",
 ]
 
@@ -26,8 +28,29 @@ __all__ = [
 CALIBRATION_FRESH_MIN = 15.0
 
 
+ASSETS = Path(__file__).parent / "assets"
+
+
 def default_model_path() -> Path:
-    return Path(__file__).parent / "assets" / "tcn_demo.step.onnx"
+    return ASSETS / "tcn_demo.step.onnx"
+
+
+def shipped_models() -> list[str]:
+    """The names of the streaming models that come with the driver (`--model NAME`)."""
+    return sorted(p.name.removesuffix(".step.onnx") for p in ASSETS.glob("*.step.onnx"))
+
+
+def model_file(path: str | Path) -> Path:
+    """A model's file: the path as given, or a shipped model's name (tcn_demo, tcn_donning)."""
+    if Path(path).exists():
+        return Path(path)
+    if str(path) in shipped_models():
+        return ASSETS / f"{path}.step.onnx"
+    raise TeleFMGError(
+        ErrorCode.BAD_FILE,
+        f"no such model {path}; give an ONNX file from `telefmg export` or a shipped model: "
+        + ", ".join(shipped_models()),
+    )
 
 
 def _session(path: str | Path, threads: int = 1):
@@ -46,9 +69,9 @@ def _session(path: str | Path, threads: int = 1):
 
 
 def load_model(path: str | Path):
-    """(session, metadata dict). Refuses ONNX files without TeleFMG metadata."""
-    if not Path(path).exists():
-        raise TeleFMGError(ErrorCode.BAD_FILE, f"no such model {path}; `make model` builds the demo model")
+    """(session, metadata dict) of a file or a shipped model's name. Refuses ONNX files without
+    TeleFMG metadata."""
+    path = model_file(path)
     sess = _session(path)
     raw = sess.get_modelmeta().custom_metadata_map
     if "telefmg_model" not in raw:

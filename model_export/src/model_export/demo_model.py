@@ -4,7 +4,10 @@ the train user's protocol sessions plus gestures and grasps) -> TCN -> ONNX wind
 Trained without augmentation and without label lead: with the band's physics as augmentation and
 one frame of lead the protocol error fell (validation 11.2 deg from 12.2) but Table III's new users held
 fewer tasks before fine-tuning (docs/RESULTS.md, "Augmentation and the tasks"), so the shipped model
-is the one the tasks prefer; `--augment physics --label-lead-ms 25` makes the other."""
+is the one the tasks prefer; `--augment physics --label-lead-ms 25` makes the other.
+`--adapt donning --name tcn_donning` makes the shipped donning-adapted TCN: the same data and
+training, each donning standardised by its first minute (better on new users' protocol, worse on the
+tasks: docs/RESULTS.md, "The shipped models on new users and on the tasks")."""
 
 from __future__ import annotations
 
@@ -27,7 +30,9 @@ def main(argv=None) -> int:
     ap.add_argument("--augment", default="none", help="augment.py: 'none' (default; see above), 'physics' or key=value")
     ap.add_argument("--label-lead-ms", type=float, default=0.0, help="label lead (train.lead_labels); default 0")
     ap.add_argument("--arch", default="tcn", help="the network (default tcn)")
-    ap.add_argument("--adapt", default="none", help="how it adapts to a new donning (telefmg train --adapt); default none")
+    ap.add_argument(
+        "--adapt", default="none", help="how it adapts to a new donning (telefmg train --adapt); default none"
+    )
     ap.add_argument("--name", default="tcn_demo", help="the files' stem (default tcn_demo)")
     ap.add_argument("--onnx-out", required=True, help="folder for NAME.{window,step}.onnx, .fmgm and .json")
     ap.add_argument("--model-out", required=True, help="NAME.pt to write")
