@@ -140,8 +140,8 @@ model: setup native  ## regenerate the shipped demo models (ONNX in host/src/tel
 	cd $(MODEL_DATA) && $(abspath $(VPY)) -m model_export.demo_model --data protocol/train.h5 tasks/train.h5 \
 	  --val-session 15 --onnx-out $(abspath host/src/telefmg/assets) --model-out $(abspath model_export/src/model_export/assets/tcn_demo.pt)
 	cd $(MODEL_DATA) && $(abspath $(VPY)) -m model_export.demo_model --data protocol/train.h5 tasks/train.h5 \
-	  --val-session 15 --adapt donning --name tcn_donning --onnx-out $(abspath host/src/telefmg/assets) \
-	  --model-out $(abspath $(MODEL_DATA))/tcn_donning.pt
+	  --val-session 15 --adapt film --name tcn_film --onnx-out $(abspath host/src/telefmg/assets) \
+	  --model-out $(abspath $(MODEL_DATA))/tcn_film.pt
 
 calibrate-sim: setup native  ## fit the emulator's one severity to the paper's FC-NN error (13.3 deg); writes hil_sim/src/hil_sim/calibration.json
 	$(VPY) -m research.sim_calibration --out hil_sim/src/hil_sim/calibration.json

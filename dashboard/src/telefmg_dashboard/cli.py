@@ -25,7 +25,7 @@ def register(sub) -> None:
     p.add_argument("--port", required=True, help="the band: a device path, any pyserial URL, or sim://")
     p.add_argument("--glove", default=None, help="the glove's port, to show its angles beside the model's")
     p.add_argument(
-        "--model", default=None, help="ONNX model, or a shipped one by name: tcn_demo (the default), tcn_donning"
+        "--model", default=None, help="ONNX model, or a shipped one by name: tcn_demo (the default), tcn_film"
     )
     p.add_argument("--no-model", action="store_true", help="run no model: the band, the link and the glove only")
     p.add_argument(

@@ -19,8 +19,8 @@ def add_model_args(p) -> None:
     p.add_argument(
         "--model",
         default=str(default_model_path()),
-        help="ONNX step or window model, or a shipped one by name: tcn_demo (the default), tcn_donning (adapts to "
-        "each donning from its first minute)",
+        help="ONNX step or window model, or a shipped one by name: tcn_demo (the default), tcn_film (adapts to each "
+        "donning from its first minute)",
     )
     p.add_argument("--rate", type=RATE_HZ, default=None, help="Hz (default: the model's rate)")
     p.add_argument(

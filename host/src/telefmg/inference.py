@@ -41,7 +41,7 @@ def shipped_models() -> list[str]:
 
 
 def model_file(path: str | Path) -> Path:
-    """A model's file: the path as given, or a shipped model's name (tcn_demo, tcn_donning)."""
+    """A model's file: the path as given, or a shipped model's name (tcn_demo, tcn_film)."""
     if Path(path).exists():
         return Path(path)
     if str(path) in shipped_models():

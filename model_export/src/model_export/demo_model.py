@@ -5,9 +5,9 @@ Trained without augmentation and without label lead: with the band's physics as 
 one frame of lead the protocol error fell (validation 11.2 deg from 12.2) but Table III's new users held
 fewer tasks before fine-tuning (docs/RESULTS.md, "Augmentation and the tasks"), so the shipped model
 is the one the tasks prefer; `--augment physics --label-lead-ms 25` makes the other.
-`--adapt donning --name tcn_donning` makes the shipped donning-adapted TCN: the same data and
-training, each donning standardised by its first minute (better on new users' protocol, worse on the
-tasks: docs/RESULTS.md, "The shipped models on new users and on the tasks")."""
+`--adapt film --name tcn_film` makes the shipped donning-adapted TCN: the same data and training,
+conditioned on each donning's first minute (lower errors on new donnings and new users, fewer tasks
+held: docs/RESULTS.md, "The shipped models on new donnings, new users and the tasks")."""
 
 from __future__ import annotations
 
