@@ -41,3 +41,11 @@ def test_infer_on_an_unseen_user_shows_the_adaptation_and_reads_it_better_after_
         errors[name] = float(np.abs(np.array([runner.step(f) for f in s.x]) - s.y)[after:].mean())
     print(errors)
     assert errors["tcn_film"] < 0.93 * errors["tcn_demo"], errors
+
+
+def test_teleop_says_the_adaptation_state_as_infer_does():
+    cmd = ["teleop", "--port", "sim://?user=pop105&realtime=0", "--model", "tcn_film", "--hand", "allegro"]
+    cmd += ["--sink", "udp://127.0.0.1:9", "--duration", "4"]
+    r = subprocess.run([sys.executable, "-m", "telefmg.cli", *cmd], capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0, r.stderr
+    assert "adapting: 0 s of 60" in r.stderr and "adapting: 10 s of 60" in r.stderr  # 400 frames in 4 s

@@ -9,7 +9,7 @@ from .cliargs import BASELINE_FRAMES, COUNT, RATE_HZ, SECONDS, SPREAD
 from .errors import ErrorCode, TeleFMGError
 from .info import RELAXED_FRAMES, RELAXED_MAX_SPREAD
 
-__all__ = ["register", "add_model_args", "start_band"]
+__all__ = ["register", "add_model_args", "start_band", "adaptation_reporter"]
 
 
 def add_model_args(p) -> None:
@@ -113,6 +113,24 @@ def cmd_infer_on_device(args) -> int:
     return 0
 
 
+def adaptation_reporter(runner):
+    """A per-frame callback that says a donning-adapting model's state on stderr ("adapting: 42 s of
+    60") every 10 s while it reads the first minute and once when it is done; a no-op for any other."""
+    from .donning_adapt import DonningAdapter
+
+    if not isinstance(runner, DonningAdapter):
+        return lambda *_: None
+    said = {"state": ""}
+
+    def say(*_) -> None:
+        state, every = runner.state, int(10 * runner.rate_hz)
+        if state != said["state"] and (not runner.adapting or runner.frames % every == 1):
+            print(state, file=sys.stderr, flush=True)
+            said["state"] = state
+
+    return say
+
+
 def cmd_infer(args) -> int:
     from .joints import JOINT_NAMES
     from .live_inference import StreamingInference
@@ -129,15 +147,7 @@ def cmd_infer(args) -> int:
     from .donning_adapt import DonningAdapter
 
     adapter = runner if isinstance(runner, DonningAdapter) else None  # a model that adapts to each donning
-    said = {"state": ""}
-
-    def say_state() -> None:  # on stderr, every 10 s while adapting and once when done
-        if adapter is None:
-            return
-        state, every = adapter.state, int(10 * adapter.rate_hz)
-        if state != said["state"] and (not adapter.adapting or adapter.frames % every == 1):
-            print(state, file=sys.stderr, flush=True)
-            said["state"] = state
+    say_state = adaptation_reporter(runner)
 
     def show(part, i, angles):
         warming = runner.warming_up  # history not yet full: flagged, not a pose

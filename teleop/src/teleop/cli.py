@@ -6,7 +6,7 @@ import json
 import sys
 from pathlib import Path
 
-from telefmg.cli_infer import add_model_args, start_band
+from telefmg.cli_infer import adaptation_reporter, add_model_args, start_band
 from telefmg.cliargs import SEED, OldSpelling, number, whole
 from telefmg.errors import ErrorCode, TeleFMGError
 
@@ -152,7 +152,7 @@ def cmd_teleop(args) -> int:
         if args.on_device:
             pipe.run_on_device(args)
         else:
-            pipe.run(args.duration)
+            pipe.run(args.duration, on_frame=adaptation_reporter(runner))  # "adapting: 42 s of 60" on stderr
     except KeyboardInterrupt:
         pass
     finally:

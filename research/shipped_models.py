@@ -1,0 +1,101 @@
+"""The demo models `make model` trains, plain and with each donning adaptation (the same data and
+recipe: 14 protocol and 3 task sessions of the train user, one validation session, 15 epochs of full
+passes, no augmentation), side by side: the validation donning (in each model's JSON report), new
+donnings of the train user (the last 30 % of `make ladder`'s 5 test donnings, never trained on), the
+oracle for them (the plain recipe also trained on their labelled first 70 %), and unseen users live
+(ONNX through the driver's runner, frame by frame, scored after the first minute); the shipped_*
+figures into bench/results.json for the adaptation the validation donning chooses. Table III for each
+model: `telefmg table3 --model DIR/NAME.pt`.
+Usage: .venv/bin/python -m research.shipped_models [WORK]   (build; reads WORK/model-data, WORK/ladder/data
+and WORK/demo-variants/tcn_{donning,coral,film}.pt from `python -m model_export.demo_model --adapt ...`)"""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from model_export.config import TrainConfig
+from model_export.data import Session, cut_session, load_recordings
+from model_export.registry import shipped_checkpoint
+from model_export.trained import TrainedModel
+
+from .sim_command import sim_dataset
+
+UNSEEN = [f"pop{u}" for u in range(105, 110)]  # 5-minute donnings, seed 700
+ADAPTED = ("donning", "coral", "film")
+
+
+def last_30(predictions: np.ndarray, s: Session) -> float:
+    k = int(0.7 * len(s))
+    return float(np.abs(predictions[k:] - s.y[k:]).mean())
+
+
+def live_after_first_minute(onnx: Path, s: Session) -> float:
+    from telefmg.inference import make_runner
+
+    runner = make_runner(onnx, s.rate_hz)
+    pred = np.array([runner.step(f) for f in s.x])
+    return float(np.abs(pred - s.y)[int(60 * s.rate_hz) :].mean())
+
+
+def oracle(work: Path, test: list[Session]) -> list[float]:
+    data = load_recordings([work / "model-data/protocol/train.h5", work / "model-data/tasks/train.h5"])
+    val, train = [data[14]], [s for i, s in enumerate(data) if i != 14]  # demo_model --val-session 15
+    seen = train + [cut_session(s, 0.7)[0] for s in test]
+    model = TrainedModel.new("tcn", seen, seed=0)
+    model.train(TrainConfig(epochs=15, seed=0), seen, val)
+    return [last_30(model.predict(s.x, s.rate_hz), s) for s in test]
+
+
+def main(work: Path) -> dict:
+    test = load_recordings([work / "ladder/data/train.h5"])[-5:]
+    unseen = []
+    for user in UNSEEN:
+        folder = work / "shipped-models" / user
+        if not (folder / f"{user}.h5").exists():
+            sim_dataset("--out", str(folder), "--user", user, "--sessions", "1", "--minutes", "5", "--seed", "700")
+        unseen += load_recordings([folder / f"{user}.h5"])
+    variants = work / "demo-variants"
+    out: dict = {}
+    validation = {a: json.loads((variants / f"tcn_{a}.json").read_text())["validation_error_deg"] for a in ADAPTED}
+    out["chosen"] = min(validation, key=validation.get)
+    for name in ("plain", *ADAPTED):
+        pt = shipped_checkpoint() if name == "plain" else variants / f"tcn_{name}.pt"
+        model = TrainedModel.load(pt)
+        onnx = model.export(work / "shipped-models" / "onnx", f"tcn_{name}")["step"]
+        out[name] = {
+            "new_donnings_deg": [last_30(model.predict(s.x, s.rate_hz), s) for s in test],
+            "unseen_users_live_deg": [live_after_first_minute(onnx, s) for s in unseen],
+        }
+        print(name, {k: round(float(np.mean(v)), 2) for k, v in out[name].items()}, flush=True)
+    out["oracle"] = {"new_donnings_deg": oracle(work, test)}
+    print("oracle", round(float(np.mean(out["oracle"]["new_donnings_deg"])), 2), flush=True)
+    (work / "shipped-models" / "shipped_models.json").write_text(json.dumps(out, indent=1))
+    return out
+
+
+def figures(out: dict) -> dict:
+    """The donning targets at the shipped models' training, the adaptation the validation donning
+    chooses (the lowest validation error in the models' reports) against the plain model."""
+    mean = {k: float(np.mean(v["new_donnings_deg"])) for k, v in out.items() if k != "chosen"}
+    chosen = out["chosen"]
+    plain, best, ceiling = mean["plain"], mean[chosen], mean["oracle"]
+    live = {k: float(np.mean(out[k]["unseen_users_live_deg"])) for k in ("plain", chosen)}
+    return {
+        "shipped_donning_oracle_gap_percent": round(100 * (plain - ceiling) / plain, 1),
+        "shipped_donning_gap_closed_percent": round(100 * (plain - best) / (plain - ceiling), 1),
+        "shipped_donning_adapt_cut_percent": round(100 * (plain - best) / plain, 1),
+        "shipped_unseen_users_live_cut_percent": round(100 * (live["plain"] - live[chosen]) / live["plain"], 1),
+    }
+
+
+if __name__ == "__main__":
+    from model_export.cli.common import merge_figures
+
+    found = figures(main(Path(sys.argv[1] if len(sys.argv) > 1 else "build")))
+    for name, value in found.items():
+        print(f"{name}: {value} %")
+    merge_figures("bench/results.json", found)
