@@ -161,8 +161,9 @@ def test_export_on_device_writes_the_blob_and_refuses_what_the_band_cannot_run(t
     assert r.returncode == 2 and "no such model file" in r.stderr
 
 
-@pytest.mark.parametrize("adaptation, runs_on_band", [("coral", True), ("donning", False), ("film", False)])
-def test_the_band_takes_a_feature_aligned_model_and_refuses_one_the_host_must_adapt(tmp_path, adaptation, runs_on_band):
+def test_the_band_takes_a_feature_aligned_model_and_refuses_one_the_host_must_adapt(tmp_path):
+    import onnx
+
     from model_export.data import Session
     from model_export.trained import TrainedModel
 
@@ -171,13 +172,16 @@ def test_the_band_takes_a_feature_aligned_model_and_refuses_one_the_host_must_ad
         Session(f"d{k}", "u", rng.normal(300, 80, (3000, 4, 7)).astype(np.float32), rng.normal(30, 20, (3000, 10)))
         for k in range(2)
     ]
-    step = TrainedModel.new("tcn", sessions, seed=0, adaptation=adaptation).export(tmp_path, "m")["step"]
-    if runs_on_band:
-        frames = sessions[0].x[:200]
-        assert (
-            np.abs(NativeModel(blob_from_step_onnx(step, "float32")).run(frames) - onnx_steps(step, frames)).max()
-            <= MAX_DEG
-        )
-    else:
+    step = TrainedModel.new("tcn", sessions, seed=0, adaptation="coral").export(tmp_path, "m")["step"]
+    frames = sessions[0].x[:200]
+    assert (
+        np.abs(NativeModel(blob_from_step_onnx(step, "float32")).run(frames) - onnx_steps(step, frames)).max()
+        <= MAX_DEG
+    )
+    for kind in ("donning", "film"):  # the same graph, marked as one the host standardises per donning
+        m = onnx.load(str(step))
+        (entry,) = [p for p in m.metadata_props if p.key == "adaptation"]
+        entry.value = json.dumps({"kind": kind, "seconds": 60.0})
+        onnx.save(m, str(tmp_path / f"{kind}.step.onnx"))
         with pytest.raises(BlobError, match="adapts to each donning on the host"):
-            blob_from_step_onnx(step)
+            blob_from_step_onnx(tmp_path / f"{kind}.step.onnx")
