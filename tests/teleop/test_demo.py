@@ -29,6 +29,7 @@ def test_demo_runs_every_task_and_writes_its_pictures(tmp_path):
         "four_finger_lift",
     ]
     assert {t["scored_by"] for t in s["tasks"][5:]} == {"physics"}
+    assert s["model"].startswith("tcn_demo, the shipped plain TCN, on the host")  # it says which model ran
     assert sum(t["success"] for t in s["tasks"]) >= 7, s["tasks"]
     # the emulator is calibrated to the paper's errors (its TCN: 9.76 deg on a real arm); the shipped TCN
     # is at about 12 deg here, and a model that does not fit this emulator (the one trained on the

@@ -196,7 +196,12 @@ def cmd_table3(args) -> int:
     )
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    res["model"] = args.model or "shipped tcn_demo.pt (model_export)"  # no machine's path in the file
+    res["model"] = (  # no machine's path in the file
+        Path(args.model).name
+        if args.model
+        else "tcn_demo.pt, the shipped plain TCN (it holds more tasks than the shipped donning-adapted tcn_film: "
+        "docs/RESULTS.md, the shipped models on the tasks)"
+    )
     name = "table3_on_device" if args.on_device else "table3"
     (out / f"{name}.json").write_text(json.dumps(res, indent=1) + "\n")
     md = markdown_table3(res)

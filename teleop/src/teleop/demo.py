@@ -122,7 +122,7 @@ def run_demo(
         gif = strip = f"not rendered ({type(e).__name__}: {str(e).splitlines()[0] if str(e) else ''})"
         print(f"demo: {gif}; try MUJOCO_GL=egl or MUJOCO_GL=osmesa with libosmesa6", file=sys.stderr)
     summary = {
-        "model": "on the band (its own ANGLES)" if on_device else "on the host (streaming ONNX)",
+        "model": _which_model(model, on_device),
         "angle_error_deg": err,
         "latency": log.latency_stats(),
         "task_success": f"{sum(r['success'] for r in tasks)}/{len(tasks)}",
@@ -205,6 +205,17 @@ def _angles_png(t, pred, truth, path: Path, label: str) -> None:
     fig.tight_layout()
     fig.savefig(path, dpi=90)
     plt.close(fig)
+
+
+def _which_model(model: str | None, on_device: bool) -> str:
+    """The model the demo ran, where, and why the shipped one (the summary says it)."""
+    where = "on the band (its own ANGLES)" if on_device else "on the host (streaming ONNX)"
+    if model:
+        return f"{Path(model).name}, {where}"
+    return (
+        f"tcn_demo, the shipped plain TCN, {where}: it holds more tasks than the shipped donning-adapted "
+        "tcn_film, whose angles are closer (docs/RESULTS.md, the shipped models on the tasks)"
+    )
 
 
 def _markdown(s: dict) -> str:

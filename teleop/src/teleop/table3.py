@@ -239,6 +239,7 @@ def markdown_table3(result: dict) -> str:
                 if st.get("on_device")
                 else ""
             )
+            + (f"Model: {result['model']}. " if result.get("model") else "")
             + "Protocol: docs/TELEOP.md; made by "
             + ("`make table3 ON_DEVICE=1`." if st.get("on_device") else "`make table3`."),
         ]
