@@ -610,7 +610,8 @@ def main() -> int:
             continue
         b()
     out = REPO / "bench" / "results.json"
-    old = json.loads(out.read_text()) if out.exists() and only else {}
+    # the figures this run measured replace theirs; the rest stay (make ladder, new-users, studies write them)
+    old = json.loads(out.read_text()) if out.exists() else {}
     out.write_text(json.dumps({**old, **RESULTS}, indent=1) + "\n")
     print(f"wrote {out}")
     return 0
