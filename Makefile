@@ -58,10 +58,11 @@ $(BUILD)/firmware_tests: $(CORE_SRC) $(wildcard firmware/core/*.hpp) $(wildcard 
 test-firmware: $(BUILD)/firmware_tests  ## C++ core tests under ASan/UBSan
 	$(BUILD)/firmware_tests
 
-# Three workers on two cores: many tests wait on the emulator's real time. The suites that measure
-# rates or follow real-time timelines share one worker, one after another (tests/conftest.py); one
-# intra-op thread per worker so the workers do not fight over the cores.
-TEST_WORKERS ?= 3
+# Four workers on two cores: many tests wait on the emulator's real time (433 s against 483 s with
+# three, one run each on this 2-core machine). The suites that measure rates or follow real-time
+# timelines share one worker, one after another (tests/conftest.py); one intra-op thread per worker
+# so the workers do not fight over the cores.
+TEST_WORKERS ?= 4
 test-python: setup native  ## pytest: codec, emulator, driver, models, teleop, packaging, end to end
 	OMP_NUM_THREADS=1 $(VENV)/bin/pytest -q tests --ignore=tests/qemu -n $(TEST_WORKERS) --dist loadgroup
 
