@@ -64,3 +64,16 @@ def test_the_page_prompts_each_pose_and_then_runs_the_calibrated_model(tmp_path)
     assert state["calibration"]["model"] == str(step) and step.exists() and (tmp_path / "me.pt").exists()
     assert len(list(tmp_path.glob("me.prompts-*.h5"))) == 1  # the prompts as recorded, kept
     assert "fit" in state["calibration"]["text"] and state["angles"] is not None
+
+
+def test_a_model_calibrate_cannot_take_is_refused_before_the_prompts():
+    from types import SimpleNamespace
+
+    from telefmg_dashboard.guided import GuidedCalibration
+
+    from telefmg.inference import make_runner
+
+    runner = make_runner("tcn_film")  # conditioned on the donning: calibrate refuses it
+    guided = GuidedCalibration(SimpleNamespace(runner=runner), "tcn_film")
+    reply = guided.start("me")
+    assert not reply["ok"] and "adapts by film cannot be calibrated" in reply["error"] and guided.thread is None

@@ -45,6 +45,14 @@ class GuidedCalibration:
     def start(self, out: str) -> dict:
         if self.monitor.runner is None or self.model_path is None:
             return {"ok": False, "error": "no model to calibrate: start `telefmg view` with --model (not none)"}
+        adaptation = self.monitor.runner.meta.get("adaptation")
+        kind = adaptation.get("kind") if isinstance(adaptation, dict) else None
+        if kind not in (None, "donning", "coral"):  # refused before a minute of prompts, not after
+            return {
+                "ok": False,
+                "error": f"a model that adapts by {kind} cannot be calibrated: start `telefmg view` with one trained "
+                "with --adapt donning, coral or none (the shipped tcn_demo is one)",
+            }
         if not out or out.endswith((".h5", ".onnx", ".pt")):
             return {"ok": False, "error": "name the calibrated model OUT (OUT.step.onnx and OUT.pt are written)"}
         rate = float(self.monitor.runner.meta["sample_rate_hz"])
