@@ -3,7 +3,8 @@ recipe: 14 protocol and 3 task sessions of the train user, one validation sessio
 passes, no augmentation), side by side: the validation donning (in each model's JSON report), new
 donnings of the train user (the last 30 % of `make ladder`'s 5 test donnings, never trained on), the
 oracle for them (the plain recipe also trained on their labelled first 70 %), and unseen users live
-(ONNX through the driver's runner, frame by frame, scored after the first minute); the shipped_*
+(ONNX through the driver's runner, frame by frame, scored after the first minute), 16-minute donnings
+in 4-minute spans with and without the slow drifts (donning_drift.py's); the shipped_*
 figures into bench/results.json for the adaptation the validation donning chooses. Table III for each
 model: `telefmg table3 --model DIR/NAME.pt`.
 Usage: .venv/bin/python -m research.shipped_models [WORK]   (build; reads WORK/model-data, WORK/ladder/data
@@ -22,6 +23,7 @@ from model_export.data import Session, cut_session, load_recordings
 from model_export.registry import shipped_checkpoint
 from model_export.trained import TrainedModel
 
+from .donning_drift import donnings, spans
 from .sim_command import sim_dataset
 
 UNSEEN = [f"pop{u}" for u in range(105, 110)]  # 5-minute donnings, seed 700
@@ -59,6 +61,8 @@ def main(work: Path) -> dict:
             sim_dataset("--out", str(folder), "--user", user, "--sessions", "1", "--minutes", "5", "--seed", "700")
         unseen += load_recordings([folder / f"{user}.h5"])
     variants = work / "demo-variants"
+    drifting = donnings(work / "ladder" / "long", "3", drift=True)  # 16 minutes in 4-minute spans
+    still = donnings(work / "ladder" / "long-nodrift", "3", drift=False)
     out: dict = {}
     validation = {a: json.loads((variants / f"tcn_{a}.json").read_text())["validation_error_deg"] for a in ADAPTED}
     out["chosen"] = min(validation, key=validation.get)
@@ -69,8 +73,10 @@ def main(work: Path) -> dict:
         out[name] = {
             "new_donnings_deg": [last_30(model.predict(s.x, s.rate_hz), s) for s in test],
             "unseen_users_live_deg": [live_after_first_minute(onnx, s) for s in unseen],
+            "long_donning_spans_deg": np.mean([spans(model, s) for s in drifting], 0).tolist(),
+            "long_donning_spans_without_drift_deg": np.mean([spans(model, s) for s in still], 0).tolist(),
         }
-        print(name, {k: round(float(np.mean(v)), 2) for k, v in out[name].items()}, flush=True)
+        print(name, {k: np.round(v, 2).tolist() for k, v in out[name].items()}, flush=True)
     out["oracle"] = {"new_donnings_deg": oracle(work, test)}
     print("oracle", round(float(np.mean(out["oracle"]["new_donnings_deg"])), 2), flush=True)
     (work / "shipped-models" / "shipped_models.json").write_text(json.dumps(out, indent=1))
