@@ -23,7 +23,7 @@ from model_export.data import Session, cut_session, load_recordings
 from model_export.registry import shipped_checkpoint
 from model_export.trained import TrainedModel
 
-from .donning_drift import donnings, spans
+from .donning_drift import donnings, live_predictions, spans
 from .sim_command import sim_dataset
 
 UNSEEN = [f"pop{u}" for u in range(105, 110)]  # 5-minute donnings, seed 700
@@ -36,10 +36,7 @@ def last_30(predictions: np.ndarray, s: Session) -> float:
 
 
 def live_after_first_minute(onnx: Path, s: Session) -> float:
-    from telefmg.inference import make_runner
-
-    runner = make_runner(onnx, s.rate_hz)
-    pred = np.array([runner.step(f) for f in s.x])
+    pred = live_predictions(onnx, s, track=False)
     return float(np.abs(pred - s.y)[int(60 * s.rate_hz) :].mean())
 
 

@@ -11,7 +11,7 @@ from pathlib import Path
 
 from telefmg import TeleFMGError
 from telefmg.errors import ErrorCode
-from telefmg.inference import make_runner
+from telefmg.inference import CALIBRATABLE, adaptation_kind, make_runner
 from telefmg.info import RELAXED_MAX_SPREAD
 from telefmg.poses import PROMPT_BASELINE_S, prompt_steps
 from telefmg.subcommand import run_command
@@ -45,9 +45,8 @@ class GuidedCalibration:
     def start(self, out: str) -> dict:
         if self.monitor.runner is None or self.model_path is None:
             return {"ok": False, "error": "no model to calibrate: start `telefmg view` with --model (not none)"}
-        adaptation = self.monitor.runner.meta.get("adaptation")
-        kind = adaptation.get("kind") if isinstance(adaptation, dict) else None
-        if kind not in (None, "donning", "coral"):  # refused before a minute of prompts, not after
+        kind = adaptation_kind(self.monitor.runner.meta.get("adaptation"))
+        if kind not in CALIBRATABLE:  # refused before a minute of prompts, not after
             return {
                 "ok": False,
                 "error": f"a model that adapts by {kind} cannot be calibrated: start `telefmg view` with one trained "

@@ -20,6 +20,9 @@ __all__ = [
     "default_model_path",
     "model_file",
     "shipped_models",
+    "adaptation_kind",
+    "RUNS_AS_PLAIN",
+    "CALIBRATABLE",
     "stale_calibration_note",
 ]
 
@@ -29,6 +32,16 @@ CALIBRATION_FRESH_MIN = 15.0
 
 
 ASSETS = Path(__file__).parent / "assets"
+
+# How a model adapts to each donning decides what can run it: these kinds need nothing at run time
+# (features aligned in training), so the band runs them too; these can be calibrated without the glove.
+RUNS_AS_PLAIN = (None, "coral")
+CALIBRATABLE = (None, "donning", "coral")
+
+
+def adaptation_kind(adaptation: dict | str | None) -> str | None:
+    """The kind a model's "adaptation" metadata names ({"kind": ..., "seconds": ...}), None for none."""
+    return adaptation.get("kind", "unnamed") if isinstance(adaptation, dict) else adaptation or None
 
 
 def default_model_path() -> Path:
@@ -268,9 +281,8 @@ def make_runner(path: str | Path, rate_hz: float | None = None, track_drift: boo
     sess, meta = load_model(path)
     _check_input_shape(sess, meta, path)
     runner = (StepRunner if meta["telefmg_model"] == "step" else WindowRunner)(sess, meta)
-    adaptation = meta.get("adaptation")
-    kind = adaptation.get("kind") if isinstance(adaptation, dict) else adaptation
-    if not adaptation or kind == "coral":  # trained with its features aligned: runs as it is
+    kind = adaptation_kind(meta.get("adaptation"))
+    if kind in RUNS_AS_PLAIN:
         return runner
     if kind not in ("donning", "film"):
         raise TeleFMGError(

@@ -17,6 +17,7 @@ from __future__ import annotations
 import numpy as np
 
 from telefmg.errors import ErrorCode, TeleFMGError
+from telefmg.inference import CALIBRATABLE
 from telefmg.minjerk import min_jerk_path
 from telefmg.poses import PROMPT_HOLD_S, PROMPT_MOVE_S, PROMPT_REST_S, PROMPTS, REST_POSE
 
@@ -75,10 +76,10 @@ def calibrate_model(trained: TrainedModel, session: Session, settings: dict | No
     from .registry import MODE
 
     model, cfg, norm = trained.net, trained.config, trained.norm
-    if trained.adaptation is not None and trained.adaptation["kind"] not in ("donning", "coral"):
+    if trained.adaptation_kind not in CALIBRATABLE:
         raise TeleFMGError(
             ErrorCode.BAD_ARGUMENT,
-            f"a model that adapts by {trained.adaptation['kind']} cannot be calibrated; calibrate a model "
+            f"a model that adapts by {trained.adaptation_kind} cannot be calibrated; calibrate a model "
             "trained with --adapt donning, coral or none",
         )
     (session,) = trained.seen([session])  # a donning model reads the prompts' minute standardised
