@@ -6,7 +6,7 @@ from __future__ import annotations
 import sys
 from collections.abc import Callable
 
-from telefmg.cliargs import Parser
+from telefmg.cli.args import Parser
 from telefmg.errors import TeleFMGError
 
 __all__ = ["run"]

@@ -6,7 +6,7 @@ costs is told apart from what the protocol's later phases cost: `drift_excess_pe
 the error with drift over the error without.
 With `live`, the adapting models instead run as a user runs them - exported to ONNX, through the
 driver's make_runner, frame by frame - once with the statistics fixed after the first minute and once
-tracking the drift (telefmg.drift_tracker).
+tracking the drift (telefmg.inference.drift_tracker).
 Usage: .venv/bin/python -m research.donning_drift [LADDER_DIR] [DONNINGS] [live]   (build/ladder, 3)"""
 
 from __future__ import annotations

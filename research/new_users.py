@@ -193,7 +193,7 @@ def run_new_users(work: str | Path, plan: Plan = Plan(), log=print) -> dict:
 
 
 def _args(p) -> None:
-    from telefmg.cliargs import whole
+    from telefmg.cli.args import whole
 
     p.add_argument("--work", default="build/new-users", help="data, models and new_users.json")
     p.add_argument("--unseen", type=whole(1, 1000, "a user count"), default=10, help="unseen users")

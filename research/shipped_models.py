@@ -22,12 +22,14 @@ from model_export.config import TrainConfig
 from model_export.data import Session, cut_session, load_recordings
 from model_export.registry import shipped_checkpoint
 from model_export.trained import TrainedModel
+from telefmg.inference.adaptations import ADAPTATIONS
 
 from .donning_drift import donnings, live_predictions, spans
 from .sim_command import sim_dataset
 
 UNSEEN = [f"pop{u}" for u in range(105, 110)]  # 5-minute donnings, seed 700
-ADAPTED = ("donning", "coral", "film")
+# the adaptations a streaming model runs live with (telefmg.inference.adaptations), as make model trains them
+ADAPTED = tuple(a.name for a in ADAPTATIONS.values() if a.live is not None)
 
 
 def last_30(predictions: np.ndarray, s: Session) -> float:
@@ -96,7 +98,7 @@ def figures(out: dict) -> dict:
 
 
 if __name__ == "__main__":
-    from model_export.cli.common import merge_figures
+    from telefmg.figures import merge_figures
 
     found = figures(main(Path(sys.argv[1] if len(sys.argv) > 1 else "build")))
     for name, value in found.items():

@@ -77,7 +77,7 @@ def _record(out: Path, sessions: int, p: PaperProtocol, severity: float) -> Path
 
 def _strengths(path: Path) -> dict:
     """The emulator's strengths behind a recording (its band_info)."""
-    from telefmg.recording_reader import list_sessions, load_session, open_recording
+    from telefmg.recording.reader import list_sessions, load_session, open_recording
 
     f = open_recording(path)
     try:
@@ -123,7 +123,7 @@ def main_log(msg: str) -> None:
 
 def _args(p) -> None:
     from model_export.cli.common import EPOCHS
-    from telefmg.cliargs import whole
+    from telefmg.cli.args import whole
 
     p.add_argument("--out", required=True, help="JSON to write (the shipped one: hil_sim/src/hil_sim/calibration.json)")
     p.add_argument("--iterations", type=whole(1, 20, "an iteration count"), default=6, help="bisection steps")

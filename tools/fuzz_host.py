@@ -22,7 +22,7 @@ CASE_TIMEOUT_S = 10
 
 def _read_everything(path: str) -> str:
     from telefmg.errors import TeleFMGError
-    from telefmg.recording_reader import list_sessions, load_session, open_recording, session_summary
+    from telefmg.recording.reader import list_sessions, load_session, open_recording, session_summary
 
     try:
         f = open_recording(path)
@@ -40,8 +40,8 @@ def _read_everything(path: str) -> str:
 
 
 def _make_recording(path: Path) -> None:
-    from telefmg.frames import Frames
-    from telefmg.recording import RecordingWriter
+    from telefmg.driver.frames import Frames
+    from telefmg.recording.writer import RecordingWriter
 
     n = 500
     ar = np.arange(n)

@@ -44,7 +44,7 @@ async def _calibrate(port: int, token: str, name: str) -> tuple[list[dict], dict
 
 
 def test_the_page_prompts_each_pose_and_then_runs_the_calibrated_model(tmp_path):
-    from telefmg.poses import PROMPTS
+    from telefmg.hand.poses import PROMPTS
 
     port = free_port()
     p, url = serve_view(["--port", "sim://?scenario=prompts&user=pop101&seed=5", "--data-dir", str(tmp_path)], port)

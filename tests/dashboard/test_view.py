@@ -154,7 +154,7 @@ def test_a_baseline_refused_while_moving_says_which_channel_moved_and_the_angles
 
 @needs_browser
 def test_a_recording_started_from_the_page_is_a_readable_file(page):
-    from telefmg.recording_reader import list_sessions, load_session, open_recording
+    from telefmg.recording.reader import list_sessions, load_session, open_recording
 
     driver, _, _, data = page
     out = data / "from_page.h5"  # a plain name from the page lands in the view's data folder

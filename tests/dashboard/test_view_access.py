@@ -138,7 +138,7 @@ def test_malformed_messages_get_a_reply_and_the_socket_and_band_keep_running(vie
 
 
 def test_with_the_right_token_and_origin_the_controls_work(view):
-    from telefmg.recording_reader import list_sessions, open_recording
+    from telefmg.recording.reader import list_sessions, open_recording
 
     port, token, data = view
     sends = [

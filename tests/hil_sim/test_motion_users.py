@@ -10,7 +10,7 @@ import pytest
 from hil_sim.scenarios import make_scenario
 from hil_sim.users import USERS, get_user, population
 from telefmg.errors import TeleFMGError
-from telefmg.poses import MAX_DEG
+from telefmg.hand.poses import MAX_DEG
 
 CLI = [str(Path(sys.executable).with_name("telefmg"))]
 
@@ -95,7 +95,7 @@ def test_sim_dataset_writes_one_file_per_generated_user(tmp_path):
     )
     assert r.returncode == 0, r.stderr
     assert sorted(p.name for p in tmp_path.glob("*.h5")) == ["pop0.h5", "pop1.h5"]
-    from telefmg.recording_reader import list_sessions, load_session, open_recording
+    from telefmg.recording.reader import list_sessions, load_session, open_recording
 
     f = open_recording(tmp_path / "pop1.h5")
     s = load_session(f, list_sessions(f)[0])
@@ -108,7 +108,7 @@ def test_sim_dataset_writes_one_file_per_generated_user(tmp_path):
 def test_prompted_protocol_is_calibrates_prompts_then_the_protocol_in_one_donning():
     """`telefmg calibrate`'s timeline first (so its windows see the prompted poses), then natural
     motion; sampling across the switch is in order and has no jump."""
-    from telefmg.poses import PROMPT_HOLD_S, PROMPT_MOVE_S, PROMPT_REST_S, PROMPTS, prompt_windows
+    from telefmg.hand.poses import PROMPT_HOLD_S, PROMPT_MOVE_S, PROMPT_REST_S, PROMPTS, prompt_windows
 
     sc = make_scenario("prompted_protocol", 3.0, 5, user=get_user("pop7"))
     names = [name for _, _, name in sc.segments]

@@ -13,8 +13,8 @@ from hil_sim.glove import Glove
 from hil_sim.hand_state import HandState
 from hil_sim.realism import EFFECTS, Realism
 from hil_sim.users import get_user
-from telefmg.glove import nominal_calibration
-from telefmg.poses import REST_POSE
+from telefmg.hand.glove import nominal_calibration
+from telefmg.hand.poses import REST_POSE
 
 DEFAULT = Realism.at()
 
@@ -196,7 +196,7 @@ def _forearm_of(user) -> Forearm:
 def test_a_dataset_can_switch_one_effect_off_and_records_it(tmp_path):
     from hil_sim.dataset import generate_dataset
     from telefmg.errors import TeleFMGError
-    from telefmg.recording_reader import open_recording
+    from telefmg.recording.reader import open_recording
 
     kw = {"user": "train", "sessions": 1, "minutes": 0.3, "seed": 3}
     on = generate_dataset(tmp_path / "on", **kw)

@@ -10,8 +10,8 @@ from hil_sim.dataset import _HostSide
 from hil_sim.runner import SimConfig, Simulator
 from telefmg import TeleFMGError
 from telefmg.cli import build_parser
-from telefmg.info import RELAXED_FRAMES, RELAXED_MAX_SPREAD
-from telefmg.joints import GRID_SHAPE
+from telefmg.driver.info import RELAXED_FRAMES, RELAXED_MAX_SPREAD
+from telefmg.hand.joints import GRID_SHAPE
 from telefmg.protocol import MsgType, encode_frame
 
 pytestmark = pytest.mark.emulator

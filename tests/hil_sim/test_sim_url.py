@@ -8,9 +8,9 @@ import serial
 import telefmg
 from hil_sim.qemu import default_image
 from hil_sim.urlhandler.protocol_sim import Serial as SimSerial
+from telefmg.driver.transport import url_schemes
 from telefmg.errors import ErrorCode, TeleFMGError
 from telefmg.protocol import MsgType, decode_frame, encode_frame
-from telefmg.transport import url_schemes
 
 pytestmark = pytest.mark.emulator  # drives the emulator itself (its ports, faults or truth)
 

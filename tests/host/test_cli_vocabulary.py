@@ -10,7 +10,7 @@ from pathlib import Path
 import pytest
 
 from telefmg.cli import build_parser
-from telefmg.cliargs import OldSpelling
+from telefmg.cli.args import OldSpelling
 
 REPO = Path(__file__).resolve().parents[2]
 # a second spelling of a concept -> the one the CLI uses (allowed only as an OldSpelling's old form)

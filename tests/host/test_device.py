@@ -8,9 +8,9 @@ import pytest
 
 import telefmg
 from telefmg import Band, DeviceInfo, ErrorCode, Glove, TeleFMGError
-from telefmg.byte_decoding import FrameAssembler, StreamDecoder
+from telefmg.driver.byte_decoding import FrameAssembler, StreamDecoder
+from telefmg.driver.timesync import ClockSync
 from telefmg.protocol import DeviceKind, LinkKind, MsgType, encode_frame
-from telefmg.timesync import ClockSync
 
 pytestmark = pytest.mark.emulator  # opens sim:// ports
 
@@ -95,7 +95,7 @@ def test_clock_sync_reset_keeps_its_settings():
 
 
 def test_a_model_that_fails_mid_stream_stops_inference_with_its_error():
-    from telefmg.live_inference import StreamingInference
+    from telefmg.inference.live import StreamingInference
 
     class Broken:
         warming_up = False
@@ -115,7 +115,7 @@ def test_streaming_calls_on_idle_only_when_frames_are_overdue(low_latency):
     # a healthy 40 Hz stream has a frame every 25 ms: "idle" (the hold/ease rules) must not fire
     # between frames, or the hand gets pose-less commands interleaved with live ones. Checked against
     # when frames really came, so a loaded machine's stalls (real gaps) do not fail it.
-    from telefmg.live_inference import StreamingInference
+    from telefmg.inference.live import StreamingInference
 
     steps: list[float] = []
 
@@ -141,7 +141,7 @@ def test_streaming_calls_on_idle_only_when_frames_are_overdue(low_latency):
 
 def test_streaming_stops_at_the_frame_count_asked_even_mid_batch():
     # the reader hands frames on in batches; `infer --count 5` must print 5 lines, not the whole batch
-    from telefmg.live_inference import StreamingInference
+    from telefmg.inference.live import StreamingInference
 
     class Echo:
         warming_up = False

@@ -3,7 +3,7 @@ as in the first minute, and it does not follow a wearer who holds a fist or does
 
 import numpy as np
 
-from telefmg.donning_adapt import DonningAdapter
+from telefmg.inference.donning import DonningAdapter
 
 RATE = 20.0
 MIX = np.random.default_rng(5).normal(0, 1, (10, 28))  # how the hand presses the cells

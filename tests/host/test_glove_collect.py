@@ -8,8 +8,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from telefmg.glove import REFERENCE_POSES, GloveCalibration
-from telefmg.recording_reader import list_sessions, open_recording
+from telefmg.hand.glove import REFERENCE_POSES, GloveCalibration
+from telefmg.recording.reader import list_sessions, open_recording
 
 pytestmark = pytest.mark.emulator  # drives the emulator itself (its ports, faults or truth)
 

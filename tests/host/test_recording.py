@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from telefmg.errors import TeleFMGError
-from telefmg.recording_reader import list_sessions, load_session, open_recording
+from telefmg.recording.reader import list_sessions, load_session, open_recording
 
 pytestmark = pytest.mark.emulator  # drives the emulator itself (its ports, faults or truth)
 
@@ -131,8 +131,8 @@ def test_inspect_refuses_non_hdf5_and_foreign_hdf5(tmp_path):
 
 
 def test_a_damaged_chunk_is_refused_not_read_as_numbers(tmp_path):
-    from telefmg.frames import Frames
-    from telefmg.recording import RecordingWriter
+    from telefmg.driver.frames import Frames
+    from telefmg.recording.writer import RecordingWriter
 
     path = tmp_path / "d.h5"
     n = 300

@@ -1,6 +1,6 @@
 import numpy as np
 
-from telefmg.timesync import ClockSync, Unwrapper
+from telefmg.driver.timesync import ClockSync, Unwrapper
 
 
 def test_unwrap_across_the_32_bit_wrap_in_any_chunking():

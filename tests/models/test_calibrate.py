@@ -19,8 +19,8 @@ from model_export.finetune import PAPER_BATCH, finetune
 from model_export.registry import shipped_checkpoint
 from model_export.trained import TrainedModel
 from telefmg.errors import TeleFMGError
+from telefmg.hand.poses import PROMPT_HOLD_S, PROMPT_MOVE_S, PROMPT_REST_S, PROMPTS, REST_POSE
 from telefmg.inference import default_model_path as shipped_onnx
-from telefmg.poses import PROMPT_HOLD_S, PROMPT_MOVE_S, PROMPT_REST_S, PROMPTS, REST_POSE
 
 TELEFMG = str(Path(sys.executable).with_name("telefmg"))
 

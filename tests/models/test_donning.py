@@ -14,9 +14,9 @@ from models.donning_data import synthetic_donning as _donning
 from model_export.config import TrainConfig
 from model_export.donning import ADAPT_S, adabn, donning_stats, standardise
 from model_export.trained import TrainedModel
-from telefmg.donning_adapt import DonningAdapter
 from telefmg.errors import TeleFMGError
 from telefmg.inference import make_runner
+from telefmg.inference.donning import DonningAdapter
 
 
 def test_a_donnings_gain_and_offset_are_gone_after_its_first_minute_standardisation():

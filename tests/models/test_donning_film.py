@@ -16,8 +16,8 @@ from model_export.data import Normalizer
 from model_export.donning import ADAPT_S
 from model_export.train import Prepared
 from model_export.trained import TrainedModel
-from telefmg.donning_film import FilmAdapter, donning_summary, film_affine, first_minute_moments, summary_size
 from telefmg.inference import make_runner
+from telefmg.inference.film import FilmAdapter, donning_summary, film_affine, first_minute_moments, summary_size
 
 
 @pytest.mark.parametrize("rows, cols", [(4, 7), (8, 8)])

@@ -56,8 +56,8 @@ def test_archs_the_ladder_cannot_run_are_refused_with_the_choices():
         assert r.returncode == 2 and why in r.stderr and "NAME+donning" in r.stderr and "Traceback" not in r.stderr
 
 
-def test_the_cli_default_names_every_model_the_ladder_runs():
-    from model_export.cli.evaluation import LADDER_KINDS
-    from model_export.ladder import ADAPTED, PLAIN
+def test_every_model_the_ladder_runs_is_one_it_can_run():
+    from model_export.ladder_kinds import LADDER_KINDS, runnable
 
-    assert LADDER_KINDS == ",".join((*PLAIN, *ADAPTED))  # written out there so the CLI builds without torch
+    assert all(runnable(k) for k in LADDER_KINDS)
+    assert not runnable("ridge+film") and not runnable("tcn+dann") and runnable("ridge+donning")

@@ -1,7 +1,9 @@
-"""The Python side's arrows run one way: protocol -> driver -> {emulator, models} -> teleop apps.
+"""The Python side's arrows run one way: protocol -> driver -> {emulator, models} -> teleop apps, and
+inside the driver's package from its base rooms up to its command line.
 
 Every module's imports are read from its source (top-level and the lazy ones inside functions) and
-each is checked against what its layer may use."""
+each is checked against what its layer, and inside telefmg its room, may use. A command module (a `cli`
+package or module of any package) is a leaf: only other command modules import it."""
 
 import ast
 from pathlib import Path
@@ -103,9 +105,13 @@ def test_every_import_runs_down_the_layers():
 @pytest.mark.parametrize(
     "module, source, expected",
     [
-        ("telefmg.device", "from hil_sim.runner import Simulator\n", "telefmg.device (driver) imports hil_sim.runner"),
+        (
+            "telefmg.driver.device",
+            "from hil_sim.runner import Simulator\n",
+            "telefmg.driver.device (driver) imports hil_sim.runner",
+        ),
         ("telefmg.cli", "def f():\n    import model_export.cli\n", "imports model_export.cli (models)"),
-        ("telefmg.protocol.framing", "from ..frames import Frames\n", "imports telefmg.frames (driver)"),
+        ("telefmg.protocol.framing", "from ..driver.frames import Frames\n", "imports telefmg.driver.frames (driver)"),
         (
             "hil_sim.dataset",
             "from model_export.data import Session\n",
@@ -157,7 +163,11 @@ def test_every_subprocess_edge_is_named_and_runs_sideways_or_down():
 @pytest.mark.parametrize(
     "module, source, expected",
     [
-        ("telefmg.device", "run_command('calibrate', provider='model_export')\n", "runs a command of model_export"),
+        (
+            "telefmg.driver.device",
+            "run_command('calibrate', provider='model_export')\n",
+            "runs a command of model_export",
+        ),
         (
             "hil_sim.dataset",
             "subprocess.run([sys.executable, '-m', 'telefmg.cli', 'train'])\n",
@@ -170,3 +180,101 @@ def test_a_wrong_subprocess_edge_is_found(tmp_path, module, source, expected):
     path.write_text(source)
     found = subprocess_edges(path, module)
     assert len(found) == 1 and expected in found[0]
+
+
+# The rooms of the driver's package, each allowed what it may import of the others. The base rooms
+# hold what every room uses: the error family, the figures file, progress, a sibling's command.
+BASE_ROOMS = {"errors", "figures", "progress", "subcommand"}
+ROOMS = {
+    "protocol": {"protocol"},
+    "base": {"base"},
+    "hand": {"base", "protocol", "hand"},
+    "driver": {"base", "protocol", "driver"},
+    "recording": {"base", "protocol", "driver", "hand", "recording"},
+    "inference": {"base", "protocol", "driver", "hand", "inference"},
+    "facade": {"base", "protocol", "driver"},  # telefmg itself: telefmg.open, Band, Frames ...
+    "cli": {"base", "protocol", "driver", "hand", "recording", "inference", "facade", "cli"},
+}
+
+
+def room(module: str) -> str | None:
+    parts = module.split(".")
+    if parts[0] != "telefmg":
+        return None
+    if len(parts) == 1:
+        return "facade"
+    return "base" if parts[1] in BASE_ROOMS else parts[1]
+
+
+def room_violations(modules) -> list[str]:
+    bad = []
+    for module, path in modules:
+        if room(module) is None:
+            continue
+        for target in imports_of(path, module):
+            target_room = room(target)
+            if target_room is None:
+                continue
+            if target_room not in ROOMS or target_room not in ROOMS[room(module)]:
+                bad.append(f"{module} ({room(module)}) imports {target} ({target_room})")
+    return sorted(set(bad))
+
+
+def test_every_room_of_the_driver_is_known_and_imports_down():
+    modules = list(all_modules())
+    rooms = {room(m) for m, _ in modules if room(m) is not None}
+    assert rooms == set(ROOMS)
+    assert room_violations(modules) == []
+
+
+def is_command_module(module: str) -> bool:
+    parts = module.split(".")
+    return "cli" in parts[1:] or parts[0] == "research"  # the studies are commands: python -m research.NAME
+
+
+def command_imports(modules) -> list[str]:
+    bad = []
+    for module, path in modules:
+        if is_command_module(module):
+            continue
+        bad += [
+            f"{module} imports the command module {t}" for t in imports_of(path, module) if "cli" in t.split(".")[1:]
+        ]
+    return sorted(set(bad))
+
+
+def test_no_library_module_imports_a_command_module():
+    assert command_imports(all_modules()) == []
+
+
+def test_every_room_is_a_package_with_its_docstring_and_api():
+    root = PACKAGES["telefmg"]
+    for sub in sorted(p for p in root.iterdir() if p.is_dir() and (p / "__init__.py").exists()):
+        tree = ast.parse((sub / "__init__.py").read_text())
+        assert ast.get_docstring(tree), f"{sub.name}/__init__.py says what the room holds"
+        names = [t.id for n in tree.body if isinstance(n, ast.Assign) for t in n.targets if isinstance(t, ast.Name)]
+        assert "__all__" in names, f"{sub.name}/__init__.py has an __all__"
+
+
+@pytest.mark.parametrize(
+    "module, source, expected",
+    [
+        ("telefmg.driver.channel", "from ..inference import make_runner\n", "imports telefmg.inference (inference)"),
+        ("telefmg.hand.poses", "from telefmg.driver import open\n", "(hand) imports telefmg.driver (driver)"),
+        ("telefmg.inference.live", "from telefmg.cli.infer import band_for\n", "imports telefmg.cli.infer (cli)"),
+    ],
+)
+def test_a_wrong_arrow_between_rooms_is_found(tmp_path, module, source, expected):
+    path = tmp_path / "m.py"
+    path.write_text(source)
+    found = room_violations([(module, path)])
+    assert len(found) == 1 and expected in found[0]
+
+
+def test_a_library_importing_a_command_module_is_found(tmp_path):
+    path = tmp_path / "m.py"
+    path.write_text("def f():\n    from telefmg.cli.on_device import read_blob\n")
+    assert command_imports([("teleop.pipeline", path)]) == [
+        "teleop.pipeline imports the command module telefmg.cli.on_device"
+    ]
+    assert command_imports([("teleop.cli", path)]) == []

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import pytest
 
-from telefmg.joints import JOINT_NAMES
+from telefmg.hand.joints import JOINT_NAMES
 
 pytestmark = pytest.mark.emulator  # drives the emulator itself (its ports, faults or truth)
 

@@ -2,7 +2,7 @@ import numpy as np
 import pytest
 
 from telefmg.errors import TeleFMGError
-from telefmg.joints import JOINT_NAMES
+from telefmg.hand.joints import JOINT_NAMES
 from teleop.retarget import load_hand, retarget
 
 
@@ -92,7 +92,7 @@ def test_retargeted_scenario_poses_stay_inside_the_real_hands_joint_limits(scena
     pytest.importorskip("mujoco")
     from hil_sim.scenarios import make_scenario
     from hil_sim.users import get_user
-    from telefmg.poses import GRASPS
+    from telefmg.hand.poses import GRASPS
     from teleop.hand_model import hand_spec
     from teleop.retarget import _targets
 

@@ -8,7 +8,7 @@ pytest.importorskip("mujoco")
 pytest.importorskip("torch")
 
 from hil_sim.scenarios import ATTEMPT  # noqa: E402 (imported after the importorskip/sys.path line above)
-from telefmg.poses import GESTURES, GRASPS, REST_POSE  # noqa: E402 (imported after the importorskip/sys.path line above)
+from telefmg.hand.poses import GESTURES, GRASPS, REST_POSE  # noqa: E402 (imported after the importorskip/sys.path line above)
 from teleop.retarget import load_hand  # noqa: E402 (imported after the importorskip/sys.path line above)
 from teleop.table3 import _attempt_session, markdown_table3  # noqa: E402 (imported after the importorskip/sys.path line above)
 from teleop.taskeval import score_attempts  # noqa: E402 (imported after the importorskip/sys.path line above)

@@ -8,7 +8,7 @@ import pytest
 pytest.importorskip("mujoco")
 pytest.importorskip("scipy")
 
-from telefmg.poses import GRASPS, REST_POSE  # noqa: E402 (imported after the importorskip/sys.path line above)
+from telefmg.hand.poses import GRASPS, REST_POSE  # noqa: E402 (imported after the importorskip/sys.path line above)
 from teleop.retarget import load_hand, retarget  # noqa: E402 (imported after the importorskip/sys.path line above)
 from teleop.taskworld import GRASP_OBJECTS, GraspWorld  # noqa: E402 (imported after the importorskip/sys.path line above)
 

@@ -3,20 +3,19 @@ newest, warming up for the first frames of each stream (they rest on zero histor
 
 from __future__ import annotations
 
-from telefmg import Device
-from telefmg.cli_on_device import WARMUP_FRAMES, start_on_device
+from telefmg.driver import WARMUP_FRAMES, Band
 
 __all__ = ["BandModel"]
 
 
 class BandModel:
-    def __init__(self, band: Device) -> None:
+    def __init__(self, band: Band) -> None:
         self.band = band
         self.seen = 0  # ANGLES of this stream
 
     def start(self, rate: int | None) -> int:
         """DATA and ANGLES, at the model's rate when not given (the band names it)."""
-        got = start_on_device(self.band, rate, data=True)
+        got = self.band.start_angles(rate, data=True)
         self.seen = 0
         return got
 

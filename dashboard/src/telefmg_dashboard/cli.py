@@ -7,7 +7,7 @@ import errno
 import socket
 import sys
 
-from telefmg.cliargs import RATE_HZ, whole
+from telefmg.cli.args import RATE_HZ, whole
 from telefmg.errors import ErrorCode, TeleFMGError
 
 __all__ = ["register"]

@@ -10,10 +10,10 @@ import time
 from pathlib import Path
 
 from telefmg import TeleFMGError
+from telefmg.driver.info import RELAXED_MAX_SPREAD
 from telefmg.errors import ErrorCode
-from telefmg.inference import CALIBRATABLE, adaptation_kind, make_runner
-from telefmg.info import RELAXED_MAX_SPREAD
-from telefmg.poses import PROMPT_BASELINE_S, prompt_steps
+from telefmg.hand.poses import PROMPT_BASELINE_S, prompt_steps
+from telefmg.inference import ADAPTATIONS, adaptation_of, make_runner
 from telefmg.subcommand import run_command
 
 __all__ = ["GuidedCalibration"]
@@ -45,12 +45,13 @@ class GuidedCalibration:
     def start(self, out: str) -> dict:
         if self.monitor.runner is None or self.model_path is None:
             return {"ok": False, "error": "no model to calibrate: start `telefmg view` with --model (not none)"}
-        kind = adaptation_kind(self.monitor.runner.meta.get("adaptation"))
-        if kind not in CALIBRATABLE:  # refused before a minute of prompts, not after
+        kind = adaptation_of(self.monitor.runner.meta.get("adaptation"))
+        if not kind.calibratable:  # refused before a minute of prompts, not after
+            takes = ", ".join(a.name for a in ADAPTATIONS.values() if a.calibratable)
             return {
                 "ok": False,
-                "error": f"a model that adapts by {kind} cannot be calibrated: start `telefmg view` with one trained "
-                "with --adapt donning, coral or none (the shipped tcn_demo is one)",
+                "error": f"a model that adapts by {kind.name} cannot be calibrated: start `telefmg view` with one "
+                f"trained with --adapt {takes} or none (the shipped tcn_demo is one)",
             }
         if not out or out.endswith((".h5", ".onnx", ".pt")):
             return {"ok": False, "error": "name the calibrated model OUT (OUT.step.onnx and OUT.pt are written)"}

@@ -10,10 +10,10 @@ import time
 from collections import deque
 
 from telefmg import Device, Frames, TeleFMGError
-from telefmg.glove import nominal_calibration
+from telefmg.driver.info import RELAXED_FRAMES, RELAXED_MAX_SPREAD
+from telefmg.hand.glove import nominal_calibration
+from telefmg.hand.joints import JOINT_NAMES
 from telefmg.inference import stale_calibration_note
-from telefmg.info import RELAXED_FRAMES, RELAXED_MAX_SPREAD
-from telefmg.joints import JOINT_NAMES
 
 from .band_model import BandModel
 from .guided import GuidedCalibration

@@ -10,7 +10,7 @@ import threading
 import time
 
 from telefmg import Device, Frames
-from telefmg.recording import RecordingWriter
+from telefmg.recording.writer import RecordingWriter
 
 __all__ = ["Recording"]
 

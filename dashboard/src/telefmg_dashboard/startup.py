@@ -8,7 +8,7 @@ import threading
 import time
 
 from telefmg import TeleFMGError
-from telefmg.info import RELAXED_FRAMES
+from telefmg.driver.info import RELAXED_FRAMES
 
 __all__ = ["StartupBaseline"]
 

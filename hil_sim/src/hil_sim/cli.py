@@ -7,7 +7,7 @@ import signal
 import sys
 import threading
 
-from telefmg.cliargs import SEED, number, whole
+from telefmg.cli.args import SEED, number, whole
 
 from .scenarios import SCENARIOS
 from .users import USER_NAMES_HELP, is_user_name

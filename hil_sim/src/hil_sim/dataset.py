@@ -11,14 +11,14 @@ from pathlib import Path
 
 import numpy as np
 
-from telefmg.byte_decoding import FrameAssembler, StreamDecoder
+from telefmg.driver.byte_decoding import FrameAssembler, StreamDecoder
+from telefmg.driver.frames import Frames
+from telefmg.driver.info import Baseline
 from telefmg.errors import ErrorCode, TeleFMGError
-from telefmg.frames import Frames
-from telefmg.glove import nominal_calibration
-from telefmg.info import Baseline
-from telefmg.joints import GRID_SHAPE
+from telefmg.hand.glove import nominal_calibration
+from telefmg.hand.joints import GRID_SHAPE
 from telefmg.protocol import MsgType, encode_frame
-from telefmg.recording import RecordingWriter
+from telefmg.recording.writer import RecordingWriter
 
 from .realism import Realism
 from .runner import SimConfig, Simulator
@@ -30,7 +30,7 @@ BASELINE_AT_S, BASELINE_FRAMES = 2.0, 100
 
 
 class _HostSide:
-    """One device's byte stream read the way the driver reads it (telefmg.byte_decoding), in virtual time."""
+    """One device's byte stream read the way the driver reads it (telefmg.driver.byte_decoding), in virtual time."""
 
     def __init__(self, n: int, grid_shape: tuple[int, int], t0_epoch: float) -> None:
         self.decoder = StreamDecoder(n)

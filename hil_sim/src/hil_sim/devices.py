@@ -54,7 +54,7 @@ class VirtualDevice:
         if self.flash_model:
             refused = dev.use_flash_model(self.flash_model)
             if refused:
-                from telefmg.on_device import model_nak_reason
+                from telefmg.driver.naks import model_nak_reason
 
                 raise TeleFMGError(
                     ErrorCode.BAD_ARGUMENT,

@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from telefmg.glove import flex_fraction, pot_fraction
+from telefmg.hand.glove import flex_fraction, pot_fraction
 
 from .hand_state import HandState
 from .realism import Realism

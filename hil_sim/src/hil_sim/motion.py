@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from telefmg.poses import MAX_DEG, REST_POSE
+from telefmg.hand.poses import MAX_DEG, REST_POSE
 
 from .hand_state import HandState
 from .users import User

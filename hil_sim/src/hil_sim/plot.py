@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from telefmg.joints import JOINT_NAMES
+from telefmg.hand.joints import JOINT_NAMES
 
 from .dataset import run_session
 

@@ -46,7 +46,7 @@ def _read_model(path: str) -> bytes:
         return b""
     from pathlib import Path
 
-    from telefmg.cli_on_device import read_blob
+    from telefmg.driver import read_blob
 
     return read_blob(str(Path(path).expanduser()))
 

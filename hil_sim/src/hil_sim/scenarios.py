@@ -11,8 +11,17 @@ from __future__ import annotations
 
 import numpy as np
 
-from telefmg.minjerk import min_jerk_path
-from telefmg.poses import GESTURES, GRASPS, MAX_DEG, PROMPT_HOLD_S, PROMPT_MOVE_S, PROMPT_REST_S, PROMPTS, REST_POSE
+from telefmg.hand.minjerk import min_jerk_path
+from telefmg.hand.poses import (
+    GESTURES,
+    GRASPS,
+    MAX_DEG,
+    PROMPT_HOLD_S,
+    PROMPT_MOVE_S,
+    PROMPT_REST_S,
+    PROMPTS,
+    REST_POSE,
+)
 
 from .hand_state import HandState, Motion
 from .motion import NaturalMotion

@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from telefmg.minjerk import min_jerk_weight
+from telefmg.hand.minjerk import min_jerk_weight
 
 from .hand_state import HandState, Motion
 

@@ -1,9 +1,9 @@
 """TeleFMG host driver: `telefmg.open(port)` gives a Band or Glove."""
 
-from .device import Band, Device, Glove, open
-from .errors import ErrorCode, TeleFMGError
-from .frames import Frames
-from .info import Baseline, DeviceInfo, HostStats, SensorPosition
+from telefmg.driver import Band, Device, Glove, open
+from telefmg.driver.frames import Frames
+from telefmg.driver.info import Baseline, DeviceInfo, HostStats, SensorPosition
+from telefmg.errors import ErrorCode, TeleFMGError
 
 __version__ = "1.0.0"
 __all__ = [

@@ -8,7 +8,7 @@ import importlib.util
 import subprocess
 import sys
 
-from .errors import ErrorCode, TeleFMGError
+from telefmg.errors import ErrorCode, TeleFMGError
 
 __all__ = ["run_command", "PROVIDERS"]
 

@@ -1,5 +1,5 @@
 """Glove-free calibration for a new user: the frames of about a minute of prompted poses
-(`telefmg.poses.PROMPTS`), labelled with the poses the person was asked to make, adapt a trained model.
+(`telefmg.hand.poses.PROMPTS`), labelled with the poses the person was asked to make, adapt a trained model.
 
 The label of a frame is the prompted trajectory: the rest pose during the rest, each prompt's pose while
 it is held, and a minimum-jerk move between them (the PROMPT_MOVE_S the person was given).
@@ -17,9 +17,8 @@ from __future__ import annotations
 import numpy as np
 
 from telefmg.errors import ErrorCode, TeleFMGError
-from telefmg.inference import CALIBRATABLE
-from telefmg.minjerk import min_jerk_path
-from telefmg.poses import PROMPT_HOLD_S, PROMPT_MOVE_S, PROMPT_REST_S, PROMPTS, REST_POSE
+from telefmg.hand.minjerk import min_jerk_path
+from telefmg.hand.poses import PROMPT_HOLD_S, PROMPT_MOVE_S, PROMPT_REST_S, PROMPTS, REST_POSE
 
 from .data import Session
 from .trained import TrainedModel
@@ -76,10 +75,10 @@ def calibrate_model(trained: TrainedModel, session: Session, settings: dict | No
     from .registry import MODE
 
     model, cfg, norm = trained.net, trained.config, trained.norm
-    if trained.adaptation_kind not in CALIBRATABLE:
+    if not trained.adapts_by.calibratable:
         raise TeleFMGError(
             ErrorCode.BAD_ARGUMENT,
-            f"a model that adapts by {trained.adaptation_kind} cannot be calibrated; calibrate a model "
+            f"a model that adapts by {trained.adapts_by.name} cannot be calibrated; calibrate a model "
             "trained with --adapt donning, coral or none",
         )
     (session,) = trained.seen([session])  # a donning model reads the prompts' minute standardised

@@ -1,6 +1,6 @@
 """Donning conditioning, trained in (`adaptation = {"kind": "film"}`): the network reads each donning
 standardised by its own first minute and re-scaled per cell by a conditioner that looks at a summary
-of that minute (telefmg.donning_film: levels, spreads, quantiles, neighbour correlations).
+of that minute (telefmg.inference.film: levels, spreads, quantiles, neighbour correlations).
 
 Training keeps the summary honest: each training chunk or window is augmented (the band's physics,
 augment.py) together with a subsample of its donning's first minute, as one donning, and the summary
@@ -15,7 +15,7 @@ import numpy as np
 import torch
 from torch import nn
 
-from telefmg.donning_film import LOG_GAIN_BOUND, OFFSET_BOUND, donning_summary, first_minute_moments, summary_size
+from telefmg.inference.film import LOG_GAIN_BOUND, OFFSET_BOUND, donning_summary, first_minute_moments, summary_size
 
 from .data import Normalizer, Session
 from .donning import first_frames
@@ -63,7 +63,7 @@ class Conditioner(nn.Module):
         return torch.exp(LOG_GAIN_BOUND * torch.tanh(out[..., :cells])), OFFSET_BOUND * torch.tanh(out[..., cells:])
 
     def as_metadata(self) -> dict:
-        """The weights for the host (telefmg.donning_film.film_affine), as plain lists."""
+        """The weights for the host (telefmg.inference.film.film_affine), as plain lists."""
         return {
             "summary_mean": self.summary_mean.tolist(),
             "summary_std": self.summary_std.tolist(),

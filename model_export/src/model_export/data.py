@@ -8,10 +8,19 @@ from pathlib import Path
 
 import numpy as np
 
-from telefmg.donning_adapt import spread_floor
 from telefmg.errors import ErrorCode, TeleFMGError
+from telefmg.inference.spread import spread_floor
 
-__all__ = ["Session", "load_recordings", "Normalizer", "data_hash", "split_sessions", "spread_floor", "cut_session"]
+__all__ = [
+    "Session",
+    "load_recordings",
+    "load_split",
+    "Normalizer",
+    "data_hash",
+    "split_sessions",
+    "spread_floor",
+    "cut_session",
+]
 
 
 @dataclass
@@ -29,14 +38,14 @@ class Session:
 
 def load_recordings(paths, label: str = "angles", grid=(4, 7)) -> list[Session]:
     """Every session of every file; `label` = 'angles' (glove) or 'true_angles' (emulator truth)."""
-    from telefmg.recording_reader import list_sessions, load_session, open_recording
+    from telefmg.recording.reader import list_sessions, load_session, open_recording
 
     out = []
     for p in paths:
         f = open_recording(p)
         try:
             for name in list_sessions(f):
-                s = load_session(f, name)  # the schema is read in one place: telefmg.recording
+                s = load_session(f, name)  # the schema is read in one place: telefmg.recording.writer
                 if label not in s:
                     continue
                 x, y = s["calibrated"], s[label]
@@ -118,3 +127,11 @@ def data_hash(sessions: list[Session]) -> str:
         h.update(np.ascontiguousarray(s.x).tobytes())
         h.update(np.ascontiguousarray(s.y).tobytes())
     return h.hexdigest()[:16]
+
+
+def load_split(
+    paths: list[str], test_sessions: int, label: str = "angles"
+) -> tuple[list[Session], list[Session], Normalizer]:
+    """The recordings at paths, the last test_sessions held out: (train, test, normaliser fitted on train)."""
+    train, test = split_sessions(load_recordings(paths, label=label), test_sessions)
+    return train, test, Normalizer.fit(train)

@@ -16,8 +16,6 @@ import json
 import time
 from pathlib import Path
 
-from telefmg.inference import RUNS_AS_PLAIN
-
 from .augment import parse_augment
 from .config import TrainConfig
 from .data import load_recordings
@@ -76,7 +74,7 @@ def main(argv=None) -> int:
     }
     from .device_blob import blob_from_step_onnx
 
-    if "step" in paths and model.adaptation_kind in RUNS_AS_PLAIN:  # the band's own (int8): what it can run
+    if "step" in paths and model.adapts_by.on_band:  # the band's own (int8): what it can run
         (out / f"{args.name}.fmgm").write_bytes(blob_from_step_onnx(paths["step"]))
     (out / f"{args.name}.json").write_text(json.dumps(report, indent=1) + "\n")
     print(json.dumps(report))

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
-from telefmg.inference import RUNS_AS_PLAIN, adaptation_kind
+from telefmg.inference import adaptation_of
 from telefmg.protocol.model_blob import WEIGHT_TYPES, BlobError, BlobShape, pack_blob
 
 __all__ = ["DEFAULT_WEIGHTS", "WEIGHT_TYPES", "blob_from_model", "blob_from_step_onnx", "write_device_blob"]
@@ -68,7 +68,7 @@ def blob_from_model(model, weights: str = DEFAULT_WEIGHTS) -> bytes:
 
     if model.config.kind != "tcn":
         raise BlobError(f"the band runs the TCN's streaming step only; this model is a {model.config.kind}")
-    if model.adaptation_kind not in RUNS_AS_PLAIN:
+    if not model.adapts_by.on_band:
         raise BlobError(
             "the model adapts to each donning on the host; the band does not yet: train one with --adapt none"
         )
@@ -95,7 +95,7 @@ def blob_from_step_onnx(path: str | Path, weights: str = DEFAULT_WEIGHTS) -> byt
     meta = {p.key: p.value for p in m.metadata_props}
     if meta.get("telefmg_model") != "step":
         raise BlobError("not a TeleFMG streaming step model (NAME.step.onnx from telefmg export, or the .pt)")
-    if adaptation_kind(json.loads(meta.get("adaptation", "null"))) not in RUNS_AS_PLAIN:
+    if not adaptation_of(json.loads(meta.get("adaptation", "null"))).on_band:
         raise BlobError(
             "the model adapts to each donning on the host; the band does not yet: train one with --adapt none"
         )

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from telefmg.joints import FINGERS
+from telefmg.hand.joints import FINGERS
 
 from .data import Session
 

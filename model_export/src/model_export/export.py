@@ -12,7 +12,7 @@ import torch
 from torch import nn
 from torch.nn import functional as F
 
-from telefmg.joints import JOINT_NAMES, JOINT_UNITS
+from telefmg.hand.joints import JOINT_NAMES, JOINT_UNITS
 from telefmg.protocol import PROTOCOL_VERSION
 
 from .config import ModelConfig

@@ -27,7 +27,7 @@ NEURAL = ("tcn", "fcnn", "cnn", "fcnn_tuned")
 PER_FOLD_NEURAL = ("tcn", "fcnn", "fcnn_tuned")  # the per-session and leave-one-out splits train many models
 # trained across donnings to read a new one (conditioning.py, alignment.py): on the splits with several
 # training sessions, not within one session
-ADAPTED = ("fcnn+film", "fcnn+coral", "tcn+coral")
+ACROSS_DONNINGS = ("fcnn+film", "fcnn+coral", "tcn+coral")
 
 
 def r2_score(y: np.ndarray, p: np.ndarray) -> float:
@@ -146,7 +146,9 @@ def flexgrid_loso_r2(result: dict) -> float:
     """The best leave-one-session-out R^2 (median over folds) among the donning-adapted models: inputs
     standardised by each session's first minute (donning.py), conditioned on it, or features aligned."""
     first_minute = [r["leave_one_out"] for r in result["input_normalisation"] if r["input_norm"] == "first_minute"]
-    trained_in = [r["r2"] for r in result.get("splits", {}).get("leave one session out", []) if r["model"] in ADAPTED]
+    trained_in = [
+        r["r2"] for r in result.get("splits", {}).get("leave one session out", []) if r["model"] in ACROSS_DONNINGS
+    ]
     return max(first_minute + trained_in)
 
 
@@ -154,7 +156,7 @@ def run_external_check(directory: str, out: str, tcfg, progress: bool = False) -
     skipped: list[Skipped] = []
     sessions = load_flexgrid_dir(directory, skipped)
     cuts = [cut_session(s, 0.7) for s in sessions]
-    kinds, fold_kinds = (*CLASSICAL, *NEURAL, *ADAPTED), (*CLASSICAL, *PER_FOLD_NEURAL)
+    kinds, fold_kinds = (*CLASSICAL, *NEURAL, *ACROSS_DONNINGS), (*CLASSICAL, *PER_FOLD_NEURAL)
     result: dict = {
         "sessions": len(sessions),
         "skipped": [{"session": s.name, "reason": s.reason} for s in skipped],
@@ -169,7 +171,7 @@ def run_external_check(directory: str, out: str, tcfg, progress: bool = False) -
             "within session, per session": _folds(fold_kinds, [([a], b) for a, b in cuts], tcfg, progress),
             "across sessions (last 3)": _pooled(kinds, sessions[:-3], sessions[-3:], tcfg, progress),
             "leave one session out": _folds(
-                (*fold_kinds, *ADAPTED),
+                (*fold_kinds, *ACROSS_DONNINGS),
                 [(sessions[:i] + sessions[i + 1 :], s) for i, s in enumerate(sessions)],
                 tcfg,
                 progress,

@@ -21,30 +21,20 @@ from pathlib import Path
 
 import numpy as np
 
-from .classical import CLASSICAL, CLASSICAL_NAMES
+from telefmg.inference.adaptations import adaptation
+
+from .classical import CLASSICAL
 from .classical import fit as fit_classical
 from .config import TrainConfig
 from .data import Session
 from .donning import standardise_sessions
 from .evaluate import WARMUP, stats_tests
+from .ladder_kinds import ADAPTED, PLAIN, display
 from .trained import TrainedModel
 
 __all__ = ["run_ladder", "ROWS", "PLAIN", "ADAPTED", "FIGURES"]
 
 ROWS = ("random", "temporal", "new_donning", "new_user")
-NEURAL = ("fcnn", "tcn")
-PLAIN = (*CLASSICAL, *NEURAL)
-ADAPTED = (
-    "ridge+donning",
-    "rf+donning",
-    "fcnn+donning",
-    "tcn+donning",
-    "tcn+adabn",
-    "fcnn+film",
-    "tcn+film",
-    "fcnn+coral",
-    "tcn+coral",
-)
 TEST_SHARE = 0.3
 FIGURES = (
     "donning_oracle_gap_percent",
@@ -53,18 +43,6 @@ FIGURES = (
     "new_user_adapt_ratio_single_user",
     "ladder_temporal_to_new_donning_gap_percent",
 )
-NAMES = {**CLASSICAL_NAMES, "fcnn": "FC-NN", "tcn": "TCN"}
-ADAPT_NAMES = {
-    "donning": "donning normalisation",
-    "adabn": "AdaBN",
-    "film": "donning conditioning (FiLM)",
-    "coral": "feature alignment (CORAL)",
-}
-
-
-def display(kind: str) -> str:
-    arch, _, adapt = kind.partition("+")
-    return NAMES.get(arch, arch) + (f" + {ADAPT_NAMES.get(adapt, adapt)}" if adapt else "")
 
 
 @dataclasses.dataclass
@@ -122,7 +100,7 @@ class Ladder:
         once and reading each donning standardised when it adapts."""
         arch, _, adapt = kind.partition("+")
         if arch in CLASSICAL:
-            if adapt not in ("", "donning"):
+            if adapt and not adaptation(adapt).classical:
                 raise ValueError(f"{kind}: a classical model adapts by donning normalisation only")
             seen = standardise_sessions if adapt else list
             predictor = fit_classical(arch, _labelled_only(seen(train)), self.tcfg.seed)

@@ -9,10 +9,10 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-import torch
 from torch import nn
 
-from telefmg.errors import ErrorCode, TeleFMGError
+from telefmg.inference.adaptations import ADAPTATIONS, Adaptation, adaptation
+from telefmg.inference.adaptations import adaptation_of as telefmg_adaptation
 
 from .alignment import ALIGN_WEIGHT
 from .conditioning import Conditioner, FilmInputs
@@ -21,19 +21,13 @@ from .data import Normalizer, Session, data_hash
 from .donning import ADAPT_S, adabn, donning_stats, standardise, standardise_sessions
 from .registry import build_model, default_config
 
-__all__ = ["TrainedModel", "FORMAT", "ADAPTATIONS"]
-
-FORMAT = "telefmg-model"
-ADAPTATIONS = ("donning", "adabn", "film", "coral")
+__all__ = ["TrainedModel"]
 
 
-def _adaptation(kind: str | None) -> dict | None:
-    if kind in (None, "none"):
-        return None
-    if kind not in ADAPTATIONS:
-        choose = ", ".join(ADAPTATIONS)
-        raise TeleFMGError(ErrorCode.BAD_ARGUMENT, f"unknown adaptation {kind!r}; choose none, {choose}")
-    return {"kind": kind, "seconds": ADAPT_S}
+def _adaptation(name: str | None) -> dict | None:
+    """The metadata of adaptation `name` (telefmg.inference.adaptations), None for none."""
+    kind = adaptation(name)
+    return None if kind.name not in ADAPTATIONS else {"kind": kind.name, "seconds": ADAPT_S}
 
 
 @dataclass
@@ -66,11 +60,11 @@ class TrainedModel:
         rows, cols = sessions[0].x.shape[1:]
         cfg = default_config(arch, rows, cols, sessions[0].y.shape[1])
         adapt = _adaptation(adaptation)
-        kind = adapt["kind"] if adapt is not None else None
-        if kind == "donning" and norm is None:
+        kind = telefmg_adaptation(adapt)
+        if kind.standardises_donning and norm is None:
             norm = Normalizer.fit(standardise_sessions(sessions, ADAPT_S))
         model = cls(build_model(cfg, seed), cfg, norm or Normalizer.fit(sessions), adaptation=adapt)
-        if kind == "film":
+        if kind.conditioned:
             model.conditioner = Conditioner(rows, cols)
             FilmInputs(model.conditioner, model.norm, ADAPT_S).fit(sessions)
         return model
@@ -106,13 +100,14 @@ class TrainedModel:
     def seen(self, sessions: list[Session]) -> list[Session]:
         """The sessions as the network is trained on them: each donning standardised by its own first
         minute for a donning model, as they are otherwise (fine-tuning and calibration use this too)."""
-        if self.adaptation_kind == "donning":
+        if self.adapts_by.standardises_donning:
             return standardise_sessions(sessions, self.adaptation_seconds)
         return sessions
 
     @property
-    def adaptation_kind(self) -> str | None:
-        return self.adaptation["kind"] if self.adaptation is not None else None
+    def adapts_by(self) -> Adaptation:
+        """How this model adapts to each donning (telefmg.inference.adaptations; NONE for not at all)."""
+        return telefmg_adaptation(self.adaptation)
 
     @property
     def adaptation_seconds(self) -> float:
@@ -122,7 +117,7 @@ class TrainedModel:
     @property
     def align_weight(self) -> float:
         """The feature alignment's weight in training: a coral model's, 0 for any other."""
-        return ALIGN_WEIGHT if self.adaptation_kind == "coral" else 0.0
+        return ALIGN_WEIGHT if self.adapts_by.aligned else 0.0
 
     def film(self) -> FilmInputs | None:
         """How a conditioned model's inputs are made (None for any other model)."""
@@ -149,9 +144,9 @@ class TrainedModel:
         film = self.film()
         if film is not None:
             return norm.y_inverse(predict(net, self.config, film.donning(x, rate)))
-        if self.adaptation_kind == "donning":
+        if self.adapts_by.standardises_donning:
             x = standardise(x, donning_stats(x, rate, self.adaptation_seconds))
-        elif self.adaptation_kind == "adabn":
+        elif self.adapts_by.batch_norm_adapted:
             net, norm = adabn(net, self.config, norm, x, rate, self.adaptation_seconds)
         return norm.y_inverse(predict(net, self.config, norm.x(x)))
 
@@ -169,51 +164,17 @@ class TrainedModel:
         return float(self.meta.get("rate_hz", 40.0))
 
     def save(self, path: str | Path) -> Path:
-        meta = dict(self.meta)
-        if self.calibration is not None:
-            meta["calibration"] = self.calibration
-        if self.adaptation is not None:
-            meta["adaptation"] = self.adaptation
-        torch.save(
-            {
-                "format": FORMAT,
-                "version": 1,
-                "config": self.config.as_dict(),
-                "state_dict": self.net.state_dict(),
-                "norm": {k: torch.as_tensor(v) for k, v in self.norm.as_dict().items()},
-                **({"conditioner": self.conditioner.state_dict()} if self.conditioner is not None else {}),
-                "meta": meta,
-            },
-            path,
-        )
-        return Path(path)
+        """The checkpoint (checkpoint.py): weights, config, normalisation, provenance; no pickled code."""
+        from .checkpoint import save_checkpoint
+
+        return save_checkpoint(self, path)
 
     @classmethod
     def load(cls, path: str | Path) -> TrainedModel:
         """A checkpoint from `save` (weights only: no pickled code is run)."""
-        try:
-            ck = torch.load(path, map_location="cpu", weights_only=True)
-        except FileNotFoundError:
-            raise TeleFMGError(ErrorCode.BAD_FILE, f"no such model {path}") from None
-        except Exception as e:
-            raise TeleFMGError(
-                ErrorCode.BAD_FILE,
-                f"{path} is not a TeleFMG model ({type(e).__name__}); make one with `telefmg train`",
-            ) from None
-        if not isinstance(ck, dict) or ck.get("format") != FORMAT:
-            raise TeleFMGError(ErrorCode.BAD_FILE, f"{path} is not a TeleFMG model; make one with `telefmg train`")
-        cfg = ModelConfig.from_dict(ck["config"])
-        net = build_model(cfg)
-        net.load_state_dict(ck["state_dict"])
-        net.eval()
-        meta = dict(ck.get("meta", {}))
-        calibration = meta.pop("calibration", None)
-        adaptation = meta.pop("adaptation", None)
-        norm = Normalizer.from_dict({k: v.numpy() for k, v in ck["norm"].items()})
-        conditioner = (
-            Conditioner.restored(cfg.grid_rows, cfg.grid_cols, ck["conditioner"]) if "conditioner" in ck else None
-        )
-        return cls(net, cfg, norm, meta, calibration, adaptation, conditioner)
+        from .checkpoint import load_checkpoint
+
+        return cls(**load_checkpoint(path))
 
     def export(self, out_dir: str | Path, name: str = "model", notes: dict | None = None) -> dict[str, Path]:
         """NAME.window.onnx and, for the TCN, NAME.step.onnx (the streaming model) into out_dir; notes
@@ -225,7 +186,7 @@ class TrainedModel:
             extra["calibration"] = self.calibration
         if self.adaptation is not None:  # the host standardises each donning's frames before the graph
             extra["adaptation"] = dict(self.adaptation)
-            if self.conditioner is not None:  # and conditions them (telefmg.donning_film)
+            if self.conditioner is not None:  # and conditions them (telefmg.inference.film)
                 extra["adaptation"].update(self.conditioner.as_metadata())
         return export_onnx(
             self.net,

@@ -6,9 +6,10 @@ import json
 import sys
 from pathlib import Path
 
-from telefmg.cli_infer import adaptation_reporter, add_model_args, start_band
-from telefmg.cliargs import SEED, OldSpelling, number, whole
+from telefmg.cli.args import SEED, OldSpelling, number, whole
+from telefmg.cli.infer import add_model_args, band_for
 from telefmg.errors import ErrorCode, TeleFMGError
+from telefmg.inference.session import adaptation_reporter
 
 __all__ = ["register"]
 
@@ -141,16 +142,20 @@ def cmd_teleop(args) -> int:
     safety = SafetyConfig(stale_s=args.stale_ms / 1000, max_velocity_rad_s=args.max_velocity)
     smoothing = OneEuro() if args.smooth else None
     if args.on_device:  # the band's own ANGLES through the same safety, smoothing and sinks
-        from telefmg.device import open as open_device
+        from telefmg.driver import open_band
 
-        band = open_device(args.port, low_latency=True)
+        band = open_band(args.port, low_latency=True)
         pipe = Pipeline(band, None, hand, sink, safety, smoothing)
     else:
-        band, runner = start_band(args)
+        band, runner = band_for(args)
         pipe = Pipeline(band, runner, hand, sink, safety, smoothing)
     try:
         if args.on_device:
-            pipe.run_on_device(args)
+            if args.baseline_frames:
+                print(f"relax your arm: baseline over {args.baseline_frames} frames", file=sys.stderr)
+            pipe.run_on_device(
+                rate=args.rate, baseline_frames=args.baseline_frames, max_spread=args.max_spread, duration=args.duration
+            )
         else:
             pipe.run(args.duration, on_frame=adaptation_reporter(runner))  # "adapting: 42 s of 60" on stderr
     except KeyboardInterrupt:

@@ -16,11 +16,10 @@ import numpy as np
 
 from hil_sim.runner import SimConfig, Simulator
 from hil_sim.scenarios import ATTEMPT, attempts_round_s
-from telefmg.cli_on_device import drop_waiting_angles, start_on_device, stream_on_device
-from telefmg.device import open as open_device
+from telefmg.driver import open_band
 from telefmg.errors import TeleFMGError
+from telefmg.hand.poses import GRASPS
 from telefmg.inference import check_against_device, default_model_path, make_runner
-from telefmg.poses import GRASPS
 from telefmg.progress import Progress
 
 from .retarget import load_hand
@@ -59,15 +58,15 @@ def run_demo(
         Simulator(
             SimConfig(user=user, seed=seed, scenario="attempts", minutes=minutes, glove=False, model=sim_model)
         ) as sim,
-        open_device(sim.port("band"), low_latency=True) as band,
+        open_band(sim.port("band"), low_latency=True) as band,
     ):
         if runner is None:
-            rate = start_on_device(band, None)  # ANGLES only, at the model's own rate
+            rate = band.start_angles(None)  # ANGLES only, at the model's own rate
         else:
             check_against_device(runner.meta, band.info, rate)
             band.start(rate)
         print("demo: capturing the relaxed-arm baseline", file=sys.stderr)
-        band.capture_baseline()  # the shared relaxed-arm defaults (telefmg.info)
+        band.capture_baseline()  # the shared relaxed-arm defaults (telefmg.driver.info)
         scenario = sim.scenario
         t0_dev = sim.devices["band"].t_s
         duration = scenario.duration_s - t0_dev
@@ -79,8 +78,8 @@ def run_demo(
         with Progress(duration, "demo: streaming") as bar:
             progress = lambda part, i, _: bar.update_to(part.t_device_us[i] / 1e6 - t0_dev)  # noqa: E731
             if runner is None:
-                drop_waiting_angles(band)
-                stream_on_device(band, pipe.on_device_frame(progress), lambda: pipe.emit(None, -1), duration)
+                band.drop_waiting_angles()
+                band.stream_angles(pipe.on_device_frame(progress), lambda: pipe.emit(None, -1), duration)
             else:
                 pipe.run(duration, on_frame=progress)
         log = pipe.log
@@ -191,7 +190,7 @@ def _angles_png(t, pred, truth, path: Path, label: str) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from telefmg.joints import JOINT_NAMES
+    from telefmg.hand.joints import JOINT_NAMES
 
     fig, axes = plt.subplots(5, 2, figsize=(10, 8), sharex=True)
     for j in range(10):

@@ -8,7 +8,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from telefmg.live_inference import InferenceLog, StreamingInference
+from telefmg.inference.live import InferenceLog, StreamingInference
 
 from .retarget import HandConfig, retarget
 from .safety import SafetyConfig, SafetyFilter
@@ -74,7 +74,7 @@ class Pipeline:
         """The handler for the band's own ANGLES (frames, i): smoothing, then the command; the first
         frames of a stream rest on zero history, so the hand gets none of them. Latency is counted as for
         the host's model: from the frame's bytes being read to the command leaving the sink."""
-        from telefmg.cli_on_device import WARMUP_FRAMES
+        from telefmg.driver import WARMUP_FRAMES
 
         seen = 0
 
@@ -95,11 +95,16 @@ class Pipeline:
 
         return frame
 
-    def run_on_device(self, args) -> int:
-        """The band's own ANGLES (telefmg infer's --on-device options in args) instead of a model here."""
-        from telefmg.cli_on_device import run_on_device
-
-        return run_on_device(self.band, args, self.on_device_frame(), on_idle=lambda: self.emit(None, -1))
+    def run_on_device(self, *, rate: int | None, baseline_frames: int, max_spread: int, duration: float | None) -> int:
+        """The band's own ANGLES instead of a model here (Band.run_angles): frames handed on."""
+        return self.band.run_angles(
+            self.on_device_frame(),
+            rate=rate,
+            baseline_frames=baseline_frames,
+            max_spread=max_spread,
+            duration=duration,
+            on_idle=lambda: self.emit(None, -1),
+        )
 
     def wind_down(self, tick_s: float = 0.02) -> None:
         """The stop rule when teleop ends: no more frames, so the hand holds and then eases open, as it does

@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from telefmg.errors import ErrorCode, TeleFMGError
-from telefmg.joints import FINGERS
+from telefmg.hand.joints import FINGERS
 
 __all__ = ["HandConfig", "load_hand", "retarget", "HANDS_DIR"]
 

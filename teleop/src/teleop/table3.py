@@ -25,7 +25,7 @@ from model_export.evaluate import WARMUP
 from model_export.finetune import finetune
 from model_export.registry import shipped_checkpoint
 from model_export.trained import TrainedModel
-from telefmg.poses import GESTURES, GRASPS
+from telefmg.hand.poses import GESTURES, GRASPS
 from telefmg.protocol import Flag
 
 from .retarget import load_hand
@@ -196,7 +196,7 @@ def on_device_figures(result: dict) -> dict:
 
 
 def merge_on_device_figures(path: str, result: dict) -> None:
-    from model_export.cli.common import merge_figures
+    from telefmg.figures import merge_figures
 
     merge_figures(path, on_device_figures(result))
 

@@ -18,7 +18,7 @@ from model_export.data import Session
 from model_export.evaluate import WARMUP
 from model_export.finetune import RECIPE, finetune
 from model_export.trained import TrainedModel
-from telefmg.poses import GESTURES, GRASPS
+from telefmg.hand.poses import GESTURES, GRASPS
 
 from .taskeval import score_attempts
 

@@ -221,7 +221,7 @@ class GraspWorld:
 def task_worlds(hand: HandConfig) -> dict:
     """{None: the hand alone (gestures), grasp name: its world} for a hand whose JSON names its contact
     bodies (the Allegro); any other hand gets the hand alone and scores grasps by pose."""
-    from telefmg.poses import GRASPS
+    from telefmg.hand.poses import GRASPS
 
     worlds: dict[str | None, GraspWorld] = {None: GraspWorld(hand, None)}
     if "contact_bodies" in hand.raw:

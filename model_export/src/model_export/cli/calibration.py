@@ -18,9 +18,9 @@ from pathlib import Path
 
 import numpy as np
 
-from telefmg.cliargs import SPREAD
+from telefmg.cli.args import SPREAD
+from telefmg.driver.info import RELAXED_MAX_SPREAD
 from telefmg.errors import ErrorCode, TeleFMGError
-from telefmg.info import RELAXED_MAX_SPREAD
 from telefmg.protocol import Flag
 
 __all__ = ["register", "checkpoint_for"]
@@ -87,7 +87,7 @@ def _say(line: str) -> None:
 
 def _run_prompts(band, rate: float, max_spread: int):
     """Prompts the person through the timeline; returns (calibrated frames, device times s, rest start s)."""
-    from telefmg.poses import PROMPT_BASELINE_S, PROMPT_HOLD_S, prompt_steps
+    from telefmg.hand.poses import PROMPT_BASELINE_S, PROMPT_HOLD_S, prompt_steps
 
     parts = []
     t0 = time.monotonic()
@@ -135,7 +135,7 @@ def _wait_until(band, parts: list, deadline: float) -> None:
 
 def prompts_from_recording(path: str, rate: float, cells: int):
     """(calibrated frames, device times s, rest start s) of a recording that began at the rest prompt."""
-    from telefmg.recording_reader import list_sessions, load_session, open_recording
+    from telefmg.recording.reader import list_sessions, load_session, open_recording
 
     with open_recording(path) as f:
         names = list_sessions(f)
@@ -164,7 +164,7 @@ def prompts_from_recording(path: str, rate: float, cells: int):
 
 
 def _check_band_on(x: np.ndarray, t_rel: np.ndarray) -> None:
-    from telefmg.poses import PROMPT_REST_S, prompt_windows
+    from telefmg.hand.poses import PROMPT_REST_S, prompt_windows
 
     windows = {name: (a, b) for name, a, b in prompt_windows()}
     fist = next(v for k, v in windows.items() if k.startswith("fist"))
@@ -183,7 +183,7 @@ def _check_band_on(x: np.ndarray, t_rel: np.ndarray) -> None:
 
 
 def _prompts_from_band(port: str, source: Path, cfg, rate: float, max_spread: int):
-    from telefmg.device import open as open_device
+    from telefmg.driver import open as open_device
 
     with open_device(port) as band:
         if band.info.kind != "band":

@@ -2,12 +2,9 @@
 
 from __future__ import annotations
 
-import json
-from pathlib import Path
+from telefmg.cli.args import SEED, OldSpelling, number, whole
 
-from telefmg.cliargs import SEED, OldSpelling, number, whole
-
-__all__ = ["EPOCHS", "LR", "data_args", "train_args", "model_arg", "load_split", "train_config", "merge_figures"]
+__all__ = ["EPOCHS", "LR", "data_args", "train_args", "model_arg", "load_split", "train_config"]
 
 EPOCHS = whole(1, 10000, "an epoch count")
 LR = number(above=0, hi=1, what="a learning rate")
@@ -54,11 +51,10 @@ def train_args(p) -> None:
 
 
 def load_split(args):
-    from ..data import Normalizer, load_recordings, split_sessions
+    """data_args' recordings split into training and held-out sessions (model_export.data.load_split)."""
+    from ..data import load_split as load
 
-    sessions = load_recordings(args.data, label=args.label)
-    train, test = split_sessions(sessions, args.test_sessions)
-    return train, test, Normalizer.fit(train)
+    return load(args.data, args.test_sessions, args.label)
 
 
 def train_config(args):
@@ -74,12 +70,3 @@ def train_config(args):
         augment=parse_augment(args.augment).as_dict(),
         label_lead_s=args.label_lead_ms / 1e3,
     )
-
-
-def merge_figures(path: str, figures: dict) -> None:
-    """Adds figures (name -> number) to a flat JSON such as bench/results.json, keeping the others."""
-    p = Path(path)
-    merged = json.loads(p.read_text()) if p.exists() else {}
-    merged.update(figures)
-    p.parent.mkdir(parents=True, exist_ok=True)
-    p.write_text(json.dumps(merged, indent=1) + "\n")

@@ -6,17 +6,13 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from telefmg.cliargs import OldSpelling, whole
+from telefmg.cli.args import OldSpelling, whole
+from telefmg.figures import merge_figures
 
-from .common import data_args, load_split, merge_figures, model_arg, train_args, train_config
+from ..ladder_kinds import LADDER_KINDS, runnable
+from .common import data_args, load_split, model_arg, train_args, train_config
 
 __all__ = ["register"]
-
-# ladder.py's PLAIN + ADAPTED, written here so that building the CLI does not import torch
-LADDER_KINDS = (
-    "mean,ridge,rf,gbm,fcnn,tcn,ridge+donning,rf+donning,fcnn+donning,tcn+donning,tcn+adabn,"
-    "fcnn+film,tcn+film,fcnn+coral,tcn+coral"
-)
 
 
 def register(sub) -> None:
@@ -66,7 +62,9 @@ def register(sub) -> None:
     p.add_argument("--val-donnings", type=donnings, default=2, help="donnings for early stopping and the choice")
     p.add_argument("--test-donnings", type=donnings, default=5, help="the last N donnings held out")
     p.add_argument(
-        "--archs", default=LADDER_KINDS, help="comma-separated models; NAME+donning, NETWORK+adabn, +film, +coral adapt"
+        "--archs",
+        default=",".join(LADDER_KINDS),
+        help="comma-separated models; NAME+donning, NETWORK+adabn, +film, +coral adapt",
     )
     p.add_argument(
         "--label",
@@ -138,27 +136,26 @@ def cmd_importance(args) -> int:
 
 
 def _check_ladder_kinds(kinds: tuple[str, ...]) -> None:
-    """Each kind an architecture or classical model, adapted by donning (any) or adabn, film, coral
-    (networks only),
-    and at least one plain model: the figures compare against the best of them."""
+    """Each kind an architecture or classical model, plain or adapted by a kind that applies to it, and
+    at least one plain model: the figures compare against the best of them."""
     from telefmg.errors import ErrorCode, TeleFMGError
+    from telefmg.inference.adaptations import ADAPTATIONS
 
     from ..classical import CLASSICAL as classical
     from ..config import MODEL_KINDS
 
-    bad = []
-    for k in kinds:
-        arch, _, adapt = k.partition("+")
-        ok_adapt = adapt in ("", "donning") or (adapt in ("adabn", "film", "coral") and arch in MODEL_KINDS)
-        if arch not in (*MODEL_KINDS, *classical) or not ok_adapt:
-            bad.append(k)
+    bad = [k for k in kinds if not runnable(k)]
     if bad or not any("+" not in k for k in kinds):
+        any_model = [a.name for a in ADAPTATIONS.values() if a.classical]
+        networks = [a.name for a in ADAPTATIONS.values() if not a.classical]
         raise TeleFMGError(
             ErrorCode.BAD_ARGUMENT,
             f"--archs {','.join(kinds)}: "
             + (f"cannot run {', '.join(bad)}; " if bad else "no plain model to compare with; ")
-            + f"give plain models ({', '.join((*MODEL_KINDS, *classical))}) and NAME+donning or "
-            "NETWORK+adabn, NETWORK+film, NETWORK+coral",
+            + f"give plain models ({', '.join((*MODEL_KINDS, *classical))}) and "
+            + ", ".join(f"NAME+{a}" for a in any_model)
+            + " or "
+            + ", ".join(f"NETWORK+{a}" for a in networks),
         )
 
 

@@ -5,8 +5,9 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from telefmg.cliargs import OldSpelling, whole
+from telefmg.cli.args import OldSpelling, whole
 from telefmg.errors import ErrorCode, TeleFMGError
+from telefmg.inference.adaptations import ADAPTATIONS, NONE, adaptation
 
 from ..config import MODEL_KINDS
 from .common import EPOCHS, LR, data_args, load_split, model_arg, train_args, train_config
@@ -30,7 +31,7 @@ def register(sub) -> None:
     p.add_argument(
         "--adapt",
         default="coral",
-        choices=["none", "coral", "donning", "film", "adabn"],
+        choices=["none", *ADAPTATIONS],
         help="how the model copes with each new donning: coral (features aligned between the training "
         "donnings, runs as a plain model, on the band too; the ladder's choice on its validation donning), "
         "donning (each donning standardised by its unlabeled first minute, runs live), film (that "
@@ -104,12 +105,15 @@ def cmd_train(args) -> int:
     from ..trained import TrainedModel
 
     train, test, norm = load_split(args)
-    adapt = None if args.adapt == "none" else args.adapt
-    model = TrainedModel.new(args.arch, train, args.seed, None if adapt == "donning" else norm, adapt)
-    if (args.nproc > 1 or under_torchrun()) and adapt == "film":
+    kind = adaptation(args.adapt)
+    if (args.nproc > 1 or under_torchrun()) and not kind.data_parallel:
+        parallel = ", ".join(a.name for a in ADAPTATIONS.values() if a.data_parallel)
         raise TeleFMGError(
-            ErrorCode.BAD_ARGUMENT, "--adapt film trains on one process only: drop --nproc or adapt by coral or donning"
+            ErrorCode.BAD_ARGUMENT,
+            f"--adapt {kind.name} trains on one process only: drop --nproc or adapt by {parallel}",
         )
+    adapt = None if kind is NONE else kind.name
+    model = TrainedModel.new(args.arch, train, args.seed, None if kind.standardises_donning else norm, adapt)
     if args.nproc > 1 or under_torchrun():
         seen, seen_test = model.seen(train), model.seen(test)  # what TrainedModel.train feeds the network
         result = train_parallel(

@@ -17,8 +17,8 @@ import json
 
 import numpy as np
 
-from telefmg.joints import JOINT_NAMES
-from telefmg.poses import GRASPS
+from telefmg.hand.joints import JOINT_NAMES
+from telefmg.hand.poses import GRASPS
 
 THUMB_MCP, THUMB_IP = JOINT_NAMES.index("thumb_mcp"), JOINT_NAMES.index("thumb_pip")
 OPEN_RAD = (0.45, 0.0, 0.0, 0.0)  # opposition, roll, MCP, IP with the hand open

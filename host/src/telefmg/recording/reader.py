@@ -1,0 +1,193 @@
+"""Reading recordings (schema in docs/RECORDING.md) without trusting them: a finished file is opened
+without SWMR (SWMR only to follow a file being written, or one whose writer was killed), a file cut
+short is refused by comparing its size with the end the superblock records, and every group,
+dataset and attribute a reader uses is checked, so nothing is invented for what is missing."""
+
+from __future__ import annotations
+
+import contextlib
+import json
+from pathlib import Path
+
+import numpy as np
+
+from telefmg.errors import ErrorCode, TeleFMGError
+
+from .writer import FORMAT, FORMAT_VERSION, attr_text, checked_path, h5py_module
+
+__all__ = ["open_recording", "list_sessions", "load_session", "session_summary"]
+
+HDF5_SIGNATURE = b"\x89HDF\r\n\x1a\n"
+STREAM_FIELDS = {"seq": 1, "t_device_us": 1, "t_host": 1, "flags": 1, "baseline_id": 1, "raw": 2, "calibrated": 2}
+
+
+def _bad(path, why: str) -> TeleFMGError:
+    return TeleFMGError(ErrorCode.BAD_FILE, f"{path}: {why}")
+
+
+@contextlib.contextmanager
+def _damage_reported(f):
+    """What HDF5 raises on a damaged file (bad checksums, broken heaps) as a clear error naming it."""
+    try:
+        yield
+    except (OSError, KeyError, ValueError, RuntimeError, TypeError) as e:
+        raise _bad(
+            f.filename,
+            f"damaged ({str(e).splitlines()[0] if str(e) else type(e).__name__}); "
+            "the parts that read before this are not used",
+        ) from None
+
+
+def _stored_eof(path: Path) -> int | None:
+    """End of file the superblock records (superblock versions 2 and 3, what h5py writes with
+    libver='latest'), or None where the layout is older."""
+    with path.open("rb") as f:
+        head = f.read(48)
+    if not head.startswith(HDF5_SIGNATURE) or len(head) < 36 or head[8] not in (2, 3) or head[9] != 8:
+        return None
+    return int.from_bytes(head[28:36], "little")
+
+
+def open_recording(path: str | Path, follow: bool = False):
+    """Open a recording read-only (follow=True: one that is still being written)."""
+    h5py = h5py_module()
+    path = checked_path(path)
+    if not path.is_file():
+        raise _bad(path, "no such file" if not path.exists() else "not a file")
+    if not h5py.is_hdf5(path):
+        raise _bad(path, "not an HDF5 file; `telefmg record` writes recordings")
+    size, eof = path.stat().st_size, _stored_eof(path)
+    if eof is not None and size < eof:
+        raise _bad(
+            path, f"truncated: {size} of its {eof} bytes are there (cut off while copying?); nothing in it is read"
+        )
+    try:
+        f = h5py.File(path, "r", swmr=follow)
+    except OSError as e:
+        if follow or not any(w in str(e) for w in ("already open", "lock", "consistency")):
+            raise _bad(path, f"cannot be read as HDF5: {str(e).splitlines()[0]}") from None
+        try:  # a writer still has it (or was killed): read what it flushed, as SWMR readers do
+            f = h5py.File(path, "r", swmr=True)
+        except OSError as e2:
+            raise _bad(path, f"cannot be read as HDF5: {str(e2).splitlines()[0]}") from None
+    try:
+        with _damage_reported(f):
+            _check_format(f, path)
+    except BaseException:
+        f.close()
+        raise
+    return f
+
+
+def _check_format(f, path: Path) -> None:
+    if attr_text(f.attrs.get("format")) != FORMAT:
+        raise _bad(path, f"HDF5 but not a TeleFMG recording (no format={FORMAT!r})")
+    try:
+        version = int(f.attrs.get("format_version"))
+    except (TypeError, ValueError):
+        raise _bad(path, f"format_version {f.attrs.get('format_version')!r} is not a number") from None
+    if version > FORMAT_VERSION:
+        raise _bad(
+            path,
+            f"uses recording format v{version}; this telefmg reads up to v{FORMAT_VERSION}: pip install -U telefmg",
+        )
+
+
+def list_sessions(f) -> list[str]:
+    with _damage_reported(f):
+        names = sorted(k for k in f if k.startswith("session_"))
+        for name in names:
+            if not isinstance(f[name], h5py_module().Group):
+                raise _bad(f.filename, f"{name} is a dataset, not a session group")
+    return names
+
+
+def _json_attr(g, name: str, default: str):
+    text = attr_text(g.attrs.get(name, default))
+    try:
+        return json.loads(text if text is not None else "not text")
+    except (TypeError, ValueError):
+        raise _bad(g.file.filename, f"{g.name} attribute {name} is not JSON") from None
+
+
+def _stream(g, stream: str) -> dict[str, np.ndarray]:
+    """The stream's datasets, checked for presence, shape and numeric type, all of one length."""
+    h5py, where = h5py_module(), f"{g.name}/{stream}"
+    if stream not in g or not isinstance(g[stream], h5py.Group):
+        raise _bad(g.file.filename, f"{where} is missing")
+    out = {}
+    for name, ndim in STREAM_FIELDS.items():
+        ds = g[stream].get(name)
+        if not isinstance(ds, h5py.Dataset) or ds.ndim != ndim or ds.dtype.kind not in "iuf":
+            raise _bad(g.file.filename, f"{where}/{name} is missing or not a {ndim}-D numeric dataset")
+        out[name] = ds[()]
+    lengths = {k: len(v) for k, v in out.items()}
+    if len(set(lengths.values())) > 1:
+        raise _bad(g.file.filename, f"{where} datasets differ in length: {lengths}")
+    return out
+
+
+def load_session(f, name: str) -> dict:
+    """Arrays of one session: band raw/calibrated/t_host/t_device_us/seq/flags/baseline_id, labels
+    (N, 10) where present, metadata."""
+    with _damage_reported(f):
+        return _load_session(f, name)
+
+
+_BAND_KEYS = ("raw", "calibrated", "t_host", "t_device_us", "seq", "flags", "baseline_id")  # what load_session returns
+
+
+def _load_session(f, name: str) -> dict:
+    g = f[name]
+    out = {"name": name, "user": _json_attr(g, "user", "{}"), "band_info": _json_attr(g, "band_info", "{}")}
+    try:
+        out["rate_hz"] = float(g.attrs["rate_hz"])
+    except (KeyError, TypeError, ValueError):
+        raise _bad(f.filename, f"{name} has no numeric rate_hz") from None
+    band = _stream(g, "band")
+    out.update({k: band[k] for k in _BAND_KEYS})
+    if "labels" in g:
+        lab = g["labels"].get("angles")
+        if lab is None or lab.ndim != 2 or lab.shape[1] != 10:
+            raise _bad(f.filename, f"{name}/labels/angles is missing or not (N, 10)")
+        n = min(len(lab), len(out["raw"]))
+        for k in _BAND_KEYS:
+            out[k] = out[k][:n]
+        out["angles"] = lab[:n]
+        if "true_angles" in g["labels"]:
+            out["true_angles"] = g["labels/true_angles"][:n]
+    return out
+
+
+def session_summary(f, name: str) -> dict:
+    """What `telefmg inspect` prints for one session."""
+    with _damage_reported(f):
+        return _session_summary(f, name)
+
+
+def _session_summary(f, name: str) -> dict:
+    g = f[name]
+    band = _stream(g, "band")  # every frame, even past the labels' end
+    session = _load_session(f, name)
+    t, n = band["t_host"], len(band["t_host"])
+    base = g.get("baselines/id")
+    if base is None:
+        raise _bad(f.filename, f"{name}/baselines is missing")
+    s = {
+        "name": name,
+        "user": _json_attr(g, "user", "{}"),
+        "band_frames": n,
+        "duration_s": float(t[-1] - t[0]) if n > 1 else 0.0,
+        "rate_hz": session["rate_hz"],
+        "baseline_ids": base[()].tolist(),
+        "gaps": len(g["events/gaps"]) if "events/gaps" in g else 0,
+    }
+    if n > 1:
+        seq = band["seq"]
+        s["sequence_span"] = int(seq[-1] - seq[0] + 1)
+        s["missing_frames"] = int(seq[-1] - seq[0] + 1 - n)
+    if "labels" in g:
+        lab = session["angles"]
+        s["labelled_frames"] = int(np.isfinite(lab).all(1).sum())
+        s["glove_frames"] = len(_stream(g, "glove")["seq"])
+    return s
