@@ -10,7 +10,7 @@ WARN_FLAGS := $(shell cat firmware/warning_flags.txt)  # one list for every buil
 CXXFLAGS_COMMON := -std=c++17 $(WARN_FLAGS) -fno-exceptions -fno-rtti
 SAN := -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all
 
-PHONY_EXTRA := view-assets ros demo-banner fuzz-host lint format teensy teensy-core-check system-deps-test system-deps-demo
+PHONY_EXTRA := version view-assets ros demo-banner fuzz-host lint format teensy teensy-core-check system-deps-test system-deps-demo
 .PHONY: $(PHONY_EXTRA) help setup test test-firmware test-python native firmware-check bench fuzz demo model qemu-test flash clean vectors table3 calibrate-sim new-users ladder
 
 help:  ## list targets
@@ -98,6 +98,9 @@ test: system-deps-test  ## everything CI runs: lint and the builds side by side,
 clean:
 	rm -rf $(BUILD)
 
+version:  ## set the release number: make version V=X.Y.Z (VERSION, then every pyproject)
+	$(PY) tools/set_version.py $(V)
+
 ARM_CXX := arm-none-eabi-g++
 ARM_FLAGS := -mcpu=cortex-m7 -mthumb -mfpu=fpv5-d16 -mfloat-abi=hard -Os -fno-exceptions -fno-rtti \
   -ffunction-sections -fdata-sections -std=c++17 $(WARN_FLAGS)
@@ -136,13 +139,11 @@ demo-banner:
 MODEL_DATA := $(BUILD)/model-data
 model: setup native  ## regenerate the shipped demo models (ONNX in host/src/telefmg/assets, the plain TCN's checkpoint in model_export) from emulator data
 	rm -rf $(MODEL_DATA)
-	$(VENV)/bin/telefmg sim-dataset --out $(MODEL_DATA)/protocol --user train --sessions 15 --minutes 10.6375 --seed 100 --jobs 2
-	$(VENV)/bin/telefmg sim-dataset --out $(MODEL_DATA)/tasks --user train --sessions 3 --minutes 5 --scenario tasks --seed 200 --jobs 2
-	cd $(MODEL_DATA) && $(abspath $(VPY)) -m model_export.demo_model --data protocol/train.h5 tasks/train.h5 \
-	  --val-session 15 --onnx-out $(abspath host/src/telefmg/assets) --model-out $(abspath model_export/src/model_export/assets/tcn_demo.pt)
-	cd $(MODEL_DATA) && $(abspath $(VPY)) -m model_export.demo_model --data protocol/train.h5 tasks/train.h5 \
-	  --val-session 15 --adapt film --name tcn_film --onnx-out $(abspath host/src/telefmg/assets) \
-	  --model-out $(abspath $(MODEL_DATA))/tcn_film.pt
+	$(VPY) -m model_export.demo_recipe $(MODEL_DATA)
+	cd $(MODEL_DATA) && $(abspath $(VPY)) -m model_export.demo_model \
+	  --onnx-out $(abspath host/src/telefmg/assets) --model-out $(abspath model_export/src/model_export/assets/tcn_demo.pt)
+	cd $(MODEL_DATA) && $(abspath $(VPY)) -m model_export.demo_model --adapt film --name tcn_film \
+	  --onnx-out $(abspath host/src/telefmg/assets) --model-out $(abspath $(MODEL_DATA))/tcn_film.pt
 
 calibrate-sim: setup native  ## fit the emulator's one severity to the paper's FC-NN error (13.3 deg); writes hil_sim/src/hil_sim/calibration.json
 	$(VPY) -m research.sim_calibration --out hil_sim/src/hil_sim/calibration.json

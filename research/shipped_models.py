@@ -22,6 +22,7 @@ from model_export.config import TrainConfig
 from model_export.data import Session, cut_session, load_recordings
 from model_export.registry import shipped_checkpoint
 from model_export.trained import TrainedModel
+from model_export import demo_recipe as recipe
 from telefmg.inference.adaptations import ADAPTATIONS
 
 from .donning_drift import donnings, live_predictions, spans
@@ -43,11 +44,10 @@ def live_after_first_minute(onnx: Path, s: Session) -> float:
 
 
 def oracle(work: Path, test: list[Session]) -> list[float]:
-    data = load_recordings([work / "model-data/protocol/train.h5", work / "model-data/tasks/train.h5"])
-    val, train = [data[14]], [s for i, s in enumerate(data) if i != 14]  # demo_model --val-session 15
+    train, val = recipe.split(load_recordings(recipe.recordings(work / "model-data")))
     seen = train + [cut_session(s, 0.7)[0] for s in test]
-    model = TrainedModel.new("tcn", seen, seed=0)
-    model.train(TrainConfig(epochs=15, seed=0), seen, val)
+    model = TrainedModel.new(recipe.ARCH, seen, seed=recipe.SEED)
+    model.train(TrainConfig(epochs=recipe.EPOCHS, seed=recipe.SEED), seen, val)
     return [last_30(model.predict(s.x, s.rate_hz), s) for s in test]
 
 

@@ -6,13 +6,14 @@ namespace {
 constexpr BoardConfig make_band() {
   BoardConfig b{};
   b.kind = wire::DeviceKind::kBand;
-  b.n_channels = 28;
+  b.n_channels = wire::kBandChannels;
   b.n_banks = 2;
-  b.grid_rows = 4;
-  b.grid_cols = 7;
-  for (uint8_t ch = 0; ch < 28; ++ch) {
-    const uint8_t row = ch / 7, col = ch % 7;
-    b.sensors[ch] = {static_cast<uint8_t>(row / 2), static_cast<uint8_t>((row % 2) * 7 + col), row, col};
+  b.grid_rows = wire::kBandGridRows;
+  b.grid_cols = wire::kBandGridCols;
+  constexpr uint8_t cols = wire::kBandGridCols;
+  for (uint8_t ch = 0; ch < wire::kBandChannels; ++ch) {
+    const uint8_t row = ch / cols, col = ch % cols;
+    b.sensors[ch] = {static_cast<uint8_t>(row / 2), static_cast<uint8_t>((row % 2) * cols + col), row, col};
   }
   b.rate_min = 1;
   b.rate_max = 1000;
@@ -25,12 +26,13 @@ constexpr BoardConfig make_band() {
 constexpr BoardConfig make_glove() {
   BoardConfig b{};
   b.kind = wire::DeviceKind::kGlove;
-  b.n_channels = 10;
+  b.n_channels = wire::kGloveChannels;
   b.n_banks = 0;
-  b.grid_rows = 2;
-  b.grid_cols = 5;
-  for (uint8_t ch = 0; ch < 10; ++ch) {
-    b.sensors[ch] = {wire::kNoBank, ch, static_cast<uint8_t>(ch / 5), static_cast<uint8_t>(ch % 5)};
+  b.grid_rows = wire::kGloveGridRows;
+  b.grid_cols = wire::kGloveGridCols;
+  constexpr uint8_t cols = wire::kGloveGridCols;
+  for (uint8_t ch = 0; ch < wire::kGloveChannels; ++ch) {
+    b.sensors[ch] = {wire::kNoBank, ch, static_cast<uint8_t>(ch / cols), static_cast<uint8_t>(ch % cols)};
   }
   b.rate_min = 1;
   b.rate_max = 1000;

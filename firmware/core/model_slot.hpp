@@ -11,6 +11,10 @@
 
 namespace tf {
 
+// The step's arena a band sets aside, in floats: 320 KB of the Teensy 4.1's fast DTCM, room for the
+// shipped int8 model's matrices widened to int16. Every band port (and the emulator) attaches this much.
+constexpr size_t kBandModelArenaFloats = 81920;
+
 struct SlotResult {
   bool ok = true;
   wire::NakCode code{};

@@ -79,4 +79,14 @@ constexpr uint8_t kNoBank = 0xFF;
 constexpr uint16_t kAdcMax = 4095;
 constexpr uint8_t kLinkBudgetPercent = 90;  // share of a link's bytes/s DATA may use
 
+// The two devices' grids (board.cpp lays their channels out on them; the host's models are sized by them).
+constexpr uint8_t kBandGridRows = 4;  // upper band rows 0-1, lower band rows 2-3
+constexpr uint8_t kBandGridCols = 7;
+constexpr uint8_t kBandChannels = 28;
+constexpr uint8_t kGloveGridRows = 2;  // MCP row, PIP row
+constexpr uint8_t kGloveGridCols = 5;
+constexpr uint8_t kGloveChannels = 10;
+static_assert(kBandChannels == kBandGridRows * kBandGridCols && kBandChannels <= kMaxChannels);
+static_assert(kGloveChannels == kGloveGridRows * kGloveGridCols);
+
 }  // namespace tf::wire

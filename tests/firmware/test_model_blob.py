@@ -72,11 +72,11 @@ def test_the_int8_rows_widened_at_bind_give_the_same_angles_and_fit_the_bands_ar
     assert not in_place.widened and widened.widened
     frames = protocol_frames[:2000]
     assert np.array_equal(in_place.run(frames), widened.run(frames))
-    ports = Path(__file__).resolve().parents[2] / "firmware" / "ports"
-    teensy = re.search(r"float model_arena\[(\d+)\]", (ports / "teensy41" / "main.cpp").read_text())
-    sim = re.search(r"kModelArena = (\d+)", (ports / "native" / "sim_api.cpp").read_text())
-    assert teensy and sim and int(teensy.group(1)) == int(sim.group(1))
-    assert widened.fast_arena_floats <= int(teensy.group(1))
+    firmware = Path(__file__).resolve().parents[2] / "firmware"
+    arena = re.search(r"kBandModelArenaFloats = (\d+);", (firmware / "core" / "model_slot.hpp").read_text())
+    assert arena and widened.fast_arena_floats <= int(arena.group(1))
+    for port in ("teensy41/main.cpp", "native/sim_api.cpp"):  # both attach the core's one figure
+        assert "tf::kBandModelArenaFloats" in (firmware / "ports" / port).read_text(), port
 
 
 def _demo():

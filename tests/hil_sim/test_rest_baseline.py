@@ -11,7 +11,7 @@ from hil_sim.runner import SimConfig, Simulator
 from telefmg import TeleFMGError
 from telefmg.cli import build_parser
 from telefmg.driver.info import RELAXED_FRAMES, RELAXED_MAX_SPREAD
-from telefmg.hand.joints import GRID_SHAPE
+from telefmg.protocol import BAND_CHANNELS, BAND_GRID
 from telefmg.protocol import MsgType, encode_frame
 
 pytestmark = pytest.mark.emulator
@@ -23,7 +23,7 @@ CAPTURE_AT_S = 1.0  # a command captures once the band is open and streaming, ab
 def capture(user: str, seed: int, at_s: float) -> str | None:
     """None when the band accepts a baseline captured from at_s on, else its refusal."""
     sim = Simulator(SimConfig(user=user, seed=seed, minutes=1, realtime=False, link="memory", glove=False))
-    band, host = sim.devices["band"], _HostSide(28, GRID_SHAPE, 0.0)
+    band, host = sim.devices["band"], _HostSide(BAND_CHANNELS, BAND_GRID, 0.0)
     band.endpoint.inbox.append(encode_frame(MsgType.START, {"rate_hz": RATE_HZ, "oversampling": 4}))
     t, sent = 0.0, False
     try:

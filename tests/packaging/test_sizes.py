@@ -2,6 +2,8 @@
 four packages."""
 
 import ast
+import re
+import subprocess
 from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[2]
@@ -33,15 +35,45 @@ def test_no_class_over_200_lines():
     assert big == {}
 
 
-def test_no_issue_numbers_in_code_help_or_docstrings():
-    # the tracker is not the code's context: say what and why in words
-    import re
+# The tracker and the work sessions are not the reader's context: say what and why in words, and leave
+# the history to git. (A recording's sessions are data: "its last session" is fine.)
+ORDINALS = "first|second|third|fourth|fifth|sixth|seventh|eighth|ninth|tenth|[0-9]+th"
+DIARY = re.compile(
+    r"\bissue\s*#?\d+|\(#\d+\)|\b(this|an earlier|earlier|previous|the previous) session\b|\bsessions? ago\b"
+    rf"|\b(since|in|by|until) the ({ORDINALS}) session\b|\bnot built this\b",
+    re.IGNORECASE,
+)
+TEXT_SUFFIXES = {".py", ".md", ".cpp", ".hpp", ".h", ".c", ".txt", ".toml", ".ini", ".cfg", ".sh", ".js", ".html", ".css"}
 
-    pattern = re.compile(r"\bissue\s*#?\d+|\(#\d+\)", re.IGNORECASE)
-    found = {
-        f"{p.relative_to(REPO)}:{i}": line.strip()
-        for p in sources()
-        for i, line in enumerate(p.read_text().splitlines(), 1)
-        if pattern.search(line)
+
+def repository_text_files():
+    """Every tracked text file but the vendored upstream code (firmware/third_party, vendor/)."""
+    tracked = subprocess.run(["git", "ls-files"], cwd=REPO, capture_output=True, text=True, check=True).stdout
+    for name in tracked.splitlines():
+        path = REPO / name
+        if "third_party" in path.parts or "vendor" in path.parts or not path.is_file():
+            continue
+        if path.suffix in TEXT_SUFFIXES or path.name in ("Makefile", "run"):
+            yield path
+
+
+def diary_lines(paths) -> dict[str, str]:
+    return {
+        f"{p.relative_to(REPO) if p.is_relative_to(REPO) else p}:{i}": line.strip()
+        for p in paths
+        for i, line in enumerate(p.read_text(errors="replace").splitlines(), 1)
+        if DIARY.search(line)
     }
-    assert found == {}
+
+
+def test_no_issue_numbers_or_session_words_anywhere_in_the_repository():
+    files = list(repository_text_files())
+    assert any(p.name == "RESULTS.md" for p in files) and any(p.suffix == ".py" for p in files)
+    assert diary_lines(files) == {}
+
+
+def test_a_diary_line_is_found(tmp_path):
+    doc = tmp_path / "NOTES.md"
+    diary = "Since the seventh " + "session the graph is faster (" + "iss" + "ue 15)."  # split: this file is checked too
+    doc.write_text(f"{diary}\nIts last session is the test.\n")
+    assert list(diary_lines([doc]).values()) == [diary]

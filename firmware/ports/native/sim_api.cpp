@@ -8,7 +8,7 @@
 
 namespace {
 // The band's model memory as a Teensy 4.1 port would set it aside: the upload area and the step's arena.
-constexpr size_t kModelArea = 1u << 20, kModelArena = 81920;
+constexpr size_t kModelArea = 1u << 20, kModelArena = tf::kBandModelArenaFloats;
 
 struct SimDevice {
   explicit SimDevice(const tf::BoardConfig& b) : hal(b), dev(b, hal, tf::kFirmwareVersion) {
@@ -27,7 +27,8 @@ struct SimDevice {
 extern "C" {
 
 void* tf_sim_create(int kind) {
-  const tf::BoardConfig& board = kind == 2 ? tf::glove_board() : tf::band_board();
+  const auto device_kind = static_cast<tf::wire::DeviceKind>(kind);  // hil_sim passes the wire value
+  const tf::BoardConfig& board = device_kind == tf::wire::DeviceKind::kGlove ? tf::glove_board() : tf::band_board();
   return new (std::nothrow) SimDevice(board);
 }
 

@@ -20,7 +20,7 @@ tf::Device device(board, hal, tf::kFirmwareVersion);
 // The arena (320 KB) has room for the shipped int8 model's matrices widened to int16 (fast_arena_floats:
 // 317 KB), read from DTCM each step instead of flash; a bigger model runs its int8 rows in place.
 DMAMEM alignas(8) uint8_t model_area[384u * 1024u];
-float model_arena[81920];
+float model_arena[tf::kBandModelArenaFloats];
 #endif
 #if defined(TELEFMG_BUILTIN_MODEL)  // make teensy MODEL=FILE.fmgm (builtin_model.S)
 extern "C" const uint8_t telefmg_builtin_model[], telefmg_builtin_model_end[];

@@ -16,7 +16,7 @@ from telefmg.driver.frames import Frames
 from telefmg.driver.info import Baseline
 from telefmg.errors import ErrorCode, TeleFMGError
 from telefmg.hand.glove import nominal_calibration
-from telefmg.hand.joints import GRID_SHAPE
+from telefmg.protocol import BAND_CHANNELS, BAND_GRID, GLOVE_CHANNELS, GLOVE_GRID
 from telefmg.protocol import MsgType, encode_frame
 from telefmg.recording.writer import RecordingWriter
 
@@ -82,7 +82,7 @@ def run_session(
     for d in (band, glove):
         d.endpoint.inbox.append(encode_frame(MsgType.START, {"rate_hz": rate_hz, "oversampling": 4}))
     t0 = time.time()
-    hosts = {"band": _HostSide(28, GRID_SHAPE, t0), "glove": _HostSide(10, (2, 5), t0)}
+    hosts = {"band": _HostSide(BAND_CHANNELS, BAND_GRID, t0), "glove": _HostSide(GLOVE_CHANNELS, GLOVE_GRID, t0)}
     end = sim.scenario.duration_s
     t, step, captured = 0.0, 0.5, False
     while t < end:
@@ -166,7 +166,7 @@ def _write_session(path, s, result, force, user_meta, realism, rate_hz, cal, sce
         append=s > 0,
         force=force and s == 0,
         user=user_meta,
-        band_info={"n": 28, "grid_rows": 4, "grid_cols": 7, "emulated": True, "realism": realism},
+        band_info={"n": BAND_CHANNELS, "grid_rows": BAND_GRID[0], "grid_cols": BAND_GRID[1], "emulated": True, "realism": realism},
         glove_info={"n": 10},
         rate_hz=rate_hz,
         glove_calibration=cal.to_json(),

@@ -19,6 +19,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from telefmg.protocol import BAND_CHANNELS as N
+from telefmg.protocol import BAND_GRID_COLS as COLS
+
 from .fsr import FsrArray
 from .hand_state import HandState
 from .realism import Realism
@@ -83,14 +86,14 @@ def sensor_layout(user: User, rot_deg: float = 0.0, shift_cm: float = 0.0):
         length - LOWER_BAND_FROM_WRIST_CM - 1.5,
         length - LOWER_BAND_FROM_WRIST_CM + 1.5,
     ]
-    phi = np.array([rot_deg + 360.0 * (ch % 7) / 7.0 for ch in range(28)])
-    z = np.array([z_rows[ch // 7] + shift_cm for ch in range(28)])
+    phi = np.array([rot_deg + 360.0 * (ch % COLS) / COLS for ch in range(N)])
+    z = np.array([z_rows[ch // COLS] + shift_cm for ch in range(N)])
     return phi, z
 
 
 @dataclass
 class SessionFit:
-    """How the band sits this session: put on anew each time."""
+    """How the band sits on this donning: put on anew each time."""
 
     rot_deg: float
     shift_cm: float
@@ -104,7 +107,7 @@ class SessionFit:
             rng.uniform(-r.don_rotation_deg, r.don_rotation_deg),
             rng.uniform(-r.don_shift_cm, r.don_shift_cm),
             max(0.5, rng.normal(1.0, r.don_tension_sd)),
-            rng.lognormal(0, r.contact_spread, 28) if r.contact_spread else np.ones(28),
+            rng.lognormal(0, r.contact_spread, N) if r.contact_spread else np.ones(N),
         )
 
 
@@ -197,9 +200,9 @@ class Forearm:
         scale_upper = (user.upper_circumference_cm / 24.0) ** 2
         self.gain = np.array([x.gain for x in m]) * scale_upper * urng.lognormal(0, 0.15, len(m)) * anatomy["strength"]
         self.phi_s0, self.z_s0 = sensor_layout(user, fit.rot_deg, fit.shift_cm)
-        self.fsr = FsrArray(28, r, part_seed=1234, session_rng=self._rng)
+        self.fsr = FsrArray(N, r, part_seed=1234, session_rng=self._rng)
         self._effort = _OrnsteinUhlenbeck(len(m), EFFORT_TAU_S, self._rng)
-        self._sweat = _OrnsteinUhlenbeck(28, SWEAT_TAU_S, self._rng, smooth_s=DRIFT_SMOOTH_S)
+        self._sweat = _OrnsteinUhlenbeck(N, SWEAT_TAU_S, self._rng, smooth_s=DRIFT_SMOOTH_S)
         self._walk = np.zeros(2)  # the band's random walk since donning (phi deg, z cm) ...
         self._migration = np.zeros(2)  # ... and where it is: the walk low-passed (a band slides smoothly)
         self.activation = np.zeros(len(m))
@@ -255,7 +258,7 @@ class Forearm:
         walk, self._migration = _lag(target, self._migration, dts, DRIFT_SMOOTH_S)
         phi = self.phi_s0[None, :] + r.skin_slip_per_rotation * h.rotation[:, None]
         phi = phi + walk[:, :1] / self.circ_cm[None, :] * 360.0
-        lower = np.arange(28) >= 14  # the tendons slide under the lower band, less under the upper
+        lower = np.arange(N) >= N // 2  # the tendons slide under the lower band, less under the upper
         wrist = r.wrist_shift_cm_per_60deg * h.wrist[:, :1] / 60.0 * np.where(lower, 1.0, 0.3)[None, :]
         z = self.z_s0[None, :] + wrist + walk[:, 1:]
         return phi, z

@@ -10,10 +10,11 @@ from pathlib import Path
 import numpy as np
 
 from telefmg.errors import ErrorCode, TeleFMGError
+from telefmg.protocol import BAND_CHANNELS, GLOVE_CHANNELS, DeviceKind
 
 __all__ = ["NativeDevice", "library_path", "BAND", "GLOVE"]
 
-BAND, GLOVE = 1, 2
+BAND, GLOVE = DeviceKind.BAND, DeviceKind.GLOVE  # what tf_sim_create takes
 _lib = None
 
 
@@ -93,8 +94,8 @@ class NativeDevice:
     def __init__(self, kind: int, storage: bytes | None = None) -> None:
         self._lib = _load()
         self.kind = kind
-        self.n_channels = 28 if kind == BAND else 10
-        self._h = self._lib.tf_sim_create(kind)
+        self.n_channels = BAND_CHANNELS if kind == BAND else GLOVE_CHANNELS
+        self._h = self._lib.tf_sim_create(int(kind))
         if not self._h:
             raise TeleFMGError(ErrorCode.SIM_UNAVAILABLE, "could not create the simulated device")
         if storage:
@@ -171,6 +172,6 @@ class NativeDevice:
         return bytes(buf[:n])
 
     def last_raw(self) -> np.ndarray:
-        out = (ctypes.c_uint16 * 28)()
+        out = (ctypes.c_uint16 * BAND_CHANNELS)()
         self._lib.tf_sim_last_raw(self._h, out)
         return np.array(out[: self.n_channels], dtype=np.uint16)

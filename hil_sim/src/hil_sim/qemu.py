@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from telefmg.errors import ErrorCode, TeleFMGError
-from telefmg.protocol import ADC_MAX
+from telefmg.protocol import ADC_MAX, BAND_CHANNELS
 
 from .endpoints import PtyEndpoint
 from .forearm import Forearm, SessionFit
@@ -42,7 +42,7 @@ def default_image() -> Path:
 
 def pattern_counts() -> np.ndarray:
     """Channel ch reads 100 + 37 ch: every value distinct, so a swapped sensor shows."""
-    return (100 + 37 * np.arange(28)).astype(np.uint16)
+    return (100 + 37 * np.arange(BAND_CHANNELS)).astype(np.uint16)
 
 
 def _free_port() -> int:

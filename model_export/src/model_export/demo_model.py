@@ -18,18 +18,29 @@ from pathlib import Path
 
 from .augment import parse_augment
 from .config import TrainConfig
+from . import demo_recipe as recipe
 from .data import load_recordings
 from .trained import TrainedModel
 
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__)
-    ap.add_argument("--data", nargs="+", required=True, help="recordings (HDF5); sessions in file order")
-    ap.add_argument("--val-session", type=int, required=True, help="index of the session held out for validation")
-    ap.add_argument("--epochs", type=int, default=15)
+    ap.add_argument(
+        "--data",
+        nargs="+",
+        default=[str(p) for p in recipe.recordings(".")],
+        help="recordings (HDF5); sessions in file order (default: the recipe's, from python -m model_export.demo_recipe)",
+    )
+    ap.add_argument(
+        "--val-session",
+        type=int,
+        default=recipe.VAL_SESSION,
+        help="1-based index of the session held out for validation (default: the recipe's)",
+    )
+    ap.add_argument("--epochs", type=int, default=recipe.EPOCHS)
     ap.add_argument("--augment", default="none", help="augment.py: 'none' (default; see above), 'physics' or key=value")
     ap.add_argument("--label-lead-ms", type=float, default=0.0, help="label lead (train.lead_labels); default 0")
-    ap.add_argument("--arch", default="tcn", help="the network (default tcn)")
+    ap.add_argument("--arch", default=recipe.ARCH, help="the network (default: the recipe's)")
     ap.add_argument(
         "--adapt", default="none", help="how it adapts to a new donning (telefmg train --adapt); default none"
     )
@@ -39,11 +50,10 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
     t0 = time.time()
     sessions = load_recordings(args.data)
-    val = [sessions[args.val_session - 1]]
-    train = [s for i, s in enumerate(sessions) if i != args.val_session - 1]
+    train, val = recipe.split(sessions, args.val_session)
     augment = parse_augment(args.augment).as_dict()
-    tcfg = TrainConfig(epochs=args.epochs, seed=0, augment=augment, label_lead_s=args.label_lead_ms / 1e3)
-    model = TrainedModel.new(args.arch, train, seed=0, adaptation=args.adapt)
+    tcfg = TrainConfig(epochs=args.epochs, seed=recipe.SEED, augment=augment, label_lead_s=args.label_lead_ms / 1e3)
+    model = TrainedModel.new(args.arch, train, seed=recipe.SEED, adaptation=args.adapt)
     res = model.train(tcfg, train, val, progress=True)
     val_err = float(model.errors(val).mean())
     out = Path(args.onnx_out)

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-__all__ = ["FINGERS", "JOINT_NAMES", "JOINT_UNITS", "JOINT_LIMITS_DEG", "GRID_SHAPE"]
+__all__ = ["FINGERS", "JOINT_NAMES", "JOINT_UNITS", "JOINT_LIMITS_DEG"]
 
 FINGERS = ("thumb", "index", "middle", "ring", "little")
 # Glove channel order (firmware/core/board.cpp): MCP of the five fingers, then PIP (IP for the thumb).
@@ -14,4 +14,3 @@ JOINT_LIMITS_DEG = {
     "thumb_mcp": (0.0, 60.0),
     "thumb_pip": (0.0, 80.0),
 }
-GRID_SHAPE = (4, 7)
