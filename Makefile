@@ -16,7 +16,7 @@ PHONY_EXTRA := version view-assets ros demo-banner fuzz-host lint format teensy 
 help:  ## list targets
 	@grep -hE '^[a-z0-9-]+:.*## ' $(MAKEFILE_LIST) | sed 's/:.*## /\t/'
 
-PACKAGES := host hil_sim model_export teleop dashboard
+PACKAGES := host hil_sim model_export teleop view
 # pip quiet: a machine's pip.conf may name index folders that are absent; their warnings say nothing here
 PIP_QUIET := 2> >(grep -v '^WARNING: Location .* is ignored' >&2)
 $(VENV)/.done: $(addsuffix /pyproject.toml,$(PACKAGES))
@@ -24,20 +24,20 @@ $(VENV)/.done: $(addsuffix /pyproject.toml,$(PACKAGES))
 	@$(PY) -m venv $(VENV)
 	@$(VPY) -m pip install -q --upgrade pip $(PIP_QUIET)
 	@$(VPY) -m pip install -q torch==2.13.0 $(PIP_QUIET)
-	@$(VPY) -m pip install -q -e 'host[dev,record,lsl]' -e hil_sim -e model_export -e 'teleop[table3,lsl,ros2]' -e 'dashboard[test,calibrate]' $(PIP_QUIET)
+	@$(VPY) -m pip install -q -e 'host[dev,record,lsl]' -e hil_sim -e model_export -e 'teleop[table3,lsl,ros2]' -e 'view[test,calibrate]' $(PIP_QUIET)
 	@touch $@
 
 setup: $(VENV)/.done view-assets  ## create .venv with the driver, emulator, models and test tools
 
-# The page's 3-D hand: three.js from the npm registry (pinned in dashboard/package-lock.json), copied
+# The page's 3-D hand: three.js from the npm registry (pinned in view/package-lock.json), copied
 # into the package's static files so the view and its wheel serve it themselves (never a CDN).
-VIEW_VENDOR := dashboard/src/telefmg_dashboard/static/vendor/three
-$(VIEW_VENDOR)/.done: dashboard/package.json dashboard/package-lock.json Makefile
+VIEW_VENDOR := view/src/telefmg_view/static/vendor/three
+$(VIEW_VENDOR)/.done: view/package.json view/package-lock.json Makefile
 	@command -v npm >/dev/null || { echo "npm missing: apt-get install npm (tools/system-deps.sh installs it)"; exit 1; }
-	@echo "view assets: three.js from npm (dashboard/package-lock.json)"
-	@npm ci --prefix dashboard --no-audit --no-fund --no-update-notifier --loglevel=error >/dev/null
+	@echo "view assets: three.js from npm (view/package-lock.json)"
+	@npm ci --prefix view --no-audit --no-fund --no-update-notifier --loglevel=error >/dev/null
 	@rm -rf $(VIEW_VENDOR) && mkdir -p $(VIEW_VENDOR)/build $(VIEW_VENDOR)/addons/loaders $(VIEW_VENDOR)/addons/controls $(VIEW_VENDOR)/addons/utils
-	@cd dashboard/node_modules/three && cp build/three.module.js build/three.core.js ../../../$(VIEW_VENDOR)/build/ \
+	@cd view/node_modules/three && cp build/three.module.js build/three.core.js ../../../$(VIEW_VENDOR)/build/ \
 	  && cp examples/jsm/loaders/STLLoader.js ../../../$(VIEW_VENDOR)/addons/loaders/ \
 	  && cp examples/jsm/controls/OrbitControls.js ../../../$(VIEW_VENDOR)/addons/controls/ \
 	  && cp examples/jsm/utils/BufferGeometryUtils.js ../../../$(VIEW_VENDOR)/addons/utils/ \
@@ -66,8 +66,8 @@ TEST_WORKERS ?= 4
 test-python: setup native  ## pytest: codec, emulator, driver, models, teleop, packaging, end to end
 	OMP_NUM_THREADS=1 $(VENV)/bin/pytest -q tests --ignore=tests/qemu -n $(TEST_WORKERS) --dist loadgroup
 
-PY_PKGS := host:telefmg hil_sim:hil_sim model_export:model_export teleop:teleop dashboard:telefmg_dashboard
-PY_SRC := host/src/telefmg hil_sim/src/hil_sim model_export/src/model_export teleop/src/teleop dashboard/src/telefmg_dashboard
+PY_PKGS := host:telefmg hil_sim:hil_sim model_export:model_export teleop:teleop view:telefmg_view
+PY_SRC := host/src/telefmg hil_sim/src/hil_sim model_export/src/model_export teleop/src/teleop view/src/telefmg_view
 CPP_SRC := $(wildcard firmware/core/*.[ch]pp firmware/ports/*/*.[ch]pp firmware/tests/*.[ch]pp firmware/fuzz/*.cpp bench/*.cpp)
 lint: setup  ## ruff (lint + format check), mypy, clang-format on the firmware
 	$(VENV)/bin/ruff check $(PY_SRC) tests bench tools protocol research
@@ -149,7 +149,7 @@ calibrate-sim: setup native  ## fit the emulator's one severity to the paper's F
 	$(VPY) -m research.sim_calibration --out hil_sim/src/hil_sim/calibration.json
 
 new-users: setup native  ## zero-shot multi-user model, glove-free calibration, paper's fine-tuning -> bench/results.json, docs
-	$(VPY) -m research.new_users --work build/new-users --results bench/results.json
+	$(VPY) -m research.new_users --out build/new-users --results bench/results.json
 
 LADDER := build/ladder
 ladder: setup native  ## the generalisation ladder (paper protocol, emulator) and on the shipped FlexGrid data -> build/ladder, bench/results.json (about 50 min)
@@ -159,7 +159,7 @@ ladder: setup native  ## the generalisation ladder (paper protocol, emulator) an
 	$(VENV)/bin/telefmg ladder --data $(LADDER)/data/train.h5 --new-users $(LADDER)/data/new/pop10[0-4].h5 \
 	  --val-donnings 1 --test-donnings 5 --archs mean,ridge,rf,fcnn,tcn,ridge+donning,rf+donning,fcnn+donning,tcn+donning,fcnn+film,tcn+film,fcnn+coral,tcn+coral \
 	  --augment physics --epochs 10 --max-steps 300 --no-progress --out $(LADDER)/emulator --results bench/results.json
-	$(VENV)/bin/telefmg external-check --dir datasets/flexgrid --epochs 15 --no-progress --out $(LADDER)/flexgrid \
+	$(VENV)/bin/telefmg external-check --data datasets/flexgrid --epochs 15 --no-progress --out $(LADDER)/flexgrid \
 	  --results bench/results.json
 
 table3: setup native  ## the paper's Table III in simulation: 20 attempts per task, 5 users, before/after fine-tuning -> docs/TABLE3.md (ON_DEVICE=1: each model on the band too -> docs/TABLE3_ON_DEVICE.md)

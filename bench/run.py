@@ -81,7 +81,7 @@ def _bt_angles_max_hz(blob: bytes) -> int:
     """The highest START rate the emulated Bluetooth link carries with ANGLES only and nothing dropped,
     from what INFO says fits down: the same weights labelled for each rate (the link carries bytes)."""
     import telefmg
-    from hil_sim.runner import SimConfig, Simulator
+    from hil_sim.simulator import SimConfig, Simulator
     from telefmg.protocol.model_blob import with_rate
 
     with Simulator(SimConfig(seed=6, faults="throttle=bt", glove=False)) as sim:
@@ -118,7 +118,7 @@ def bench_ondevice_demo() -> None:
 
 def bench_sim() -> None:
     os.sched_setaffinity(0, {sorted(os.sched_getaffinity(0))[0]})  # one core
-    from hil_sim.runner import SimConfig, Simulator
+    from hil_sim.simulator import SimConfig, Simulator
     from telefmg.protocol import MsgType, encode_frame
 
     sim = Simulator(SimConfig(link="memory", realtime=False, minutes=3))
@@ -434,7 +434,7 @@ def _view_cpu(extra: list[str]) -> tuple[float, int, dict]:
             "1000",
             "--http-port",
             str(http),
-            "--data-dir",
+            "--out",
             tempfile.mkdtemp(prefix="telefmg-bench-view-"),
             *extra,
         ],

@@ -26,7 +26,7 @@ def page_fps() -> tuple[float, float]:
     sim = "sim://?seed=2&scenario=gestures&user=pop42&minutes=10"
     view = subprocess.Popen(
         [str(Path(sys.executable).with_name("telefmg")), "view", "--port", sim, "--glove", sim + "&device=glove"]
-        + ["--sim-hand", "--http-port", str(http), "--data-dir", tempfile.mkdtemp(prefix="telefmg-bench-page-")],
+        + ["--sim-hand", "--http-port", str(http), "--out", tempfile.mkdtemp(prefix="telefmg-bench-page-")],
         stdout=subprocess.PIPE,
         stderr=subprocess.DEVNULL,
         text=True,

@@ -9,7 +9,7 @@ Variants (each at 1, 2, 5, 10 % of the base data, scored on the new user's held-
   user's fine-tuning frames (needs no labels),
 - `trainer epochs at lr 1e-4`: what Table III used instead.
 
-Run: python -m research.finetune_study --model tcn.pt --base-frames N --user-data u1.h5 ... --out DIR
+Run: python -m research.finetune_study --model tcn.pt --base-training-frames N --data u1.h5 ... --out DIR
 """
 
 from __future__ import annotations
@@ -91,22 +91,22 @@ def markdown(study: dict, fractions) -> str:
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--model", required=True, help="the base model (.pt)")
-    p.add_argument("--base-frames", type=int, required=True, help="frames the base model was trained on")
-    p.add_argument("--user-data", nargs="+", required=True, help="one HDF5 per new user; its last session is the test")
+    p.add_argument("--base-training-frames", type=int, required=True, help="frames the base model was trained on")
+    p.add_argument("--data", nargs="+", required=True, help="one HDF5 per new user; its last session is the test")
     p.add_argument("--fractions", default="0.01,0.02,0.05,0.1")
     p.add_argument("--variants", default=",".join(VARIANTS), help="comma-separated names from the docstring")
     p.add_argument("--out", required=True)
     a = p.parse_args(argv)
     model = TrainedModel.load(a.model)
     users = {}
-    for path in a.user_data:
+    for path in a.data:
         sessions = load_recordings([path], label="angles")
         users[sessions[0].user or Path(path).stem] = split_sessions(sessions, 1)
     fractions = tuple(float(f) for f in a.fractions.split(","))
     chosen = {k: VARIANTS[k] for k in a.variants.split(",")}
     study = run_study(
         model,
-        a.base_frames,
+        a.base_training_frames,
         users,
         fractions,
         chosen,

@@ -195,13 +195,13 @@ def run_new_users(work: str | Path, plan: Plan = Plan(), log=print) -> dict:
 def _args(p) -> None:
     from telefmg.cli.args import whole
 
-    p.add_argument("--work", default="build/new-users", help="data, models and new_users.json")
+    p.add_argument("--out", default="build/new-users", help="the folder for its data, models and new_users.json")
     p.add_argument("--unseen", type=whole(1, 1000, "a user count"), default=10, help="unseen users")
     p.add_argument("--results", default="bench/results.json", help="the figures are merged into this JSON")
 
 
 def _main(args) -> int:
-    res = run_new_users(args.work, Plan(unseen=args.unseen), log=lambda s: print(s, file=sys.stderr, flush=True))
+    res = run_new_users(args.out, Plan(unseen=args.unseen), log=lambda s: print(s, file=sys.stderr, flush=True))
     path = Path(args.results)
     figures = json.loads(path.read_text()) if path.exists() else {}
     for k in FIGURES:

@@ -36,8 +36,8 @@ def main(out: str = "build/paper-sim") -> None:
     for user in ("user1", "user2", "user3", "user4"):
         telefmg("sim-dataset", "--out", f"{o}/new", "--user", user, "--sessions", "4", "--minutes", "5",
                 "--seed", "50", "--jobs", "2", "--force")  # fmt: skip
-        telefmg("finetune", "--model", f"{o}/bench/tcn.pt", "--base-frames", frames,
-                "--user-data", f"{o}/new/{user}.h5", "--out", f"{o}/finetune-{user}")  # fmt: skip
+        telefmg("finetune", "--model", f"{o}/bench/tcn.pt", "--base-training-frames", frames,
+                "--data", f"{o}/new/{user}.h5", "--out", f"{o}/finetune-{user}")  # fmt: skip
     telefmg("importance", "--data", f"{o}/data/train.h5", "--test-sessions", "5", "--model", f"{o}/bench/tcn.pt",
             "--out", f"{o}/importance")  # fmt: skip
 

@@ -18,11 +18,11 @@ from pathlib import Path
 
 import numpy as np
 
+from model_export import demo_recipe as recipe
 from model_export.config import TrainConfig
 from model_export.data import Session, cut_session, load_recordings
 from model_export.registry import shipped_checkpoint
 from model_export.trained import TrainedModel
-from model_export import demo_recipe as recipe
 from telefmg.inference.adaptations import ADAPTATIONS
 
 from .donning_drift import donnings, live_predictions, spans

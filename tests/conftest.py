@@ -19,9 +19,9 @@ def pytest_addoption(parser):
 # Suites that measure rates, latencies or real-time timelines: under pytest-xdist (make test runs two
 # workers) they all go to one worker, one after another, so no two of them share the machine.
 REALTIME = {
-    "dashboard/test_view.py",
-    "dashboard/test_view_access.py",
-    "dashboard/test_guided.py",
+    "view/test_view.py",
+    "view/test_view_access.py",
+    "view/test_guided.py",
     "device/test_band.py",
     "hil_sim/test_bluetooth_link.py",
     "hil_sim/test_e2e_stream.py",
@@ -42,7 +42,7 @@ ONE_WORKER = {
     "packaging/test_wheels.py",
     "models/test_training.py",
     "models/test_distributed.py",
-    "dashboard/test_view_panels.py",  # its tests follow one view's timeline (the loss, then the recording)
+    "view/test_view_panels.py",  # its tests follow one view's timeline (the loss, then the recording)
 }
 
 

@@ -7,7 +7,7 @@ import sys
 from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[1]
-PACKAGES = ("host", "hil_sim", "model_export", "teleop", "dashboard")
+PACKAGES = ("host", "hil_sim", "model_export", "teleop", "view")
 VERSION_LINE = re.compile(r'^version = "[^"]*"$', re.M)
 
 

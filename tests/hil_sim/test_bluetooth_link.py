@@ -7,7 +7,7 @@ import pytest
 
 import telefmg
 from hil_sim.devices import BT_TX_SPACE
-from hil_sim.runner import SimConfig, Simulator
+from hil_sim.simulator import SimConfig, Simulator
 from telefmg.protocol import MsgType, encode_frame
 from telefmg.protocol.batch import data_encoded_len
 

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 import telefmg
-from hil_sim.runner import SimConfig, Simulator
+from hil_sim.simulator import SimConfig, Simulator
 from telefmg import ErrorCode, TeleFMGError
 
 pytestmark = pytest.mark.emulator  # drives the emulator itself (its ports, faults or truth)

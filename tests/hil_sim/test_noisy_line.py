@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 import telefmg
-from hil_sim.runner import SimConfig, Simulator
+from hil_sim.simulator import SimConfig, Simulator
 from telefmg.protocol import MsgType
 
 pytestmark = pytest.mark.emulator  # injects faults and watches the emulator's clock

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 import telefmg
-from hil_sim.runner import SimConfig, Simulator
+from hil_sim.simulator import SimConfig, Simulator
 from model_export.device_blob import blob_from_step_onnx
 from telefmg.errors import TeleFMGError
 from telefmg.inference import make_runner

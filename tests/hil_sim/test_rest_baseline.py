@@ -7,12 +7,11 @@ import subprocess
 import pytest
 
 from hil_sim.dataset import _HostSide
-from hil_sim.runner import SimConfig, Simulator
+from hil_sim.simulator import SimConfig, Simulator
 from telefmg import TeleFMGError
 from telefmg.cli import build_parser
 from telefmg.driver.info import RELAXED_FRAMES, RELAXED_MAX_SPREAD
-from telefmg.protocol import BAND_CHANNELS, BAND_GRID
-from telefmg.protocol import MsgType, encode_frame
+from telefmg.protocol import BAND_CHANNELS, BAND_GRID, MsgType, encode_frame
 
 pytestmark = pytest.mark.emulator
 RATE_HZ = 40

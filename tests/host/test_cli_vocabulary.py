@@ -24,6 +24,14 @@ SYNONYMS = {
     "--architecture": "--arch",
     "--kind": "--arch",
     "--models": "--archs",
+    # the relaxed-arm baseline's frame count
+    "--frames": "--baseline-frames",
+    "--base-frames": "--base-training-frames",  # read as the baseline's by a newcomer: say what it counts
+    # what a command reads is --data (recordings, or a folder of them); what it writes is --out
+    "--dir": "--data",
+    "--user-data": "--data",
+    "--data-dir": "--out",
+    "--work": "--out",
 }
 # options whose name is a concept of the vocabulary, with what each must be
 ARCH_OPTIONS = ("--arch",)
@@ -81,6 +89,32 @@ def test_an_old_spelling_still_works_with_a_one_line_note(capsys):
     assert "--checkpoint is now --model" in capsys.readouterr().err
     args = build_parser().parse_args(["train", "--data", "d.h5", "--model", "fcnn", "--out", "m.pt"])
     assert args.arch == "fcnn"
+
+
+def research_options() -> dict[str, list[str]]:
+    """The options each study in research/ declares (python -m research.NAME): the same vocabulary."""
+    found: dict[str, list[str]] = {}
+    for path in sorted((REPO / "research").glob("*.py")):
+        for opt in re.findall(r"add_argument\(\s*\"(--[a-z0-9-]+)\"", path.read_text()):
+            found.setdefault(opt, []).append(path.stem)
+    return found
+
+
+def test_the_studies_speak_the_same_vocabulary():
+    options = research_options()
+    assert "--out" in options and "--data" in options
+    assert {o: where for o, where in options.items() if o in SYNONYMS} == {}
+
+
+def test_the_view_is_one_word():
+    """The live view: the command `telefmg view`, its package telefmg-view (telefmg_view) in view/, its
+    folder telefmg-view/; the old names appear nowhere in the repository."""
+    import subprocess
+
+    old = "dash" + "board"  # split: this file is searched too
+    hits = subprocess.run(["git", "grep", "-n", "-i", old], cwd=REPO, capture_output=True, text=True).stdout
+    assert hits == ""
+    assert (REPO / "view" / "src" / "telefmg_view" / "cli.py").is_file()
 
 
 def documented_command_lines() -> list[tuple[str, str]]:

@@ -16,7 +16,7 @@ PACKAGES = {
     "hil_sim": REPO / "hil_sim" / "src" / "hil_sim",
     "model_export": REPO / "model_export" / "src" / "model_export",
     "teleop": REPO / "teleop" / "src" / "teleop",
-    "telefmg_dashboard": REPO / "dashboard" / "src" / "telefmg_dashboard",
+    "telefmg_view": REPO / "view" / "src" / "telefmg_view",
     "research": REPO / "research",  # the studies: may use every package, and no package uses them
 }
 # The only teleop modules that run the emulator and the model tools: the demo and Table III (its
@@ -33,7 +33,7 @@ def layer(module: str) -> str | None:
         "hil_sim": "emulator",
         "model_export": "models",
         "teleop": "teleop",
-        "telefmg_dashboard": "dashboard",
+        "telefmg_view": "view",
         "research": "research",
     }.get(top)
 
@@ -46,8 +46,8 @@ def allowed(importer: str) -> set[str]:
         "emulator": {"protocol", "driver", "emulator"},
         "models": {"protocol", "driver", "models"},
         "teleop": {"protocol", "driver", "teleop"},
-        "dashboard": {"protocol", "driver", "teleop", "dashboard"},  # the 3-D hand: teleop's retargeting and model
-        "research": {"protocol", "driver", "emulator", "models", "teleop", "dashboard", "research"},
+        "view": {"protocol", "driver", "teleop", "view"},  # the 3-D hand: teleop's retargeting and model
+        "research": {"protocol", "driver", "emulator", "models", "teleop", "view", "research"},
     }[own]
     if importer in SIM_APPS:
         base |= {"emulator", "models"}
@@ -107,8 +107,8 @@ def test_every_import_runs_down_the_layers():
     [
         (
             "telefmg.driver.device",
-            "from hil_sim.runner import Simulator\n",
-            "telefmg.driver.device (driver) imports hil_sim.runner",
+            "from hil_sim.simulator import Simulator\n",
+            "telefmg.driver.device (driver) imports hil_sim.simulator",
         ),
         ("telefmg.cli", "def f():\n    import model_export.cli\n", "imports model_export.cli (models)"),
         ("telefmg.protocol.framing", "from ..driver.frames import Frames\n", "imports telefmg.driver.frames (driver)"),
@@ -132,7 +132,7 @@ def test_the_demo_may_run_the_emulator():
     assert "emulator" in allowed("teleop.demo") and "emulator" not in allowed("teleop.pipeline")
 
 
-RANK = {"protocol": 0, "driver": 1, "emulator": 2, "models": 2, "dashboard": 2, "teleop": 3, "research": 4}
+RANK = {"protocol": 0, "driver": 1, "emulator": 2, "models": 2, "view": 2, "teleop": 3, "research": 4}
 
 
 def subprocess_edges(path: Path, module: str) -> list[str]:

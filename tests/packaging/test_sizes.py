@@ -12,7 +12,7 @@ ROOTS = (
     "hil_sim/src/hil_sim",
     "model_export/src/model_export",
     "teleop/src/teleop",
-    "dashboard/src/telefmg_dashboard",
+    "view/src/telefmg_view",
 )
 
 
@@ -43,7 +43,22 @@ DIARY = re.compile(
     rf"|\b(since|in|by|until) the ({ORDINALS}) session\b|\bnot built this\b",
     re.IGNORECASE,
 )
-TEXT_SUFFIXES = {".py", ".md", ".cpp", ".hpp", ".h", ".c", ".txt", ".toml", ".ini", ".cfg", ".sh", ".js", ".html", ".css"}
+TEXT_SUFFIXES = {
+    ".py",
+    ".md",
+    ".cpp",
+    ".hpp",
+    ".h",
+    ".c",
+    ".txt",
+    ".toml",
+    ".ini",
+    ".cfg",
+    ".sh",
+    ".js",
+    ".html",
+    ".css",
+}
 
 
 def repository_text_files():
@@ -74,6 +89,8 @@ def test_no_issue_numbers_or_session_words_anywhere_in_the_repository():
 
 def test_a_diary_line_is_found(tmp_path):
     doc = tmp_path / "NOTES.md"
-    diary = "Since the seventh " + "session the graph is faster (" + "iss" + "ue 15)."  # split: this file is checked too
+    diary = (
+        "Since the seventh " + "session the graph is faster (" + "iss" + "ue 15)."
+    )  # split: this file is checked too
     doc.write_text(f"{diary}\nIts last session is the test.\n")
     assert list(diary_lines([doc]).values()) == [diary]

@@ -14,7 +14,7 @@ VERSION = (REPO / "VERSION").read_text().strip()
 def test_every_package_and_the_driver_carry_the_one_version():
     found = {
         p: re.search(r'^version = "([^"]*)"$', (REPO / p / "pyproject.toml").read_text(), re.M).group(1)
-        for p in ("host", "hil_sim", "model_export", "teleop", "dashboard")
+        for p in ("host", "hil_sim", "model_export", "teleop", "view")
     }
     assert found == dict.fromkeys(found, VERSION)
     assert telefmg.__version__ == VERSION

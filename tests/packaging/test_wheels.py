@@ -12,7 +12,7 @@ from pathlib import Path
 import pytest
 
 REPO = Path(__file__).resolve().parents[2]
-PACKAGES = ("host", "hil_sim", "model_export", "teleop", "dashboard")
+PACKAGES = ("host", "hil_sim", "model_export", "teleop", "view")
 pytestmark = [pytest.mark.slow, pytest.mark.emulator, pytest.mark.timeout(900)]
 
 
@@ -104,13 +104,13 @@ def test_package_data_and_plugins_come_with_the_wheels(installed):
 def test_the_views_page_and_its_three_js_come_with_the_wheel(installed):
     env_dir, cwd, env = installed
     code = (
-        "from importlib import resources; s = resources.files('telefmg_dashboard') / 'static'; "
+        "from importlib import resources; s = resources.files('telefmg_view') / 'static'; "
         "names = ['index.html', 'app.js', 'plots.js', 'hand3d.js', 'vendor/three/build/three.module.js', "
         "'vendor/three/build/three.core.js', 'vendor/three/addons/loaders/STLLoader.js', "
         "'vendor/three/addons/controls/OrbitControls.js', 'vendor/three/addons/utils/BufferGeometryUtils.js', "
         "'vendor/three/LICENSE']; "
         "print(all((s / n).is_file() for n in names)); "
-        "from teleop.retarget import load_hand; from telefmg_dashboard.hand_scene import HandScene; "
+        "from teleop.retarget import load_hand; from telefmg_view.hand_scene import HandScene; "
         "print(sorted(HandScene(load_hand('allegro')).meshes.values())[0].is_file())"  # the meshes it serves
     )
     r = subprocess.run([str(env_dir / "bin" / "python"), "-c", code], capture_output=True, text=True, cwd=cwd, env=env)

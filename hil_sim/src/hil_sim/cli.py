@@ -131,7 +131,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def run_sim(args) -> int:
     from .qemu import QemuSimulator
-    from .runner import SimConfig, Simulator
+    from .simulator import SimConfig, Simulator
 
     sim: Simulator | QemuSimulator
     if args.firmware == "qemu":

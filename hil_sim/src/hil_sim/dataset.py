@@ -16,12 +16,11 @@ from telefmg.driver.frames import Frames
 from telefmg.driver.info import Baseline
 from telefmg.errors import ErrorCode, TeleFMGError
 from telefmg.hand.glove import nominal_calibration
-from telefmg.protocol import BAND_CHANNELS, BAND_GRID, GLOVE_CHANNELS, GLOVE_GRID
-from telefmg.protocol import MsgType, encode_frame
+from telefmg.protocol import BAND_CHANNELS, BAND_GRID, GLOVE_CHANNELS, GLOVE_GRID, MsgType, encode_frame
 from telefmg.recording.writer import RecordingWriter
 
 from .realism import Realism
-from .runner import SimConfig, Simulator
+from .simulator import SimConfig, Simulator
 from .users import get_user
 
 __all__ = ["generate_dataset", "run_session"]
@@ -166,8 +165,14 @@ def _write_session(path, s, result, force, user_meta, realism, rate_hz, cal, sce
         append=s > 0,
         force=force and s == 0,
         user=user_meta,
-        band_info={"n": BAND_CHANNELS, "grid_rows": BAND_GRID[0], "grid_cols": BAND_GRID[1], "emulated": True, "realism": realism},
-        glove_info={"n": 10},
+        band_info={
+            "n": BAND_CHANNELS,
+            "grid_rows": BAND_GRID[0],
+            "grid_cols": BAND_GRID[1],
+            "emulated": True,
+            "realism": realism,
+        },
+        glove_info={"n": GLOVE_CHANNELS},
         rate_hz=rate_hz,
         glove_calibration=cal.to_json(),
         notes=f"hil_sim scenario={scenario} seed={seed * 1000 + s} severity={realism['severity']:g}",

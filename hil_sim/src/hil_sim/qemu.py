@@ -24,8 +24,8 @@ from telefmg.protocol import ADC_MAX, BAND_CHANNELS
 from .endpoints import PtyEndpoint
 from .forearm import Forearm, SessionFit
 from .realism import Realism
-from .runner import SimConfig
 from .scenarios import make_scenario
+from .simulator import SimConfig
 from .users import get_user
 
 __all__ = ["QemuSimulator", "pattern_counts", "default_image"]

@@ -21,7 +21,7 @@ def _start(url: SimUrl):
         from .qemu import QemuSimulator
 
         return QemuSimulator(url.config).start()
-    from .runner import Simulator
+    from .simulator import Simulator
 
     return Simulator(url.config).start()
 

@@ -13,8 +13,8 @@ from urllib.parse import parse_qs, urlparse
 from telefmg.errors import ErrorCode, TeleFMGError
 
 from .faults import FaultConfig
-from .runner import SimConfig
 from .scenarios import SCENARIOS
+from .simulator import SimConfig
 from .users import USER_NAMES_HELP, is_user_name
 
 __all__ = ["SimUrl", "parse_sim_url", "OPTIONS"]

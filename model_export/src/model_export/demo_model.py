@@ -16,9 +16,9 @@ import json
 import time
 from pathlib import Path
 
+from . import demo_recipe as recipe
 from .augment import parse_augment
 from .config import TrainConfig
-from . import demo_recipe as recipe
 from .data import load_recordings
 from .trained import TrainedModel
 
@@ -29,7 +29,7 @@ def main(argv=None) -> int:
         "--data",
         nargs="+",
         default=[str(p) for p in recipe.recordings(".")],
-        help="recordings (HDF5); sessions in file order (default: the recipe's, from python -m model_export.demo_recipe)",
+        help="recordings (HDF5), sessions in file order (default: the recipe's: python -m model_export.demo_recipe)",
     )
     ap.add_argument(
         "--val-session",

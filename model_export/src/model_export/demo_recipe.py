@@ -34,7 +34,9 @@ def recordings(folder: str | Path) -> list[Path]:
 def record(folder: str | Path, jobs: int = 2) -> list[Path]:
     """Records the recipe's data on the emulator (`telefmg sim-dataset`) into folder."""
     for name, options in RECORDINGS:
-        r = run_command("sim-dataset", "--out", str(Path(folder) / name), *options, "--jobs", str(jobs), provider="hil_sim")
+        r = run_command(
+            "sim-dataset", "--out", str(Path(folder) / name), *options, "--jobs", str(jobs), provider="hil_sim"
+        )
         if r.returncode != 0:
             raise TeleFMGError(ErrorCode.SIM_UNAVAILABLE, f"`telefmg sim-dataset` failed: {r.stderr.strip()}")
         print(r.stdout.strip(), flush=True)

@@ -14,8 +14,8 @@ from pathlib import Path
 
 import numpy as np
 
-from hil_sim.runner import SimConfig, Simulator
 from hil_sim.scenarios import ATTEMPT, attempts_round_s
+from hil_sim.simulator import SimConfig, Simulator
 from telefmg.driver import open_band
 from telefmg.errors import TeleFMGError
 from telefmg.hand.poses import GRASPS

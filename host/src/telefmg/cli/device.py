@@ -7,7 +7,7 @@ import sys
 
 from telefmg.driver.info import RELAXED_FRAMES, RELAXED_MAX_SPREAD
 
-from .args import COUNT, FRAMES, RATE_HZ, SPREAD
+from .args import COUNT, FRAMES, RATE_HZ, SPREAD, OldSpelling
 
 __all__ = ["register"]
 
@@ -28,7 +28,15 @@ def register(sub) -> None:
     p.add_argument(
         "--port", required=True, help="the band or glove: a device path, any pyserial URL, or sim:// for the emulator"
     )
-    p.add_argument("--frames", type=FRAMES, default=RELAXED_FRAMES, help="relaxed-arm scans to average, 1..4096")
+    p.add_argument(
+        "--baseline-frames",
+        "--frames",
+        action=OldSpelling,
+        old=("--frames",),
+        type=FRAMES,
+        default=RELAXED_FRAMES,
+        help="relaxed-arm scans to average, 1..4096",
+    )
     p.add_argument(
         "--max-spread", type=SPREAD, default=RELAXED_MAX_SPREAD, help="largest peak-to-peak counts allowed per channel"
     )
@@ -88,12 +96,13 @@ def cmd_info(args) -> int:
 def cmd_baseline(args) -> int:
     with _open(args.port) as dev:
         dev.start(args.rate)
-        base = dev.capture_baseline(args.frames, args.max_spread)
+        base = dev.capture_baseline(args.baseline_frames, args.max_spread)
         out = {"id": base.id, "frames": base.frames, "mean": base.mean.tolist(), "spread": base.spread.tolist()}
     if args.json:
         print(json.dumps(out))
     else:
-        print(f"baseline {out['id']} captured over {args.frames} frames; worst spread {max(out['spread']):.0f} counts")
+        worst = max(out["spread"])
+        print(f"baseline {out['id']} captured over {args.baseline_frames} frames; worst spread {worst:.0f} counts")
     return 0
 
 

@@ -45,5 +45,6 @@ def open_band(port: str, **kwargs) -> Band:
     device = open(port, **kwargs)
     if not isinstance(device, Band):
         device.close()
-        raise TeleFMGError(ErrorCode.DEVICE_KIND, f"{port} is a {device.info.kind}, not the band: give the band's port")
+        kind = device.info.kind
+        raise TeleFMGError(ErrorCode.DEVICE_KIND, f"{port} is a {kind}, not the band: give the band's port")
     return device

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Iterator
+from typing import TypeVar
 
 from telefmg.errors import ErrorCode, TeleFMGError
 from telefmg.protocol import SUPPORTED_PROTOCOL_VERSIONS, MsgType
@@ -19,6 +20,8 @@ from .link import Link
 from .reader import Listener, StreamReader
 
 __all__ = ["Device", "Glove", "handshake"]
+
+D = TypeVar("D", bound="Device")
 
 PING_TOKEN = 0x7E1EF0
 
@@ -215,7 +218,7 @@ class Device:
         self._reader.stop()
         self.link.close()
 
-    def __enter__(self) -> Device:
+    def __enter__(self: D) -> D:
         return self
 
     def __exit__(self, *exc: object) -> None:

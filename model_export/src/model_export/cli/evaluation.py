@@ -80,7 +80,14 @@ def register(sub) -> None:
     p = sub.add_parser(
         "external-check", help="the models on external FlexGrid CSVs beside the mean, ridge and tree ensembles"
     )
-    p.add_argument("--dir", required=True, help="a folder of OpenMuscle FlexGrid CSVs")
+    p.add_argument(
+        "--data",
+        "--dir",
+        action=OldSpelling,
+        old=("--dir",),
+        required=True,
+        help="a folder of OpenMuscle FlexGrid CSVs",
+    )
     p.add_argument("--out", required=True, help="directory for the JSON and the table")
     p.add_argument("--results", default=None, help="merge flexgrid_loso_r2 into this JSON (e.g. bench/results.json)")
     train_args(p)
@@ -199,7 +206,7 @@ def cmd_ladder(args) -> int:
 def cmd_external(args) -> int:
     from ..external_check import run_external_check
 
-    print(run_external_check(args.dir, args.out, train_config(args), progress=not args.no_progress))
+    print(run_external_check(args.data, args.out, train_config(args), progress=not args.no_progress))
     if args.results:
         res = json.loads((Path(args.out) / "external_check.json").read_text())
         merge_figures(args.results, {"flexgrid_loso_r2": round(res["flexgrid_loso_r2"], 3)})

@@ -51,9 +51,23 @@ def register(sub) -> None:
     p = sub.add_parser("finetune", help="fine-tune on a new user: error against 1, 2, 5, 10 %% of the base data")
     model_arg(p, "the base model (.pt)")
     p.add_argument(
-        "--base-frames", type=whole(1, None, "a frame count"), required=True, help="frames in the base training set"
+        "--base-training-frames",
+        "--base-frames",
+        action=OldSpelling,
+        old=("--base-frames",),
+        type=whole(1, None, "a frame count"),
+        required=True,
+        help="frames in the base model's training set (the shares are of this)",
     )
-    p.add_argument("--user-data", nargs="+", required=True, help="new user's recordings; last session is the test")
+    p.add_argument(
+        "--data",
+        "--user-data",
+        action=OldSpelling,
+        old=("--user-data",),
+        nargs="+",
+        required=True,
+        help="the new user's recordings; the last session is the test",
+    )
     p.add_argument("--fractions", default="0.01,0.02,0.05,0.1", help="comma-separated shares of the base data")
     p.add_argument("--epochs", type=EPOCHS, default=8, help="fine-tuning epochs")
     p.add_argument("--lr", type=LR, default=1e-5, help="fine-tuning learning rate")
@@ -151,11 +165,11 @@ def cmd_finetune(args) -> int:
     from ..finetune import finetune_curve, plot_curve
     from ..trained import TrainedModel
 
-    sessions = load_recordings(args.user_data, label=args.label)
+    sessions = load_recordings(args.data, label=args.label)
     new_train, new_test = split_sessions(sessions, 1)
     curve = finetune_curve(
         TrainedModel.load(args.model),
-        args.base_frames,
+        args.base_training_frames,
         new_train,
         new_test,
         tuple(float(f) for f in args.fractions.split(",")),

@@ -60,7 +60,7 @@ def page(tmp_path_factory):
         opts.add_argument(a)
     opts.binary_location = CHROMIUM
     driver = webdriver.Chrome(service=Service(DRIVER), options=opts)  # first: the page must see the start
-    server, url = serve_view(["--port", sim, "--model", str(model), "--data-dir", str(data)], port)
+    server, url = serve_view(["--port", sim, "--model", str(model), "--out", str(data)], port)
     t0 = time.monotonic()  # about when the scenario (and the view's start-up baseline) began
     driver.get(url)
     # these tests read the 2-D panels: the 3-D hand (software WebGL here, a core's worth) is not drawn
@@ -211,7 +211,7 @@ def test_view_refuses_a_busy_http_port_a_busy_band_and_a_model_for_another_grid(
     band_pty = sim.stdout.readline().split(": ")[1].strip()
     glove_pty = sim.stdout.readline().split(": ")[1].strip()
     port = free_port()
-    first, _ = serve_view(["--port", band_pty, "--no-model", "--data-dir", str(tmp_path)], port)
+    first, _ = serve_view(["--port", band_pty, "--no-model", "--out", str(tmp_path)], port)
     try:
         for args, words in (
             (["--port", "sim://?minutes=1", "--http-port", str(port)], "http port"),
@@ -219,7 +219,7 @@ def test_view_refuses_a_busy_http_port_a_busy_band_and_a_model_for_another_grid(
             (["--port", glove_pty, "--http-port", str(free_port())], "grid 4x7 vs device 2x5"),
         ):
             r = subprocess.run(
-                CLI + ["view", "--data-dir", str(tmp_path), *args], capture_output=True, text=True, timeout=20
+                CLI + ["view", "--out", str(tmp_path), *args], capture_output=True, text=True, timeout=20
             )
             assert r.returncode != 0 and len(r.stderr.strip().splitlines()) == 1 and words in r.stderr, r.stderr
     finally:

@@ -54,7 +54,7 @@ class HandView:
             while not self._stop.wait(1.0 / SIM_HZ):
                 sim.send(self.commanded(newest_angles()))
 
-        self._thread = threading.Thread(target=follow, daemon=True, name="dashboard-sim-hand")
+        self._thread = threading.Thread(target=follow, daemon=True, name="view-sim-hand")
         self._thread.start()
 
     def close(self) -> None:

@@ -37,7 +37,7 @@ class StartupBaseline:
             self._state, self._ends_at = {"phase": phase, "text": text}, time.monotonic() + seconds
 
     def start(self) -> None:
-        self.thread = threading.Thread(target=self._run, daemon=True, name="dashboard-baseline")
+        self.thread = threading.Thread(target=self._run, daemon=True, name="view-baseline")
         self.thread.start()
 
     def cancel(self) -> None:

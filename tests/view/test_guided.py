@@ -47,7 +47,7 @@ def test_the_page_prompts_each_pose_and_then_runs_the_calibrated_model(tmp_path)
     from telefmg.hand.poses import PROMPTS
 
     port = free_port()
-    p, url = serve_view(["--port", "sim://?scenario=prompts&user=pop101&seed=5", "--data-dir", str(tmp_path)], port)
+    p, url = serve_view(["--port", "sim://?scenario=prompts&user=pop101&seed=5", "--out", str(tmp_path)], port)
     try:
         token = token_of(url)
         seen, state, replies = asyncio.run(asyncio.wait_for(_calibrate(port, token, "me"), 200))
@@ -69,7 +69,7 @@ def test_the_page_prompts_each_pose_and_then_runs_the_calibrated_model(tmp_path)
 def test_a_model_calibrate_cannot_take_is_refused_before_the_prompts():
     from types import SimpleNamespace
 
-    from telefmg_dashboard.guided import GuidedCalibration
+    from telefmg_view.guided import GuidedCalibration
 
     from telefmg.inference import make_runner
 

@@ -1,8 +1,8 @@
-"""docs/dashboard.png: `telefmg view` on the emulator's gesture scenario with its glove and --sim-hand, in
+"""docs/view.png: `telefmg view` on the emulator's gesture scenario with its glove and --sim-hand, in
 headless Chromium: the start-up baseline at rest, a short recording made from the page (so the list
 shows one), then the picture while the virtual user makes a gesture.
 
-usage: .venv/bin/python tools/dashboard_screenshot.py [OUT.png]"""
+usage: .venv/bin/python tools/view_screenshot.py [OUT.png]"""
 
 import subprocess
 import sys
@@ -14,13 +14,13 @@ from selenium import webdriver
 from selenium.webdriver.chrome.options import Options
 from selenium.webdriver.chrome.service import Service
 
-OUT = Path(sys.argv[1] if len(sys.argv) > 1 else "docs/dashboard.png")
+OUT = Path(sys.argv[1] if len(sys.argv) > 1 else "docs/view.png")
 PORT = 8093
 SIM = "sim://?seed=2&scenario=gestures&user=pop42&minutes=5"
 cli = str(Path(sys.executable).with_name("telefmg"))
 server = subprocess.Popen(
     [cli, "view", "--port", SIM, "--glove", SIM + "&device=glove", "--sim-hand", "--http-port", str(PORT)]
-    + ["--data-dir", tempfile.mkdtemp(prefix="telefmg-screenshot-")],
+    + ["--out", tempfile.mkdtemp(prefix="telefmg-screenshot-")],
     stdout=subprocess.PIPE,
     text=True,
 )

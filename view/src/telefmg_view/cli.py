@@ -7,7 +7,7 @@ import errno
 import socket
 import sys
 
-from telefmg.cli.args import RATE_HZ, whole
+from telefmg.cli.args import RATE_HZ, OldSpelling, whole
 from telefmg.errors import ErrorCode, TeleFMGError
 
 __all__ = ["register"]
@@ -50,7 +50,10 @@ def register(sub) -> None:
         "token controls the band)",
     )
     p.add_argument(
+        "--out",
         "--data-dir",
+        action=OldSpelling,
+        old=("--data-dir",),
         default="telefmg-view",
         help="the one folder the page records and calibrates into (created; names from the page are plain "
         "file names inside it)",
@@ -122,11 +125,11 @@ def cmd_view(args) -> int:
 
     _check_http_port(args.host, args.http_port)
     access = _access(args)
-    data_dir = Path(args.data_dir).resolve()
+    data_dir = Path(args.out).resolve()
     try:
         data_dir.mkdir(parents=True, exist_ok=True)
     except OSError as e:
-        raise TeleFMGError(ErrorCode.BAD_ARGUMENT, f"--data-dir {args.data_dir}: {e.strerror}") from None
+        raise TeleFMGError(ErrorCode.BAD_ARGUMENT, f"--out {args.out}: {e.strerror}") from None
     if args.model == "none":  # the old spelling of --no-model
         old_spelling = "telefmg: note: --model none is now --no-model; the old spelling goes in the next release"
         print(old_spelling, file=sys.stderr)

@@ -17,7 +17,7 @@ BLOB = resources.files("telefmg") / "assets" / "tcn_demo.fmgm"
 
 def test_the_view_shows_the_bands_own_angles_beside_its_frames(tmp_path):
     port = free_port()
-    args = ["--on-device", "--data-dir", str(tmp_path), "--port", f"sim://?model={BLOB}&scenario=gestures&seed=3"]
+    args = ["--on-device", "--out", str(tmp_path), "--port", f"sim://?model={BLOB}&scenario=gestures&seed=3"]
     p, url = serve_view(args, port)
     try:
         url = url.replace("/?token=", "/api/state?token=")

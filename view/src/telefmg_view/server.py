@@ -21,7 +21,7 @@ from .monitor import Monitor
 __all__ = ["make_app", "DISPLAY_HZ"]
 
 DISPLAY_HZ = 30.0  # what the page redraws at; the device may stream at 1 kHz
-STATIC = Path(str(resources.files("telefmg_dashboard") / "static"))
+STATIC = Path(str(resources.files("telefmg_view") / "static"))
 CONTENT_TYPES = {".js": "text/javascript", ".css": "text/css", ".json": "application/json"}
 log = logging.getLogger("telefmg.view")
 

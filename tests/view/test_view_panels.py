@@ -41,7 +41,7 @@ def page(tmp_path_factory):
     opts.binary_location = CHROMIUM
     driver = webdriver.Chrome(service=Service(DRIVER), options=opts)
     started = time.time()  # the emulator's clock starts when the view opens the band: after this
-    args = ["--port", sim, "--glove", sim + "&device=glove", "--sim-hand", "--data-dir", str(data)]
+    args = ["--port", sim, "--glove", sim + "&device=glove", "--sim-hand", "--out", str(data)]
     server, url = serve_view(args, port)
     opened = time.time()  # and before this
     driver.get(url)
@@ -64,7 +64,7 @@ return {applied: h.applied, robot: h.robot.bodyPositions(), reached: h.reached.b
 
 @needs_browser
 def test_the_3d_hand_is_posed_from_the_commanded_joints(page):
-    from telefmg_dashboard.hand_scene import HandScene
+    from telefmg_view.hand_scene import HandScene
 
     from teleop.retarget import load_hand, retarget
 

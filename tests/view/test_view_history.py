@@ -3,7 +3,7 @@ and the link's history a second a point."""
 
 import numpy as np
 import pytest
-from telefmg_dashboard.history import LINK_HISTORY_S, LinkHistory, strip_tracking, tracking
+from telefmg_view.history import LINK_HISTORY_S, LinkHistory, strip_tracking, tracking
 
 
 def glove_and_prediction(lag_s: float, rate: float = 50.0, seconds: float = 10.0, offset: float = 0.0):

@@ -3,7 +3,7 @@ frame the description gives, lies where MuJoCo puts that mesh; nothing MuJoCo le
 
 import numpy as np
 import pytest
-from telefmg_dashboard.hand_scene import HandScene
+from telefmg_view.hand_scene import HandScene
 
 from teleop.retarget import load_hand
 

@@ -60,7 +60,7 @@ class GuidedCalibration:
             return {"ok": False, "error": f"stream at the model's {rate:g} Hz first (start at {rate:g} Hz)"}
         if self.thread is not None and self.thread.is_alive():
             return {"ok": False, "error": "a calibration is already running"}
-        self.thread = threading.Thread(target=self._run, args=(out, rate), daemon=True, name="dashboard-calibrate")
+        self.thread = threading.Thread(target=self._run, args=(out, rate), daemon=True, name="view-calibrate")
         self.thread.start()
         return {"ok": True, "out": out}
 

@@ -9,7 +9,7 @@ import threading
 import time
 from collections import deque
 
-from telefmg import Device, Frames, TeleFMGError
+from telefmg import Band, Device, Frames, TeleFMGError
 from telefmg.driver.info import RELAXED_FRAMES, RELAXED_MAX_SPREAD
 from telefmg.hand.glove import nominal_calibration
 from telefmg.hand.joints import JOINT_NAMES
@@ -44,7 +44,7 @@ class Monitor:
         on_device: bool = False,
     ) -> None:
         self.band, self.runner, self.glove = band, runner, glove
-        self.band_model = BandModel(band) if on_device else None
+        self.band_model = BandModel(band) if on_device and isinstance(band, Band) else None
         self.max_recording_bytes = max_recording_bytes
         self.lock = threading.Lock()
         self.capture_lock = threading.Lock()  # one baseline capture at a time: start-up, button, calibration

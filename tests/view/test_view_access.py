@@ -16,7 +16,7 @@ pytestmark = [pytest.mark.emulator, pytest.mark.slow]
 def view(tmp_path_factory):
     data = tmp_path_factory.mktemp("view-data")
     port = free_port()
-    p, url = serve_view(["--port", "sim://?seed=1&scenario=relax", "--data-dir", str(data)], port)
+    p, url = serve_view(["--port", "sim://?seed=1&scenario=relax", "--out", str(data)], port)
     yield port, token_of(url), data
     p.terminate()
     p.wait(timeout=10)

@@ -29,7 +29,7 @@ class Recording:
         self.band, self.started = band, time.time()
         self._losses_at_start = self._losses()
         self.queue: queue.Queue[Frames | None] = queue.Queue()
-        self.thread = threading.Thread(target=self._write_loop, daemon=True, name="dashboard-rec")
+        self.thread = threading.Thread(target=self._write_loop, daemon=True, name="view-rec")
         self.thread.start()
 
     def _losses(self) -> int:
