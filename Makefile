@@ -69,10 +69,11 @@ test-python: setup native  ## pytest: codec, emulator, driver, models, teleop, p
 PY_PKGS := host:telefmg hil_sim:hil_sim model_export:model_export teleop:teleop view:telefmg_view
 PY_SRC := host/src/telefmg hil_sim/src/hil_sim model_export/src/model_export teleop/src/teleop view/src/telefmg_view
 CPP_SRC := $(wildcard firmware/core/*.[ch]pp firmware/ports/*/*.[ch]pp firmware/tests/*.[ch]pp firmware/fuzz/*.cpp bench/*.cpp)
-lint: setup  ## ruff (lint + format check), mypy, clang-format on the firmware
+lint: setup  ## ruff (lint + format check), mypy (--strict on host and hil_sim), clang-format on the firmware
 	$(VENV)/bin/ruff check $(PY_SRC) tests bench tools protocol research
 	$(VENV)/bin/ruff format --check $(PY_SRC) tests bench tools protocol research
 	@for p in $(PY_PKGS); do d=$${p%%:*}; echo "mypy $$d"; $(VENV)/bin/mypy --config-file $$d/pyproject.toml $$d/src/$${p##*:} || exit 1; done
+	@echo "mypy research"; $(VENV)/bin/mypy --config-file model_export/pyproject.toml research  # plain: the studies
 	@command -v clang-format >/dev/null || { echo "clang-format missing: apt-get install clang-format"; exit 1; }
 	clang-format --dry-run --Werror $(CPP_SRC)
 

@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
-from hil_sim import dataset
+from hil_sim.dataset import generate_dataset
 from model_export.calibrate import calibrate_model, prompts_end_s
 from model_export.data import Session, load_recordings
 
@@ -32,7 +32,7 @@ def _without_drifts(out: Path, user: str, plan: Plan) -> Path:
     if path.exists():
         return path
     off = {d: 0.0 for d in DRIFTS}
-    dataset.generate_dataset(
+    generate_dataset(
         out, user, 1, plan.unseen_min, scenario="prompted_protocol", seed=plan.seed + 500, effects=off
     )
     return path
@@ -46,7 +46,10 @@ def _spans(s: Session) -> list[Session]:
     return [Session(f"span{k}", s.user, s.x[i], s.y[i], s.rate_hz) for k, i in enumerate(idx)]
 
 
-def main(work: str = "build/new-users", users: str = ",".join(f"pop{k}" for k in range(100, 110))) -> None:
+UNSEEN = ",".join(f"pop{k}" for k in range(100, 110))
+
+
+def main(work: str = "build/new-users", users: str = UNSEEN) -> None:
     model, plan = load_trained(work), Plan()
     cuts: dict[str, list[list[float]]] = {"drifts on": [], "drifts off": []}
     for user in users.split(","):

@@ -15,7 +15,7 @@ from pathlib import Path
 
 from model_export.augment import parse_augment
 from model_export.config import TrainConfig
-from model_export.data import load_recordings
+from model_export.data import Session, load_recordings
 from model_export.ladder import Ladder
 
 from .sim_command import sim_dataset
@@ -33,7 +33,9 @@ def _sim(out: Path, user: str, sessions: int, minutes: float, seed: int) -> Path
 
 def main(work: str = "build/multi-user-ladder", unseen_minutes: str = "5", kinds: str = ",".join(KINDS)) -> None:
     w = Path(work)
-    train, val, test = [], [], []
+    train: list[Session] = []
+    val: list[Session] = []
+    test: list[Session] = []
     for k in range(16):
         s = load_recordings([_sim(w / "pop", f"pop{k}", 3, 4.0, 0)])
         train += s[:2]

@@ -18,7 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
-from model_export import demo_recipe as recipe
+import model_export.demo_recipe as recipe
 from model_export.config import TrainConfig
 from model_export.data import Session, cut_session, load_recordings
 from model_export.registry import shipped_checkpoint
@@ -64,7 +64,7 @@ def main(work: Path) -> dict:
     still = donnings(work / "ladder" / "long-nodrift", "3", drift=False)
     out: dict = {}
     validation = {a: json.loads((variants / f"tcn_{a}.json").read_text())["validation_error_deg"] for a in ADAPTED}
-    out["chosen"] = min(validation, key=validation.get)
+    out["chosen"] = min(validation, key=lambda a: validation[a])
     for name in ("plain", *ADAPTED):
         pt = shipped_checkpoint() if name == "plain" else variants / f"tcn_{name}.pt"
         model = TrainedModel.load(pt)

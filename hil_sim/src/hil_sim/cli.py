@@ -59,7 +59,7 @@ def _severity(p: argparse.ArgumentParser) -> None:
     )
 
 
-def register(sub: argparse._SubParsersAction) -> None:
+def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     p = sub.add_parser(
         "sim",
         help="run the emulated band and glove behind serial ports",
@@ -129,7 +129,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     g.set_defaults(func=run_sim_plot)
 
 
-def run_sim(args) -> int:
+def run_sim(args: argparse.Namespace) -> int:
     from .qemu import QemuSimulator
     from .simulator import SimConfig, Simulator
 
@@ -185,7 +185,7 @@ def run_sim(args) -> int:
     return 0
 
 
-def run_sim_dataset(args) -> int:
+def run_sim_dataset(args: argparse.Namespace) -> int:
     from .dataset import generate_dataset
     from .users import population
 
@@ -209,7 +209,7 @@ def run_sim_dataset(args) -> int:
     return 0
 
 
-def run_sim_plot(args) -> int:
+def run_sim_plot(args: argparse.Namespace) -> int:
     from .plot import plot_session
 
     print(plot_session(args.out, args.user, args.seed, args.minutes, args.scenario))

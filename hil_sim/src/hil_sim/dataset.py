@@ -8,6 +8,7 @@ import time
 from concurrent.futures import ProcessPoolExecutor
 from multiprocessing import get_context
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -19,6 +20,7 @@ from telefmg.hand.glove import nominal_calibration
 from telefmg.protocol import BAND_CHANNELS, BAND_GRID, GLOVE_CHANNELS, GLOVE_GRID, MsgType, encode_frame
 from telefmg.recording.writer import RecordingWriter
 
+from .endpoints import Endpoint, MemoryEndpoint
 from .realism import Realism
 from .simulator import SimConfig, Simulator
 from .users import get_user
@@ -48,11 +50,16 @@ class _HostSide:
             self.parts.append(self.assembler.build(d.batch)[0])
 
     @property
-    def baselines(self) -> dict:
+    def baselines(self) -> dict[int, Any]:
         return {b.id: (b.mean, b.spread) for b in self.assembler.baselines.values() if b.valid}
 
     def frames(self) -> Frames:
         return Frames.concat(self.parts, self.n, self.assembler.grid_shape)
+
+
+def _memory(endpoint: Endpoint) -> MemoryEndpoint:
+    assert isinstance(endpoint, MemoryEndpoint)  # link="memory": bytes in and out without a port
+    return endpoint
 
 
 def run_session(
@@ -63,7 +70,7 @@ def run_session(
     scenario: str = "protocol",
     severity: float | None = None,
     effects: dict[str, float] | None = None,
-):
+) -> tuple[Frames, Frames, np.ndarray, dict[int, Any]]:
     """One session in fast mode; returns (band Frames, glove Frames, true angles at band frames, baselines).
     effects: strengths set by name over the severity's (realism.EFFECTS), e.g. a drift switched off."""
     cfg = SimConfig(
@@ -77,9 +84,9 @@ def run_session(
         effects=dict(effects or {}),
     )
     sim = Simulator(cfg)
-    band, glove = sim.devices["band"], sim.devices["glove"]
-    for d in (band, glove):
-        d.endpoint.inbox.append(encode_frame(MsgType.START, {"rate_hz": rate_hz, "oversampling": 4}))
+    links = {name: _memory(d.endpoint) for name, d in sim.devices.items()}
+    for link in links.values():
+        link.inbox.append(encode_frame(MsgType.START, {"rate_hz": rate_hz, "oversampling": 4}))
     t0 = time.time()
     hosts = {"band": _HostSide(BAND_CHANNELS, BAND_GRID, t0), "glove": _HostSide(GLOVE_CHANNELS, GLOVE_GRID, t0)}
     end = sim.scenario.duration_s
@@ -87,14 +94,14 @@ def run_session(
     while t < end:
         t = min(t + step, end)
         if not captured and t >= BASELINE_AT_S:
-            band.endpoint.inbox.append(
+            links["band"].inbox.append(
                 encode_frame(MsgType.CAPTURE_BASELINE, {"frames": BASELINE_FRAMES, "max_spread": 400})
             )
             captured = True
         sim.step(t)
-        for name, d in sim.devices.items():
-            hosts[name].feed(bytes(d.endpoint.outbox))
-            d.endpoint.outbox.clear()
+        for name, link in links.items():
+            hosts[name].feed(bytes(link.outbox))
+            link.outbox.clear()
     bf, gf = hosts["band"].frames(), hosts["glove"].frames()
     truth = sim.scenario.sample(bf.t_device_us / 1e6).angles.astype(np.float32)
     sim.stop()
@@ -156,7 +163,18 @@ def generate_dataset(
     return path
 
 
-def _write_session(path, s, result, force, user_meta, realism, rate_hz, cal, scenario, seed) -> None:
+def _write_session(
+    path: Path,
+    s: int,
+    result: tuple[Frames, Frames, np.ndarray, dict[int, Any]],
+    force: bool,
+    user_meta: dict[str, Any],
+    realism: dict[str, Any],
+    rate_hz: int,
+    cal: Any,
+    scenario: str,
+    seed: int,
+) -> None:
     bf, gf, truth, baselines = result
     glove_angles = cal.apply(gf.raw)
     labels = np.stack([np.interp(bf.t_device_us, gf.t_device_us, glove_angles[:, j]) for j in range(10)], 1)
@@ -185,5 +203,5 @@ def _write_session(path, s, result, force, user_meta, realism, rate_hz, cal, sce
         w.write_labels(labels.astype(np.float32), truth)
 
 
-def _session(args: tuple):
+def _session(args: tuple[Any, ...]) -> tuple[Frames, Frames, np.ndarray, dict[int, Any]]:
     return run_session(*args)

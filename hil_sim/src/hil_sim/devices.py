@@ -6,7 +6,10 @@ import numpy as np
 
 from telefmg.errors import ErrorCode, TeleFMGError
 
+from .endpoints import Endpoint
 from .faults import BT_BYTES_PER_S, FaultConfig, FaultInjector
+from .forearm import Forearm
+from .glove import Glove
 from .hand_state import Motion
 from .native import NativeDevice
 
@@ -24,9 +27,9 @@ class VirtualDevice:
     def __init__(
         self,
         kind: int,
-        physics,
+        physics: Forearm | Glove,
         scenario: Motion,
-        endpoint,
+        endpoint: Endpoint,
         faults: FaultConfig,
         seed: int = 0,
         tx_capacity: int = 4096,

@@ -12,7 +12,7 @@ import termios
 import tty
 from collections import deque
 
-__all__ = ["PtyEndpoint", "TcpEndpoint", "MemoryEndpoint"]
+__all__ = ["PtyEndpoint", "TcpEndpoint", "MemoryEndpoint", "Endpoint"]
 
 
 class PtyEndpoint:
@@ -174,3 +174,6 @@ class MemoryEndpoint:
 
     def wait(self, timeout: float) -> None:
         pass
+
+
+Endpoint = PtyEndpoint | TcpEndpoint | MemoryEndpoint  # where a virtual device's bytes go

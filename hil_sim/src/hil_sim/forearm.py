@@ -16,6 +16,7 @@ Equations, parameter values and sources: hil_sim/README.md ("Virtual forearm", "
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any, cast
 
 import numpy as np
 
@@ -77,7 +78,7 @@ def _muscles() -> tuple[Muscle, ...]:
 MUSCLES = _muscles()
 
 
-def sensor_layout(user: User, rot_deg: float = 0.0, shift_cm: float = 0.0):
+def sensor_layout(user: User, rot_deg: float = 0.0, shift_cm: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
     """Channel -> (phi deg, z cm from elbow) for the 4x7 grid (rows 0-1 upper band, 2-3 lower)."""
     length = user.forearm_length_cm
     z_rows = [
@@ -111,7 +112,9 @@ class SessionFit:
         )
 
 
-def _drive_terms(angles, vel, wrist, rotation, grip) -> np.ndarray:
+def _drive_terms(
+    angles: np.ndarray, vel: np.ndarray, wrist: np.ndarray, rotation: np.ndarray, grip: np.ndarray
+) -> np.ndarray:
     """Each muscle's drive (T, M) from flexion, flexion velocity, grip, wrist and rotation."""
     flex = np.stack([(angles[:, f] / 90.0 + angles[:, 5 + f] / 100.0) / 2 for f in range(5)], axis=1)
     fvel = np.stack([(vel[:, f] / 90.0 + vel[:, 5 + f] / 100.0) / 2 for f in range(5)], axis=1)
@@ -171,7 +174,7 @@ class _OrnsteinUhlenbeck:
         if not self.smooth:
             return out
         out, self.y = _lag(out, self.y, dts, self.smooth)
-        return out * self.gain
+        return cast(np.ndarray, out * self.gain)
 
 
 class Forearm:
@@ -209,7 +212,7 @@ class Forearm:
         self._tone: np.ndarray | None = None  # the session's first state's drive: every scenario starts relaxed
         self._prev: np.ndarray | None = None
         self._prev_t: float | None = None
-        self._lags: list | None = None
+        self._lags: list[Any] | None = None
 
     def _dts(self, t: np.ndarray) -> np.ndarray:
         first = t[0] - 0.025 if self._prev_t is None else self._prev_t
@@ -227,7 +230,7 @@ class Forearm:
         sd = self.r.effort_sd
         if sd:  # a pose is made with more or less co-contraction from moment to moment; rest tone is steady
             u = self._tone + (u - self._tone) * np.exp(sd * self._effort.run(dts) - sd**2 / 2)
-        return np.clip(u, 0.0, 1.0)
+        return cast(np.ndarray, np.clip(u, 0.0, 1.0))
 
     def activate(self, u: np.ndarray, dts: np.ndarray) -> np.ndarray:
         a = np.empty_like(u)
@@ -246,7 +249,7 @@ class Forearm:
             self._lags = [p[0].copy(), p[0].copy()]
         fast, self._lags[0] = _lag(p, self._lags[0], dts, TAU_TISSUE_S)
         slow, self._lags[1] = _lag(p, self._lags[1], dts, TAU_RELAX_S)
-        return (fast + RELAX_GAIN * slow) / (1 + RELAX_GAIN)
+        return cast(np.ndarray, (fast + RELAX_GAIN * slow) / (1 + RELAX_GAIN))
 
     def sensor_positions(self, h: HandState, dts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(phi deg, z cm), each (T, 28): the band slips with forearm rotation, the skin with the wrist,
@@ -269,7 +272,7 @@ class Forearm:
         load = BAND_MASS_KG / 2 * (GRAVITY[None, :] - acc)  # per band, in the world frame (x along the arm)
         alpha = np.deg2rad(phi - 90.0 + h.rotation[:, None])  # sensor normal, 0 = up at mid-prone
         outward_dot_load = np.sin(alpha) * load[:, 1:2] + np.cos(alpha) * load[:, 2:3]
-        return -self.r.band_load_share * outward_dot_load * (np.pi / 7) / 2
+        return cast(np.ndarray, -self.r.band_load_share * outward_dot_load * (np.pi / COLS) / 2)
 
     def forces(self, h: HandState) -> np.ndarray:
         """Force (T, 28) in N on each FSR."""
@@ -286,7 +289,7 @@ class Forearm:
         self._prev_t = float(h.t[-1])
         f = self.fit
         skin = f.tension * f.contact[None, :] * sweat * (F0_N + KP_N * p)
-        return np.maximum(skin + self.band_load(h, phi_s), 0.0)
+        return cast(np.ndarray, np.maximum(skin + self.band_load(h, phi_s), 0.0))
 
     def sensor_volts(self, h: HandState) -> tuple[np.ndarray, np.ndarray]:
         """(volts, node tau in us), each (T, 28), noise included."""

@@ -12,6 +12,8 @@ State carries across calls, so consecutive chunks of one session are one continu
 
 from __future__ import annotations
 
+from typing import cast
+
 import numpy as np
 
 from .realism import Realism
@@ -27,7 +29,7 @@ DONNED_BEFORE_S = 30.0  # the band was put on (and began to creep) about this lo
 
 
 def resistance_nominal(force_n: np.ndarray) -> np.ndarray:
-    return np.minimum(R_1N / np.maximum(force_n, 1e-3) ** EXPONENT, R_OPEN)
+    return cast(np.ndarray, np.minimum(R_1N / np.maximum(force_n, 1e-3) ** EXPONENT, R_OPEN))
 
 
 class FsrArray:
@@ -73,4 +75,4 @@ class FsrArray:
         r = R_1N / np.maximum(g, 1e-3) ** EXPONENT
         # below its turn-on force the part's resistance climbs steeply (continuously) to open
         r = r * np.exp(np.minimum(self.turn_on[None, :] / np.maximum(f, 1e-4), 50.0))
-        return np.minimum(r, R_OPEN)
+        return cast(np.ndarray, np.minimum(r, R_OPEN))

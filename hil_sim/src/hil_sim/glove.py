@@ -12,6 +12,8 @@ with the errors a real one has (strengths in realism.py, sources in hil_sim/READ
 
 from __future__ import annotations
 
+from typing import cast
+
 import numpy as np
 
 from telefmg.hand.glove import flex_fraction, pot_fraction
@@ -26,11 +28,11 @@ LAG_S = 0.020
 
 
 def flex_volts(theta: np.ndarray, exponent: float | np.ndarray = 1.4) -> np.ndarray:
-    return VCC * flex_fraction(theta, exponent)
+    return cast(np.ndarray, VCC * flex_fraction(theta, exponent))
 
 
 def pot_volts(theta: np.ndarray) -> np.ndarray:
-    return VCC * pot_fraction(theta)
+    return cast(np.ndarray, VCC * pot_fraction(theta))
 
 
 class Glove:
@@ -59,7 +61,7 @@ class Glove:
             y = y + k[i] * (target - y)
             out[i] = y
         self._seen, self._t = y, float(h.t[-1])
-        return out
+        return cast(np.ndarray, out)
 
     def sensor_volts(self, h: HandState) -> tuple[np.ndarray, np.ndarray]:
         theta = self.sensed_angles(h)

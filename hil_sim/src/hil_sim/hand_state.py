@@ -6,6 +6,7 @@ from dataclasses import dataclass
 from typing import Protocol
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 __all__ = ["HandState", "Motion"]
 
@@ -31,6 +32,6 @@ class Motion(Protocol):
     @property
     def duration_s(self) -> float: ...
 
-    def sample(self, t) -> HandState: ...
+    def sample(self, t: ArrayLike) -> HandState: ...
 
     def segment_at(self, t: float) -> str: ...

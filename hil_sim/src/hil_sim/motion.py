@@ -13,7 +13,10 @@ own minimum-jerk timelines, with the user's own finger couplings.
 
 from __future__ import annotations
 
+from typing import cast
+
 import numpy as np
+from numpy.typing import ArrayLike
 
 from telefmg.hand.poses import MAX_DEG, REST_POSE
 
@@ -53,7 +56,7 @@ def _sample(knots: tuple[np.ndarray, np.ndarray], t: np.ndarray, derivative: int
     s = np.clip((t - t0) / span, 0.0, 1.0)
     d = values[i + 1] - values[i]
     if derivative == 0:
-        return values[i] + d * (10 * s**3 - 15 * s**4 + 6 * s**5)
+        return cast(np.ndarray, values[i] + d * (10 * s**3 - 15 * s**4 + 6 * s**5))
     inside = (t >= t0) & (t <= t1)
     return np.where(inside, d / span**2 * (60 * s - 180 * s**2 + 120 * s**3), 0.0)
 
@@ -123,7 +126,7 @@ class NaturalMotion:
                 self.arm[3 + j].move(t, t + dur, float(rng.uniform(-1, 1) * ARM_RANGE_M[j]))
                 t += dur + rng.uniform(0.0, 2.0)
 
-    def sample(self, t) -> HandState:
+    def sample(self, t: ArrayLike) -> HandState:
         t = np.clip(np.asarray(t, dtype=float), 0.0, self.duration_s)
         x = np.stack([_sample(k, t) for k in self._knots], axis=1)
         flex = np.clip(x[:, :5] @ self.enslave.T, 0.0, 1.0)

@@ -25,7 +25,7 @@ def library_path() -> Path:
     return Path(str(resources.files("hil_sim") / "_native" / "libtelefmg_sim.so"))
 
 
-def _load():
+def _load() -> ctypes.CDLL:
     global _lib
     if _lib is not None:
         return _lib
@@ -137,26 +137,26 @@ class NativeDevice:
 
     def advance_ns(self, ns: int) -> int:
         """Runs the device for ns of virtual time; returns the timer wake-ups served."""
-        return self._lib.tf_sim_advance_ns(self._h, max(int(ns), 0))
+        return int(self._lib.tf_sim_advance_ns(self._h, max(int(ns), 0)))
 
     @property
     def now_ns(self) -> int:
-        return self._lib.tf_sim_now_ns(self._h)
+        return int(self._lib.tf_sim_now_ns(self._h))
 
     @property
     def next_tick_ns(self) -> int:
-        return self._lib.tf_sim_next_tick_ns(self._h)
+        return int(self._lib.tf_sim_next_tick_ns(self._h))
 
     def take_tx(self, cap: int = 65536) -> bytes:
         n = self._lib.tf_sim_take_tx(self._h, self._tx, min(cap, 65536))
         return ctypes.string_at(self._tx, n)
 
     def tx_pending(self) -> int:
-        return self._lib.tf_sim_tx_pending(self._h)
+        return int(self._lib.tf_sim_tx_pending(self._h))
 
     @property
     def period_us(self) -> int:
-        return self._lib.tf_sim_period_us(self._h)
+        return int(self._lib.tf_sim_period_us(self._h))
 
     @property
     def streaming(self) -> bool:

@@ -13,8 +13,10 @@ import socket
 import subprocess
 import threading
 import time
+from collections.abc import Callable, Iterator
 from importlib import resources
 from pathlib import Path
+from typing import Any, cast
 
 import numpy as np
 
@@ -48,7 +50,7 @@ def pattern_counts() -> np.ndarray:
 def _free_port() -> int:
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
+        return int(s.getsockname()[1])
 
 
 def _connect(port: int, timeout: float = 10.0) -> socket.socket:
@@ -69,7 +71,7 @@ def _connect(port: int, timeout: float = 10.0) -> socket.socket:
 class _Dev:
     """What tests read back: the pty endpoint (same shape as VirtualDevice.endpoint)."""
 
-    def __init__(self, endpoint) -> None:
+    def __init__(self, endpoint: PtyEndpoint) -> None:
         self.endpoint = endpoint
 
 
@@ -92,7 +94,7 @@ class QemuSimulator:
         self._stop = threading.Event()
         self.error: BaseException | None = None
         self.feed_requests = 0
-        self._proc: subprocess.Popen | None = None
+        self._proc: subprocess.Popen[bytes] | None = None
         self._threads: list[threading.Thread] = []
 
     def port(self, name: str = "band") -> str:
@@ -135,8 +137,8 @@ class QemuSimulator:
             self._threads.append(t)
         return self
 
-    def _guard(self, fn):
-        def run():
+    def _guard(self, fn: Callable[[], None]) -> Callable[[], None]:
+        def run() -> None:
             try:
                 fn()
             except OSError:
@@ -154,7 +156,7 @@ class QemuSimulator:
             if data:
                 self._host.sendall(data)
 
-    def _received(self, sock: socket.socket, size: int):
+    def _received(self, sock: socket.socket, size: int) -> Iterator[bytes]:
         """What QEMU sends on `sock`, chunk by chunk, until it closes or the simulator stops."""
         sock.settimeout(0.1)
         while not self._stop.is_set():
@@ -184,7 +186,7 @@ class QemuSimulator:
         # channel -> (bank, input): rows 2 bank + input // 7, col input % 7
         inputs = np.arange(14)
         channels = (bank * 2 + inputs // 7) * 7 + inputs % 7
-        return counts[channels]
+        return cast(np.ndarray, counts[channels])
 
     def _serve_feed(self) -> None:
         for req in self._received(self._feed, 64):
@@ -209,11 +211,11 @@ class QemuSimulator:
                 self._proc.kill()
         self.pty.close()
 
-    def fault_logs(self) -> dict:
+    def fault_logs(self) -> dict[str, Any]:
         return {}
 
-    def __enter__(self):
+    def __enter__(self) -> QemuSimulator:
         return self.start()
 
-    def __exit__(self, *exc) -> None:
+    def __exit__(self, *exc: object) -> None:
         self.stop()

@@ -10,6 +10,7 @@ from __future__ import annotations
 import json
 from dataclasses import asdict, dataclass
 from importlib import resources
+from typing import Any
 
 __all__ = ["Effect", "EFFECTS", "Realism", "calibrated_severity", "CALIBRATION_FILE"]
 
@@ -113,5 +114,5 @@ class Realism:
         """Every effect off: for tests that need the bare equations."""
         return cls.at(0.0, **{n: 0.0 for n in EFFECTS})
 
-    def as_dict(self) -> dict:
+    def as_dict(self) -> dict[str, Any]:
         return asdict(self)

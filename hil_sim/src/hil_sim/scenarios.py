@@ -9,7 +9,12 @@ forearm rotation (deg, + = pronation) and grip force (0..1).
 
 from __future__ import annotations
 
+from collections.abc import Callable, Sequence
+from functools import partial
+from typing import Any
+
 import numpy as np
+from numpy.typing import ArrayLike
 
 from telefmg.hand.minjerk import min_jerk_path
 from telefmg.hand.poses import (
@@ -53,7 +58,7 @@ class Scenario:
     def duration_s(self) -> float:
         return float(self.times[-1])
 
-    def sample(self, t: np.ndarray) -> HandState:
+    def sample(self, t: ArrayLike) -> HandState:
         t = np.clip(np.asarray(t, dtype=float), 0.0, self.times[-1])
         x = min_jerk_path(self.times, self.states, t)
         return HandState(t, x[:, :10], x[:, 10:12], x[:, 12], np.clip(x[:, 13], 0, 1))
@@ -72,16 +77,16 @@ class _Builder:
         self.states: list[np.ndarray] = [self._state(REST_POSE, 0.0, calm=True)]
         self.segments: list[tuple[float, float, str]] = []
 
-    def _state(self, angles, grip, calm=False) -> np.ndarray:
+    def _state(self, angles: np.ndarray, grip: float, calm: bool = False) -> np.ndarray:
         arm = np.zeros(3) if calm or not self.arm_motion else self.rng.normal(0, [15, 8, 25])
         return np.concatenate([np.clip(angles, 0, MAX_DEG), arm, [grip]])
 
-    def hold(self, angles, grip, move_s, hold_s, calm=False) -> None:
+    def hold(self, angles: np.ndarray, grip: float, move_s: float, hold_s: float, calm: bool = False) -> None:
         st = self._state(angles, grip, calm)
         self.times += [self.times[-1] + move_s, self.times[-1] + move_s + hold_s]
         self.states += [st, st]
 
-    def segment(self, name: str, fn) -> None:
+    def segment(self, name: str, fn: Callable[[], None]) -> None:
         start = self.times[-1]
         fn()
         self.segments.append((start, self.times[-1], name))
@@ -90,7 +95,7 @@ class _Builder:
         self.segment("relax", lambda: self.hold(REST_POSE, 0.0, 1.0, seconds - 1.0, calm=True))
 
     def fingers(self, k: int, seconds: float) -> None:
-        def run():
+        def run() -> None:
             end = self.times[-1] + seconds
             while self.times[-1] < end:
                 chosen = self.rng.choice(5, size=k, replace=False)
@@ -106,13 +111,13 @@ class _Builder:
 
         self.segment(f"fingers_{k}", run)
 
-    def poses(self, table: dict, names, repeats: int) -> None:
+    def poses(self, table: dict[str, Any], names: Sequence[str], repeats: int) -> None:
         for _ in range(repeats):
             for name in names:
                 angles, grip = table[name]
                 jitter = self.rng.normal(0, 4, 10)
 
-                def perform(a=angles + jitter, g=grip) -> None:
+                def perform(a: np.ndarray = angles + jitter, g: float = grip) -> None:
                     self.hold(a, g, self.rng.uniform(0.6, 1.0), self.rng.uniform(2.0, 3.0))
                     self.hold(REST_POSE, 0.0, 0.8, 0.7)
 
@@ -126,7 +131,7 @@ class _Builder:
             for name, (angles, grip) in {**GESTURES, **GRASPS}.items():
                 goal = angles + self.rng.normal(0, 4, 10)
 
-                def run(goal=goal, grip=grip, grasp=name in GRASPS):
+                def run(goal: np.ndarray = goal, grip: float = grip, grasp: bool = name in GRASPS) -> None:
                     if grasp:
                         self.hold(open_hand, 0.0, ATTEMPT["preshape_move_s"], ATTEMPT["preshape_hold_s"])
                     self.hold(goal, grip, ATTEMPT["close_s"], ATTEMPT["hold_s"])
@@ -212,14 +217,14 @@ def make_scenario(
         b.segment("relax", lambda: b.hold(REST_POSE, 0.0, 0.5, 1.5, calm=True))
         while b.times[-1] < total:
             for k, angles in enumerate(CALIBRATION_POSES):
-                b.segment(f"calibration_{k}", lambda a=angles: b.hold(a, 0.0, 1.0, 4.0, calm=True))
+                b.segment(f"calibration_{k}", partial(b.hold, angles, 0.0, 1.0, 4.0, calm=True))
     elif name == "prompts":  # `telefmg calibrate`'s timeline, then relaxed until `minutes` is up
         b.relax(PROMPT_REST_S)
         for prompt, angles in PROMPTS.items():
             # a person's version of a spoken pose: off the canonical one by a few degrees per joint
             performed = angles + b.rng.normal(0, 6, 10)
             grip = 0.3 if "fist" in prompt else 0.1
-            b.segment(prompt, lambda a=performed, g=grip: b.hold(a, g, PROMPT_MOVE_S, PROMPT_HOLD_S))
+            b.segment(prompt, partial(b.hold, performed, grip, PROMPT_MOVE_S, PROMPT_HOLD_S))
         if total > b.times[-1] + 1.0:
             b.relax(total - b.times[-1])
     elif name == "attempts":  # `minutes` sets how many rounds of all ten tasks

@@ -5,6 +5,7 @@ then natural use in the same donning)."""
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from telefmg.hand.minjerk import min_jerk_weight
 
@@ -26,13 +27,13 @@ class Sequenced:
     def duration_s(self) -> float:
         return self.switch_s + self.second.duration_s
 
-    def sample(self, t) -> HandState:
+    def sample(self, t: ArrayLike) -> HandState:
         t = np.asarray(t, dtype=float)
         early = t < self.switch_s
         a, b = self.first.sample(t[early]), self.second.sample(t[~early] - self.switch_s)
         order = np.argsort(np.r_[np.flatnonzero(early), np.flatnonzero(~early)], kind="stable")
 
-        def joined(x, y):
+        def joined(x: np.ndarray, y: np.ndarray) -> np.ndarray:
             return np.concatenate([x, y])[order]
 
         angles, wrist = joined(a.angles, b.angles), joined(a.wrist, b.wrist)

@@ -5,7 +5,13 @@ session, as it would find the same band)."""
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from .qemu import QemuSimulator
+    from .simulator import Simulator
 import threading
+from typing import Any
 
 from .simurl import SimUrl
 
@@ -13,10 +19,10 @@ __all__ = ["acquire", "release"]
 
 REPLUG_GRACE_S = 2.0
 _lock = threading.Lock()
-_sims: dict[tuple, list] = {}  # key -> [simulator, open ports]
+_sims: dict[tuple[Any, ...], list[Any]] = {}  # key -> [simulator, open ports]
 
 
-def _start(url: SimUrl):
+def _start(url: SimUrl) -> Simulator | QemuSimulator:
     if url.firmware == "qemu":
         from .qemu import QemuSimulator
 
@@ -26,16 +32,17 @@ def _start(url: SimUrl):
     return Simulator(url.config).start()
 
 
-def acquire(url: SimUrl):
+def acquire(url: SimUrl) -> Simulator | QemuSimulator:
     with _lock:
         entry = _sims.get(url.key)
         if entry is None or entry[0].error is not None or entry[0].stopped:
             entry = _sims[url.key] = [_start(url), 0]
         entry[1] += 1
-        return entry[0]
+        sim: Simulator | QemuSimulator = entry[0]
+        return sim
 
 
-def _stop_if_unused(key: tuple, sim) -> None:
+def _stop_if_unused(key: tuple[Any, ...], sim: Simulator | QemuSimulator) -> None:
     with _lock:
         entry = _sims.get(key)
         if entry is None or entry[0] is not sim or entry[1] > 0:
@@ -44,7 +51,7 @@ def _stop_if_unused(key: tuple, sim) -> None:
     sim.stop()
 
 
-def release(url: SimUrl, sim) -> None:
+def release(url: SimUrl, sim: Simulator | QemuSimulator) -> None:
     with _lock:
         entry = _sims.get(url.key)
         if entry is None or entry[0] is not sim:

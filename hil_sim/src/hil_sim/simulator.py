@@ -5,11 +5,12 @@ from __future__ import annotations
 import threading
 import time
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
 from .devices import VirtualDevice
-from .endpoints import MemoryEndpoint, PtyEndpoint, TcpEndpoint
+from .endpoints import Endpoint, MemoryEndpoint, PtyEndpoint, TcpEndpoint
 from .faults import FaultConfig
 from .forearm import Forearm, SessionFit
 from .glove import Glove
@@ -84,7 +85,7 @@ class Simulator:
         self.t_s = 0.0
         self.error: BaseException | None = None
 
-    def _endpoint(self, name: str, index: int):
+    def _endpoint(self, name: str, index: int) -> Endpoint:
         if self.cfg.link == "memory":
             return MemoryEndpoint()
         if self.cfg.link == "tcp":
@@ -95,7 +96,7 @@ class Simulator:
         return ep
 
     def port(self, name: str) -> str:
-        return self.devices[name].endpoint.path
+        return str(self.devices[name].endpoint.path)
 
     @property
     def stopped(self) -> bool:
@@ -147,7 +148,7 @@ class Simulator:
             t = min(t + step_s, duration_s)
 
     def start(self) -> Simulator:
-        def target():
+        def target() -> None:
             try:
                 if self.cfg.realtime:
                     self.run_realtime()
@@ -169,11 +170,11 @@ class Simulator:
             if isinstance(d.endpoint, TcpEndpoint):
                 d.endpoint.shutdown()
 
-    def fault_logs(self) -> dict[str, dict]:
+    def fault_logs(self) -> dict[str, dict[str, Any]]:
         return {name: d.injector.log.as_dict() for name, d in self.devices.items()}
 
     def __enter__(self) -> Simulator:
         return self.start()
 
-    def __exit__(self, *exc) -> None:
+    def __exit__(self, *exc: object) -> None:
         self.stop()

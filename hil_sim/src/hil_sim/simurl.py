@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
 from urllib.parse import parse_qs, urlparse
 
 from telefmg.errors import ErrorCode, TeleFMGError
@@ -41,7 +42,7 @@ class SimUrl:
     firmware: str
 
     @property
-    def key(self) -> tuple:
+    def key(self) -> tuple[Any, ...]:
         """Band and glove URLs that differ only in `device` share one emulator (one virtual hand)."""
         c = self.config
         return (
@@ -64,7 +65,7 @@ def _bad(name: str, value: str) -> TeleFMGError:
     )
 
 
-def _number(opts: dict, name: str, default: float, lo: float, hi: float, whole: bool = False) -> float:
+def _number(opts: dict[str, Any], name: str, default: float, lo: float, hi: float, whole: bool = False) -> float:
     text = opts.get(name)
     if text is None:
         return default

@@ -12,6 +12,7 @@ import re
 import zlib
 from dataclasses import dataclass
 from functools import cached_property
+from typing import Any
 
 import numpy as np
 
@@ -35,7 +36,7 @@ class User:
         return zlib.crc32(self.name.encode())
 
     @cached_property
-    def anatomy(self) -> dict:
+    def anatomy(self) -> dict[str, Any]:
         """The user's own anatomy, the same every session: drawn from the name's seed."""
         rng = np.random.default_rng(self.rng_seed + 17)
         enslave = np.zeros((5, 5))

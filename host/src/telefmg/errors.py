@@ -35,5 +35,6 @@ class TeleFMGError(Exception):
     def __str__(self) -> str:
         return f"E{int(self.code)} {self.code.name.lower()}: {self.message}"
 
-    def __reduce__(self):  # picklable, so an error in a worker process reaches the caller intact
+    def __reduce__(self) -> tuple[type[TeleFMGError], tuple[ErrorCode, str]]:
+        # picklable, so an error in a worker process reaches the caller intact
         return (type(self), (self.code, self.message))

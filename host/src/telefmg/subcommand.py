@@ -16,7 +16,9 @@ __all__ = ["run_command", "PROVIDERS"]
 PROVIDERS = {"hil_sim": "telefmg-sim", "model_export": "telefmg-models"}
 
 
-def run_command(command: str, *args: str, provider: str, timeout: float | None = None) -> subprocess.CompletedProcess:
+def run_command(
+    command: str, *args: str, provider: str, timeout: float | None = None
+) -> subprocess.CompletedProcess[str]:
     """`telefmg COMMAND ARGS` with this Python (its output captured), after checking that the package
     providing it is installed; TeleFMGError(MISSING_EXTRA) naming what to install otherwise."""
     if provider not in PROVIDERS:

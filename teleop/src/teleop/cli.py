@@ -9,6 +9,7 @@ from pathlib import Path
 from telefmg.cli.args import SEED, OldSpelling, number, whole
 from telefmg.cli.infer import add_model_args, band_for
 from telefmg.errors import ErrorCode, TeleFMGError
+from telefmg.driver import Band, Device
 from telefmg.inference.session import adaptation_reporter
 
 __all__ = ["register"]
@@ -141,6 +142,7 @@ def cmd_teleop(args) -> int:
     sink = make_sinks(args.sink or ["mujoco"], hand, ros_home_on_exit=args.ros_home_on_exit)
     safety = SafetyConfig(stale_s=args.stale_ms / 1000, max_velocity_rad_s=args.max_velocity)
     smoothing = OneEuro() if args.smooth else None
+    band: Device
     if args.on_device:  # the band's own ANGLES through the same safety, smoothing and sinks
         from telefmg.driver import open_band
 
@@ -167,7 +169,7 @@ def cmd_teleop(args) -> int:
             print(sink.write_gif(args.gif))
         sink.close()
     summary: dict[str, object] = {"latency": pipe.log.latency_stats(), "commands": len(pipe.log.commands)}
-    if args.on_device:
+    if args.on_device and isinstance(band, Band):
         summary |= {"on_device": True, "frames_lost": band.angle_stream.lost}
     print(json.dumps(summary), file=sys.stderr)
     return 0

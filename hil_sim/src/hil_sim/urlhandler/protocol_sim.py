@@ -4,6 +4,11 @@ emulated device's pseudo-terminal. Options: hil_sim.simurl."""
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from hil_sim.qemu import QemuSimulator
+    from hil_sim.simulator import Simulator
 import serial
 
 from .. import shared
@@ -58,7 +63,7 @@ class Serial(serial.SerialBase):
             raise serial.PortNotOpenError()
         return self._inner.read(size)
 
-    def write(self, data) -> int | None:
+    def write(self, data: bytes) -> int | None:  # type: ignore[override]  # pyserial takes any buffer
         if not self.is_open:
             raise serial.PortNotOpenError()
         return self._inner.write(data)
@@ -81,6 +86,6 @@ class Serial(serial.SerialBase):
         return self._inner.fileno()
 
     @property
-    def simulator(self):
+    def simulator(self) -> Simulator | QemuSimulator:
         """The emulator behind this port (its scenario is the virtual user's ground truth)."""
         return self._sim

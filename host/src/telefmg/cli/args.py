@@ -7,7 +7,7 @@ import argparse
 import math
 import sys
 from collections.abc import Callable
-from typing import NoReturn
+from typing import Any, NoReturn
 
 from telefmg.errors import ErrorCode
 
@@ -87,11 +87,17 @@ class OldSpelling(argparse.Action):
     """An option that also answers to an old spelling for one release: `old` works, with a one-line note.
     add_argument("--port", "--band", action=OldSpelling, old=("--band",), ...)"""
 
-    def __init__(self, option_strings, dest, old=(), **kwargs) -> None:
+    def __init__(self, option_strings: list[str], dest: str, old: tuple[str, ...] = (), **kwargs: Any) -> None:
         self.old = tuple(old)
         super().__init__(option_strings, dest, **kwargs)
 
-    def __call__(self, parser, namespace, values, option_string=None) -> None:
+    def __call__(
+        self,
+        parser: argparse.ArgumentParser,
+        namespace: argparse.Namespace,
+        values: Any,
+        option_string: str | None = None,
+    ) -> None:
         if option_string in self.old:
             print(
                 f"telefmg: note: {option_string} is now {self.option_strings[0]}; "
@@ -116,7 +122,7 @@ class DefaultsHelp(argparse.ArgumentDefaultsHelpFormatter):
 class Parser(argparse.ArgumentParser):
     """Every option's default in its help, the help as the description, and one-line errors."""
 
-    def __init__(self, *args, **kwargs) -> None:
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
         kwargs.setdefault("formatter_class", DefaultsHelp)
         super().__init__(*args, **kwargs)
 

@@ -2,9 +2,12 @@
 
 from __future__ import annotations
 
+import argparse
 import json
 import sys
+from typing import Any
 
+from telefmg.driver import Device, Frames, HostStats
 from telefmg.driver.info import RELAXED_FRAMES, RELAXED_MAX_SPREAD
 
 from .args import COUNT, FRAMES, RATE_HZ, SPREAD, OldSpelling
@@ -12,7 +15,7 @@ from .args import COUNT, FRAMES, RATE_HZ, SPREAD, OldSpelling
 __all__ = ["register"]
 
 
-def register(sub) -> None:
+def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     p = sub.add_parser("devices", help="list serial ports, marking Teensy boards")
     p.add_argument("--json", action="store_true", help="one JSON list instead of a table")
     p.set_defaults(func=cmd_devices)
@@ -57,7 +60,7 @@ def register(sub) -> None:
     p.set_defaults(func=cmd_stream)
 
 
-def cmd_devices(args) -> int:
+def cmd_devices(args: argparse.Namespace) -> int:
     from telefmg.driver.transport import list_ports
 
     ports = list_ports()
@@ -72,13 +75,13 @@ def cmd_devices(args) -> int:
     return 0
 
 
-def _open(port: str, **kw):
+def _open(port: str, **kw: Any) -> Device:
     from telefmg.driver import open as open_device
 
     return open_device(port, **kw)
 
 
-def cmd_info(args) -> int:
+def cmd_info(args: argparse.Namespace) -> int:
     with _open(args.port) as dev:
         d = dev.info.as_dict()
     if args.json:
@@ -93,7 +96,7 @@ def cmd_info(args) -> int:
     return 0
 
 
-def cmd_baseline(args) -> int:
+def cmd_baseline(args: argparse.Namespace) -> int:
     with _open(args.port) as dev:
         dev.start(args.rate)
         base = dev.capture_baseline(args.baseline_frames, args.max_spread)
@@ -123,7 +126,7 @@ class _Printer:
                 cols += [f"cal{i}" for i in range(self.n)]
             self.out.write(",".join(cols) + "\n")
 
-    def rows(self, frames) -> None:
+    def rows(self, frames: Frames) -> None:
         lines = []
         for i in range(len(frames)):
             r = frames.row(i)
@@ -146,7 +149,7 @@ class _Printer:
 class _DropWarner:
     """One line on stderr per burst of frames the device dropped (a burst ends at a read without)."""
 
-    def __init__(self, stats) -> None:
+    def __init__(self, stats: HostStats) -> None:
         self.stats, self.seen, self.burst = stats, 0, 0
 
     def check(self) -> None:
@@ -161,7 +164,7 @@ class _DropWarner:
         self.burst = new
 
 
-def cmd_stream(args) -> int:
+def cmd_stream(args: argparse.Namespace) -> int:
     outlet = None
     with _open(args.port) as dev:
         rate = dev.start(args.rate)

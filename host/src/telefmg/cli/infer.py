@@ -2,6 +2,14 @@
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    import numpy as np
+
+    from telefmg.driver import AngleFrames, Device, Frames
+    from telefmg.inference.runners import Runner
+import argparse
 import json
 import sys
 
@@ -12,7 +20,7 @@ from .args import BASELINE_FRAMES, COUNT, RATE_HZ, SECONDS, SPREAD
 __all__ = ["register", "add_model_args", "band_for"]
 
 
-def add_model_args(p) -> None:
+def add_model_args(p: argparse.ArgumentParser) -> None:
     from telefmg.inference import default_model_path
 
     p.add_argument("--port", required=True, help="serial device, any pyserial URL, or sim:// for the emulator")
@@ -43,7 +51,7 @@ def add_model_args(p) -> None:
     )
 
 
-def register(sub) -> None:
+def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     p = sub.add_parser("infer", help="streaming inference: joint angles as a table or JSON lines")
     add_model_args(p)
     p.add_argument(
@@ -58,7 +66,7 @@ def register(sub) -> None:
     p.set_defaults(func=cmd_infer)
 
 
-def band_for(args):
+def band_for(args: argparse.Namespace) -> tuple[Device, Runner]:
     """(band, runner) for the options add_model_args gave (telefmg.inference.session.start_band)."""
     from telefmg.inference.session import start_band
 
@@ -72,14 +80,14 @@ def band_for(args):
     )
 
 
-def cmd_infer_on_device(args) -> int:
+def cmd_infer_on_device(args: argparse.Namespace) -> int:
     from telefmg.driver import open_band
     from telefmg.hand.joints import JOINT_NAMES
 
     width = max(len(n) for n in JOINT_NAMES)
     header = f"{'seq':>8}  " + " ".join(f"{n:>{width}}" for n in JOINT_NAMES) + "   (the band's own model)"
 
-    def show(frames, i: int) -> None:
+    def show(frames: AngleFrames, i: int) -> None:
         nonlocal header
         seq, angles = int(frames.seq[i]), frames.angles[i]
         if header and args.format == "table":
@@ -110,7 +118,7 @@ def cmd_infer_on_device(args) -> int:
     return 0
 
 
-def cmd_infer(args) -> int:
+def cmd_infer(args: argparse.Namespace) -> int:
     from telefmg.hand.joints import JOINT_NAMES
     from telefmg.inference.live import StreamingInference
     from telefmg.inference.session import adaptation_reporter
@@ -129,7 +137,7 @@ def cmd_infer(args) -> int:
     adapter = runner if isinstance(runner, DonningAdapter) else None  # a model that adapts to each donning
     say_state = adaptation_reporter(runner)
 
-    def show(part, i, angles):
+    def show(part: Frames, i: int, angles: np.ndarray) -> None:
         warming = runner.warming_up  # history not yet full: flagged, not a pose
         say_state()
         if fmt == "jsonl":

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import argparse
 import json
 import sys
 import time
@@ -9,7 +10,7 @@ import time
 __all__ = ["register"]
 
 
-def register(sub) -> None:
+def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     p = sub.add_parser(
         "upload-model", help="send a model blob (telefmg export --on-device) to the band, which then runs it"
     )
@@ -20,7 +21,7 @@ def register(sub) -> None:
     p.set_defaults(func=cmd_upload_model)
 
 
-def cmd_upload_model(args) -> int:
+def cmd_upload_model(args: argparse.Namespace) -> int:
     from telefmg.driver import open_band, read_blob
 
     blob = read_blob(args.model)

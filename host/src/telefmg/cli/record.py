@@ -2,9 +2,12 @@
 
 from __future__ import annotations
 
+import argparse
 import json
 import sys
 import time
+from collections.abc import Callable
+from typing import Any
 
 from telefmg.driver.info import RELAXED_FRAMES, RELAXED_MAX_SPREAD
 from telefmg.errors import ErrorCode, TeleFMGError
@@ -25,7 +28,7 @@ PROTOCOL_PHASES = [
 ]
 
 
-def _recording_args(p) -> None:
+def _recording_args(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--port",
         "--band",
@@ -63,7 +66,7 @@ def _recording_args(p) -> None:
     g.add_argument("--force", action="store_true", help="overwrite an existing file")
 
 
-def register(sub) -> None:
+def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     p = sub.add_parser("record", help="record a labelled session to HDF5")
     _recording_args(p)
     p.add_argument("--duration", type=SECONDS, required=True, help="seconds")
@@ -91,7 +94,7 @@ def register(sub) -> None:
     p.set_defaults(func=cmd_glove_calibrate)
 
 
-def _user(args) -> dict:
+def _user(args: argparse.Namespace) -> dict[str, Any]:
     user = {"name": args.user}
     if args.anthropometrics:
         try:
@@ -104,7 +107,9 @@ def _user(args) -> dict:
     return user
 
 
-def _run_recording(args, duration_s: float, on_tick=None) -> dict:
+def _run_recording(
+    args: argparse.Namespace, duration_s: float, on_tick: Callable[[float], None] | None = None
+) -> dict[str, Any]:
     from telefmg.driver import open as open_device
     from telefmg.hand.glove import GloveCalibration
     from telefmg.recording.recorder import record_session
@@ -147,7 +152,7 @@ def _run_recording(args, duration_s: float, on_tick=None) -> dict:
                 d.close()
 
 
-def cmd_record(args) -> int:
+def cmd_record(args: argparse.Namespace) -> int:
     from telefmg.progress import Progress
 
     try:
@@ -169,7 +174,7 @@ def cmd_record(args) -> int:
     return 0
 
 
-def cmd_collect(args) -> int:
+def cmd_collect(args: argparse.Namespace) -> int:
     state = {"phase": -1}
     total = args.phase_s * len(PROTOCOL_PHASES)
 
@@ -191,7 +196,7 @@ def cmd_collect(args) -> int:
     return 0
 
 
-def cmd_inspect(args) -> int:
+def cmd_inspect(args: argparse.Namespace) -> int:
     from telefmg.recording.reader import list_sessions, open_recording, session_summary
 
     f = open_recording(args.file)
@@ -217,7 +222,7 @@ def cmd_inspect(args) -> int:
     return 0
 
 
-def cmd_glove_calibrate(args) -> int:
+def cmd_glove_calibrate(args: argparse.Namespace) -> int:
     from telefmg.driver import open as open_device
     from telefmg.hand.glove import GloveCalibration
     from telefmg.hand.poses import REFERENCE_POSES

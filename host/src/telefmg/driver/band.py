@@ -38,7 +38,7 @@ def read_blob(path: str | Path) -> bytes:
 class Band(Device):
     """The 28-sensor FMG band."""
 
-    def upload_model(self, blob: bytes, progress=None) -> int:
+    def upload_model(self, blob: bytes, progress: Callable[[int, int], None] | None = None) -> int:
         """Send and commit a model blob (telefmg export --on-device); returns its id. Refusals raise, named."""
         model_id = upload_blob(self.channel, blob, progress)
         self._refresh_info()

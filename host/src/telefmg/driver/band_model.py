@@ -8,6 +8,7 @@ import time
 from collections import deque
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -68,7 +69,7 @@ class AngleStream:
         return self._pack(rows)
 
     @staticmethod
-    def _pack(rows) -> AngleFrames:
+    def _pack(rows: list[tuple[Any, ...]]) -> AngleFrames:
         if not rows:
             z = np.zeros(0, np.uint32)
             return AngleFrames(z, z, np.zeros(0), z, np.zeros((0, 0), np.float32))

@@ -7,6 +7,7 @@ import queue
 import threading
 import time
 from collections.abc import Callable
+from typing import Any
 
 from telefmg.errors import ErrorCode, TeleFMGError
 from telefmg.protocol import Message, MsgType, encode_frame
@@ -47,7 +48,7 @@ class CommandChannel:
     def deliver(self, m: Message) -> None:
         self._replies.put(m)
 
-    def send(self, msg_type: MsgType, fields: dict | None = None) -> None:
+    def send(self, msg_type: MsgType, fields: dict[str, Any] | None = None) -> None:
         self.link.write(encode_frame(msg_type, fields))
 
     def wait(self, pred: Callable[[Message], bool], timeout: float) -> Message:
@@ -78,7 +79,7 @@ class CommandChannel:
     def request(
         self,
         msg_type: MsgType,
-        fields: dict | None = None,
+        fields: dict[str, Any] | None = None,
         reply: MsgType | None = None,
         timeout: float | None = None,
         retries: int | None = None,
@@ -106,7 +107,7 @@ class CommandChannel:
                 return m
         raise AssertionError("unreachable")
 
-    def capture(self, fields: dict, timeout: float, previous_id: int | None = None) -> Message:
+    def capture(self, fields: dict[str, Any], timeout: float, previous_id: int | None = None) -> Message:
         """CAPTURE_BASELINE: not repeated (it would restart the capture); a lost BASELINE reply is
         fetched with GET_BASELINE, which is safe to ask again."""
 

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 from telefmg.errors import ErrorCode, TeleFMGError
 from telefmg.protocol import DeviceKind
 
@@ -14,7 +16,7 @@ from .link import Link, PortLost
 __all__ = ["open", "open_band"]
 
 
-def open(port: str, *, timeout: float = 1.0, **kwargs) -> Device:  # noqa: A001 (mirrors io.open / serial naming)
+def open(port: str, *, timeout: float = 1.0, **kwargs: Any) -> Device:  # noqa: A001 (mirrors io.open / serial naming)
     """Open a band or glove on any pyserial URL or device path; returns a Band or a Glove."""
     link = Link(port)
     channel = CommandChannel(link, timeout)
@@ -40,7 +42,7 @@ def open(port: str, *, timeout: float = 1.0, **kwargs) -> Device:  # noqa: A001 
     return cls(link, channel, info, baseline, **kwargs)
 
 
-def open_band(port: str, **kwargs) -> Band:
+def open_band(port: str, **kwargs: Any) -> Band:
     """open(port) for what only a band does (its own model, ANGLES): a glove there is refused, named."""
     device = open(port, **kwargs)
     if not isinstance(device, Band):

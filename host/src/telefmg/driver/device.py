@@ -8,13 +8,13 @@ from __future__ import annotations
 
 import time
 from collections.abc import Iterator
-from typing import TypeVar
+from typing import Any, TypeVar
 
 from telefmg.errors import ErrorCode, TeleFMGError
 from telefmg.protocol import SUPPORTED_PROTOCOL_VERSIONS, MsgType
 
 from .channel import CommandChannel
-from .frames import Frames
+from .frames import FrameRing, Frames
 from .info import RELAXED_FRAMES, RELAXED_MAX_SPREAD, Baseline, DeviceInfo, HostStats
 from .link import Link
 from .reader import Listener, StreamReader
@@ -116,7 +116,7 @@ class Device:
         rate = int(rate_hz or self.info.rate_default)
         ack = self.channel.request(MsgType.START, {"rate_hz": rate, "oversampling": oversampling})
         self.rate_hz = self._reader.streaming_rate = ack["value"]
-        return ack["value"]
+        return int(ack["value"])
 
     def stop(self) -> None:
         self.channel.request(MsgType.STOP)
@@ -141,7 +141,7 @@ class Device:
     def set_settle_us(self, us: int) -> None:
         self.channel.request(MsgType.SET_SETTLE_US, {"settle_us": us})
 
-    def device_stats(self) -> dict:
+    def device_stats(self) -> dict[str, Any]:
         return dict(self.channel.request(MsgType.GET_STATS, reply=MsgType.STATS).fields)
 
     def reset_stats(self) -> None:
@@ -151,7 +151,7 @@ class Device:
     def _refresh_info(self) -> None:
         self._reader.info = DeviceInfo.from_message(self.channel.request(MsgType.GET_INFO, reply=MsgType.INFO))
 
-    def _ring(self):
+    def _ring(self) -> FrameRing:
         if self._reader.ring is None:
             raise TeleFMGError(
                 ErrorCode.BAD_ARGUMENT,
@@ -185,7 +185,7 @@ class Device:
             self.raise_if_failed()
         return ring.pop(len(ring))
 
-    def frames(self, timeout: float | None = None) -> Iterator[dict]:
+    def frames(self, timeout: float | None = None) -> Iterator[dict[str, Any]]:
         """Single frames (dicts of plain values) until timeout passes with no data."""
         while True:
             batch = self.read(1, timeout=timeout)

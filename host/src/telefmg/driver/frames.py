@@ -4,8 +4,11 @@ from __future__ import annotations
 
 import threading
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
+
+from telefmg.protocol.wire import BAND_GRID
 
 __all__ = ["Frames", "FrameRing", "FIELDS"]
 
@@ -35,7 +38,7 @@ class Frames:
         return self.calibrated.reshape(len(self), *self.grid_shape)
 
     @classmethod
-    def concat(cls, parts: list[Frames], n_channels: int, grid_shape=(4, 7)) -> Frames:
+    def concat(cls, parts: list[Frames], n_channels: int, grid_shape: tuple[int, int] = BAND_GRID) -> Frames:
         if not parts:
             return cls.empty(n_channels, grid_shape)
         return cls.of({f: np.concatenate([getattr(p, f) for p in parts]) for f in FIELDS}, grid_shape)
@@ -46,7 +49,7 @@ class Frames:
         return cls(**{f: arrays[f] for f in FIELDS}, grid_shape=grid_shape)
 
     @classmethod
-    def empty(cls, n: int, grid_shape=(4, 7)) -> Frames:
+    def empty(cls, n: int, grid_shape: tuple[int, int] = BAND_GRID) -> Frames:
         return cls(
             np.zeros(0, np.int64),
             np.zeros(0, np.int64),
@@ -59,7 +62,7 @@ class Frames:
             grid_shape,
         )
 
-    def row(self, i: int) -> dict:
+    def row(self, i: int) -> dict[str, Any]:
         return {
             "seq": int(self.seq[i]),
             "t_device_us": int(self.t_device_us[i]),
@@ -74,7 +77,7 @@ class Frames:
 class FrameRing:
     """Fixed-capacity FIFO of frames; when full the oldest are overwritten and counted."""
 
-    def __init__(self, capacity: int, n_channels: int, grid_shape=(4, 7)) -> None:
+    def __init__(self, capacity: int, n_channels: int, grid_shape: tuple[int, int] = BAND_GRID) -> None:
         self.capacity, self.grid_shape = capacity, grid_shape
         e = Frames.empty(n_channels)
         self._arrays = {f: np.zeros((capacity,) + getattr(e, f).shape[1:], getattr(e, f).dtype) for f in FIELDS}

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import asdict, dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -76,7 +77,7 @@ class DeviceInfo:
     def grid_shape(self) -> tuple[int, int]:
         return (self.grid_rows, self.grid_cols)
 
-    def as_dict(self) -> dict:
+    def as_dict(self) -> dict[str, Any]:
         """JSON-ready: names for enums, 'x.y.z' for the firmware, the sensor map with channel numbers."""
         d = asdict(self)
         d["device_kind"] = self.kind
@@ -116,7 +117,7 @@ class HostStats:
     resyncs: int = 0  # times the decoder had to skip to the next delimiter
     reconnects: int = 0
     host_overwritten: int = 0  # frames discarded because the caller did not read fast enough
-    gaps: list = field(default_factory=list)  # (t_start, t_end) of disconnections
+    gaps: list[Any] = field(default_factory=list)  # (t_start, t_end) of disconnections
 
-    def as_dict(self) -> dict:
+    def as_dict(self) -> dict[str, Any]:
         return asdict(self)

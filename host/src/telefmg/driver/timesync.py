@@ -6,6 +6,8 @@ lower envelope of (device, host) pairs: least-squares slope, intercept at the mi
 
 from __future__ import annotations
 
+from typing import cast
+
 import numpy as np
 
 __all__ = ["Unwrapper", "ClockSync"]
@@ -28,7 +30,7 @@ class Unwrapper:
         out = v + (self._base + wraps * self._mod)
         self._base += int(wraps[-1]) * self._mod
         self._last = int(v[-1])
-        return out
+        return cast(np.ndarray, out)
 
     def reset(self) -> None:
         self._base, self._last = 0, None
@@ -72,7 +74,7 @@ class ClockSync:
     def to_host(self, dev_s: np.ndarray) -> np.ndarray:
         if self.intercept is None:
             return np.full(len(dev_s), np.nan)
-        return self.intercept + self.slope * dev_s
+        return cast(np.ndarray, self.intercept + self.slope * dev_s)
 
     def reset(self) -> None:
         self.__init__(self.window_s, self.max_points, self.refit_s)  # type: ignore[misc]

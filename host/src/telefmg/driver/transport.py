@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import os
 from importlib.metadata import entry_points
+from typing import Any
 
 import serial
 import serial.tools.list_ports
@@ -31,7 +32,7 @@ def url_schemes() -> dict[str, str]:
     return _registered
 
 
-def list_ports() -> list[dict]:
+def list_ports() -> list[dict[str, Any]]:
     out = []
     for p in serial.tools.list_ports.comports():
         out.append(

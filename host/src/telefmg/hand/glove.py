@@ -7,6 +7,7 @@ from __future__ import annotations
 import json
 from dataclasses import dataclass
 from pathlib import Path
+from typing import cast
 
 import numpy as np
 
@@ -99,13 +100,13 @@ def flex_fraction(theta: np.ndarray, exponent: float | np.ndarray = 1.4) -> np.n
     """Stock 2.2" flex sensor over a 47 kOhm divider: output as a fraction of the supply (falls as it
     bends); `exponent` is the curve's shape (1.4 nominal; parts differ)."""
     r = 25e3 * (1 + 1.6 * (np.clip(theta, 0, 120) / 90.0) ** exponent)
-    return 47e3 / (r + 47e3)
+    return cast(np.ndarray, 47e3 / (r + 47e3))
 
 
 def pot_fraction(theta: np.ndarray) -> np.ndarray:
     """Linear 10 kOhm potentiometer with its wiper's small nonlinearity, as a fraction of the supply."""
     th = np.clip(theta, -10, 120)
-    return 0.1 + 0.8 * th / 110.0 + 0.03 * np.sin(np.pi * th / 110.0)
+    return cast(np.ndarray, 0.1 + 0.8 * th / 110.0 + 0.03 * np.sin(np.pi * th / 110.0))
 
 
 def nominal_calibration() -> GloveCalibration:

@@ -3,6 +3,9 @@ degrees in JOINT_NAMES order (MCP of the five fingers, thumb first, then PIP).""
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+from typing import cast
+
 import numpy as np
 
 from .joints import JOINT_LIMITS_DEG, JOINT_NAMES
@@ -29,7 +32,7 @@ MAX_DEG = np.array([JOINT_LIMITS_DEG[n][1] for n in JOINT_NAMES])
 REST_POSE = np.array([10, 12, 14, 16, 18, 8, 15, 18, 20, 22], dtype=float)  # relaxed hand on a table
 
 
-def pose(mcp, pip) -> np.ndarray:
+def pose(mcp: Sequence[float], pip: Sequence[float]) -> np.ndarray:
     return np.array(list(mcp) + list(pip), dtype=float)
 
 
@@ -61,7 +64,7 @@ def _one_finger(k: int) -> np.ndarray:
     """Finger k bent fully, the others relaxed."""
     a = REST_POSE.copy()
     a[k], a[5 + k] = MAX_DEG[k] * 0.9, MAX_DEG[5 + k] * 0.9
-    return a
+    return cast(np.ndarray, a)
 
 
 # `telefmg calibrate` (glove-free): the prompts a new user follows, in order, after a rest of
@@ -95,7 +98,7 @@ def prompt_steps() -> list[tuple[str, float, float]]:
     return out
 
 
-def prompt_windows(hold_fraction=(0.3, 0.95)) -> list[tuple[str, float, float]]:
+def prompt_windows(hold_fraction: tuple[float, float] = (0.3, 0.95)) -> list[tuple[str, float, float]]:
     """(prompt, start s, end s) of the part of each hold whose frames are labelled with the prompt,
     in seconds from the start of the rest."""
     out, t = [], PROMPT_REST_S

@@ -6,7 +6,7 @@ band through a runner with its latency (live). onnxruntime and numpy only, never
 from .adaptations import ADAPTATIONS, Adaptation, adaptation, adaptation_of
 from .assets import default_model_path, model_file, shipped_models
 from .metadata import CALIBRATION_FRESH_MIN, check_against_device, load_model, stale_calibration_note
-from .runners import StepRunner, WindowRunner, make_runner
+from .runners import Runner, StepRunner, WindowRunner, make_runner
 
 __all__ = [
     "ADAPTATIONS",
@@ -20,6 +20,7 @@ __all__ = [
     "check_against_device",
     "load_model",
     "stale_calibration_note",
+    "Runner",
     "StepRunner",
     "WindowRunner",
     "make_runner",

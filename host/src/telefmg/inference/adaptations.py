@@ -5,7 +5,7 @@ objects; nothing compares kind names. Importable without torch or onnxruntime.""
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Literal
+from typing import Any, Literal
 
 from telefmg.errors import ErrorCode, TeleFMGError
 
@@ -98,7 +98,7 @@ def adaptation(name: str | None) -> Adaptation:
     return ADAPTATIONS[name]
 
 
-def adaptation_of(meta: dict | str | None) -> Adaptation:
+def adaptation_of(meta: dict[str, Any] | str | None) -> Adaptation:
     """The kind a model's "adaptation" metadata names ({"kind": ..., "seconds": ...}, or the bare name)."""
     name = meta.get("kind", "unnamed") if isinstance(meta, dict) else meta
     if name not in (None, "", "none") and name not in ADAPTATIONS:

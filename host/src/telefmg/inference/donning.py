@@ -9,6 +9,10 @@ of the activity would follow the person (the failure of the tracker tried with g
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from .runners import Runner
 import numpy as np
 
 from .drift_tracker import DriftTracker
@@ -20,7 +24,7 @@ __all__ = ["DonningAdapter"]
 class DonningAdapter:
     """A runner (`step(frame) -> angles`) whose frames are standardised by the donning's first minute."""
 
-    def __init__(self, runner, rate_hz: float, track_drift: bool = False) -> None:
+    def __init__(self, runner: Runner, rate_hz: float, track_drift: bool = False) -> None:
         """track_drift: after the minute, re-estimate the statistics while the wearer moves as in the
         first minute (drift_tracker.DriftTracker); off, they stay those of the first minute."""
         self.inner, self.meta = runner, runner.meta

@@ -9,6 +9,12 @@ and live alike, and the conditioner's weights travel in the ONNX metadata, so th
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING, cast
+
+if TYPE_CHECKING:
+    from .runners import Runner
+from typing import Any
+
 import numpy as np
 
 from .donning import DonningAdapter
@@ -46,10 +52,12 @@ def _quantiles(z: np.ndarray) -> np.ndarray:
     lo = np.floor(pos).astype(int)
     hi = np.minimum(lo + 1, ordered.shape[-1] - 1)
     picked = ordered[..., lo] * (1 - (pos - lo)) + ordered[..., hi] * (pos - lo)  # (..., cells, q)
-    return np.swapaxes(picked, -1, -2)
+    return cast(np.ndarray, np.swapaxes(picked, -1, -2))
 
 
-def donning_summary(u: np.ndarray, rows: int, cols: int, moments=None) -> np.ndarray:
+def donning_summary(
+    u: np.ndarray, rows: int, cols: int, moments: tuple[np.ndarray, np.ndarray] | None = None
+) -> np.ndarray:
     """(..., M, cells) normalised frames of a donning's first minute -> (..., summary_size) features:
     per cell the mean and log spread (absolute levels), the quantiles of its standardised reading
     (the shape), and the correlation of each pair of neighbours in a row and in a column. `moments`:
@@ -67,7 +75,7 @@ def donning_summary(u: np.ndarray, rows: int, cols: int, moments=None) -> np.nda
     return np.concatenate(parts, -1)
 
 
-def film_affine(adaptation: dict, summary: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def film_affine(adaptation: dict[str, Any], summary: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """The conditioner (weights from the model's metadata) on a summary -> (gain, offset) per cell."""
     s = (summary - np.asarray(adaptation["summary_mean"])) / np.asarray(adaptation["summary_std"])
     hidden = np.maximum(s @ np.asarray(adaptation["w1"]).T + np.asarray(adaptation["b1"]), 0.0)
@@ -82,7 +90,7 @@ class FilmAdapter(DonningAdapter):
     units; once the first minute is read, its summary sets each cell's gain and offset, then both stay
     fixed (the same guard against following the activity). During the minute the gain is 1, offset 0."""
 
-    def __init__(self, runner, rate_hz: float, track_drift: bool = False) -> None:
+    def __init__(self, runner: Runner, rate_hz: float, track_drift: bool = False) -> None:
         super().__init__(runner, rate_hz, track_drift)
         norm = self.meta["normalization"]
         self.x_mean = np.asarray(norm["x_mean"], np.float64).reshape(-1)
@@ -98,13 +106,13 @@ class FilmAdapter(DonningAdapter):
         self.offset[:] = 0.0
 
     def model_units(self, flat: np.ndarray) -> np.ndarray:
-        return (flat - self.x_mean) / self.x_std
+        return cast(np.ndarray, (flat - self.x_mean) / self.x_std)
 
     def model_input(self, z: np.ndarray) -> np.ndarray:
         if self.adapting_just_ended:
             summary = donning_summary(self._first, self.rows, self.cols)
             self.gain, self.offset = film_affine(self.meta["adaptation"], summary)
-        return (z * self.gain + self.offset) * self.x_std + self.x_mean
+        return cast(np.ndarray, (z * self.gain + self.offset) * self.x_std + self.x_mean)
 
     def remember(self, u: np.ndarray) -> None:
         self._first[self.frames - 1] = u

@@ -8,10 +8,14 @@ import threading
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
+from telefmg.driver.device import Device
 from telefmg.driver.frames import Frames
+
+from .runners import Runner
 
 __all__ = ["InferenceLog", "StreamingInference", "latency_stats"]
 
@@ -19,7 +23,7 @@ __all__ = ["InferenceLog", "StreamingInference", "latency_stats"]
 OnFrame = Callable[[Frames, int, np.ndarray], None]
 
 
-def latency_stats(latency_s: list[float]) -> dict:
+def latency_stats(latency_s: list[float]) -> dict[str, Any]:
     if not latency_s:
         return {}
     ms = np.array(latency_s) * 1e3
@@ -34,17 +38,17 @@ def latency_stats(latency_s: list[float]) -> dict:
 
 @dataclass
 class InferenceLog:
-    t_device_us: list = field(default_factory=list)
-    seq: list = field(default_factory=list)
-    angles: list = field(default_factory=list)
-    latency_s: list = field(default_factory=list)
+    t_device_us: list[Any] = field(default_factory=list)
+    seq: list[Any] = field(default_factory=list)
+    angles: list[Any] = field(default_factory=list)
+    latency_s: list[Any] = field(default_factory=list)
 
-    def latency_stats(self) -> dict:
+    def latency_stats(self) -> dict[str, Any]:
         return latency_stats(self.latency_s)
 
 
 class StreamingInference:
-    def __init__(self, device, runner, keep_log: bool = True, log: InferenceLog | None = None) -> None:
+    def __init__(self, device: Device, runner: Runner, keep_log: bool = True, log: InferenceLog | None = None) -> None:
         self.device, self.runner, self.keep_log = device, runner, keep_log
         self.log = log if log is not None else InferenceLog()
         self.lock = threading.Lock()  # held while a frame is processed; on_idle runs under it too

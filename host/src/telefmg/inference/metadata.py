@@ -5,7 +5,9 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
+from typing import Any
 
+from telefmg.driver.info import DeviceInfo
 from telefmg.errors import ErrorCode, TeleFMGError
 from telefmg.protocol.wire import DATA_COMPATIBLE_VERSIONS
 
@@ -25,7 +27,7 @@ __all__ = [
 CALIBRATION_FRESH_MIN = 15.0
 
 
-def open_session(path: str | Path, threads: int = 1):
+def open_session(path: str | Path, threads: int = 1) -> Any:
     import onnxruntime as ort
 
     so = ort.SessionOptions()
@@ -40,7 +42,7 @@ def open_session(path: str | Path, threads: int = 1):
         raise TeleFMGError(ErrorCode.BAD_FILE, f"{path} is not a usable ONNX model: {str(e).splitlines()[0]}") from None
 
 
-def load_model(path: str | Path):
+def load_model(path: str | Path) -> tuple[Any, dict[str, Any]]:
     """(session, metadata dict) of a file or a shipped model's name. Refuses ONNX files without
     TeleFMG metadata."""
     path = model_file(path)
@@ -66,12 +68,12 @@ REQUIRED: dict[str, type | tuple[type, ...]] = {
     "grid_cols": int,
     "window": int,
     "sample_rate_hz": (int, float),
-    "sensor_order": list,
+    "sensor_order": list[Any],
     "protocol_version": int,
 }
 
 
-def _check_metadata(meta: dict, path) -> None:
+def _check_metadata(meta: dict[str, Any], path: str | Path) -> None:
     kind = meta.get("telefmg_model")
     bad = [] if kind in ("step", "window") else [f"telefmg_model={kind!r} (step or window)"]
     need = dict(REQUIRED)
@@ -93,7 +95,7 @@ def _check_metadata(meta: dict, path) -> None:
         )
 
 
-def check_against_device(meta: dict, info, rate_hz: float | None = None) -> None:
+def check_against_device(meta: dict[str, Any], info: DeviceInfo, rate_hz: float | None = None) -> None:
     """Refuse a model that would be fed the wrong frames: grid, sensor map, protocol, rate."""
     problems = []
     if (meta["grid_rows"], meta["grid_cols"]) != tuple(info.grid_shape):
@@ -120,7 +122,7 @@ def check_against_device(meta: dict, info, rate_hz: float | None = None) -> None
         )
 
 
-def check_input_shape(sess, meta: dict, path) -> None:
+def check_input_shape(sess: Any, meta: dict[str, Any], path: str | Path) -> None:
     """The graph's frame input must be the grid its metadata names (a hand-edited or foreign model
     may say 4x7 and take 3x3); otherwise it would fail on the first frame, inside the reader."""
     grid = [int(meta["grid_rows"]), int(meta["grid_cols"])]
@@ -135,7 +137,7 @@ def check_input_shape(sess, meta: dict, path) -> None:
         )
 
 
-def stale_calibration_note(meta: dict, now_s: float | None = None) -> str | None:
+def stale_calibration_note(meta: dict[str, Any], now_s: float | None = None) -> str | None:
     """What to tell the person when the model's glove-free calibration (`telefmg calibrate`) is
     older than CALIBRATION_FRESH_MIN; None for a fresh one, an uncalibrated model or no readable date."""
     import time

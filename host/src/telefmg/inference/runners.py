@@ -5,6 +5,7 @@ file and wraps a model that adapts to each donning in its live adapter."""
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any, Protocol, cast
 
 import numpy as np
 
@@ -16,10 +17,23 @@ from .metadata import check_input_shape, load_model
 __all__ = ["StepRunner", "WindowRunner", "make_runner"]
 
 
+class Runner(Protocol):
+    """What steps a model frame by frame: StepRunner, WindowRunner and the donning adapters around them."""
+
+    meta: dict[str, Any]
+
+    @property
+    def warming_up(self) -> bool: ...
+
+    def reset(self) -> None: ...
+
+    def step(self, frame: np.ndarray) -> np.ndarray: ...
+
+
 class StepRunner:
     """The streaming TCN: one frame in, angles out, O(1) per step."""
 
-    def __init__(self, sess, meta: dict) -> None:
+    def __init__(self, sess: Any, meta: dict[str, Any]) -> None:
         import onnxruntime as ort
 
         self.sess, self.meta = sess, meta
@@ -63,13 +77,13 @@ class StepRunner:
         self.sess.run_with_iobinding(self._io[self._k])
         self._k = 1 - self._k
         self.steps += 1
-        return self._angles_np[0].copy()
+        return cast(np.ndarray, self._angles_np[0].copy())
 
 
 class WindowRunner:
     """Any window model: keeps the last H frames and runs the whole window each step."""
 
-    def __init__(self, sess, meta: dict) -> None:
+    def __init__(self, sess: Any, meta: dict[str, Any]) -> None:
         self.sess, self.meta = sess, meta
         self.h = int(meta["window"])
         self.buf = np.zeros((1, self.h, meta["grid_rows"], meta["grid_cols"]), np.float32)
@@ -90,10 +104,10 @@ class WindowRunner:
         if self.filled == 0:
             self.buf[0, :-1] = self.buf[0, -1]  # before H frames: pad with the first frame
         self.filled += 1
-        return self.sess.run(None, {"window": self.buf})[0][0]
+        return cast(np.ndarray, self.sess.run(None, {"window": self.buf})[0][0])
 
 
-def make_runner(path: str | Path, rate_hz: float | None = None, track_drift: bool = False):
+def make_runner(path: str | Path, rate_hz: float | None = None, track_drift: bool = False) -> Runner:
     """The runner for an ONNX model; a model that adapts to each donning comes wrapped in a
     DonningAdapter (FilmAdapter for a conditioned one) reading the stream at rate_hz (default: the
     model's rate), tracking the drift after the minute when asked (drift_tracker.py)."""

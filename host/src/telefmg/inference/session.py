@@ -14,7 +14,7 @@ from telefmg.errors import ErrorCode, TeleFMGError
 
 from .donning import DonningAdapter
 from .metadata import check_against_device, stale_calibration_note
-from .runners import make_runner
+from .runners import Runner, make_runner
 
 __all__ = ["start_band", "adaptation_reporter", "say_on_stderr"]
 
@@ -32,7 +32,7 @@ def start_band(
     max_spread: int = RELAXED_MAX_SPREAD,
     track_drift: bool = False,
     say: Callable[[str], None] = say_on_stderr,
-):
+) -> tuple[Device, Runner]:
     """(band, runner): the band on `port` streaming at `rate` (default: the model's), its baseline
     captured over baseline_frames (0: the band's stored one, which must exist), the model checked
     against it. The band is closed again if any step fails."""
@@ -56,14 +56,14 @@ def start_band(
     return band, runner
 
 
-def adaptation_reporter(runner, say: Callable[[str], None] = say_on_stderr) -> Callable[..., None]:
+def adaptation_reporter(runner: Runner, say: Callable[[str], None] = say_on_stderr) -> Callable[..., None]:
     """A per-frame callback that says a donning-adapting model's state ("adapting: 42 s of 60") every
     10 s while it reads the first minute and once when it is done; a no-op for any other model."""
     if not isinstance(runner, DonningAdapter):
         return lambda *_: None
     said = {"state": ""}
 
-    def report(*_) -> None:
+    def report(*_: object) -> None:
         state, every = runner.state, int(10 * runner.rate_hz)
         if state != said["state"] and (not runner.adapting or runner.frames % every == 1):
             say(state)

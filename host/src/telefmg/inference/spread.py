@@ -3,6 +3,8 @@ adapters, the drift tracker and the conditioning summary (a dead cell must not b
 
 from __future__ import annotations
 
+from typing import cast
+
 import numpy as np
 
 __all__ = ["spread_floor", "SPREAD_FLOOR_SHARE"]
@@ -17,9 +19,9 @@ def spread_floor(std: np.ndarray) -> np.ndarray:
     std = np.asarray(std)
     if std.ndim > 1 and (std > 0).all():  # a training batch: one median per row
         typical = np.median(std, -1, keepdims=True)
-        return np.maximum(std, np.maximum(SPREAD_FLOOR_SHARE * typical, 1e-3))
+        return cast(np.ndarray, np.maximum(std, np.maximum(SPREAD_FLOOR_SHARE * typical, 1e-3)))
     if std.ndim > 1:
         rows = [spread_floor(row) for row in std.reshape(-1, std.shape[-1])]
         return np.stack(rows).reshape(std.shape)
     typical = float(np.median(std[std > 0])) if (std > 0).any() else 1.0
-    return np.maximum(std, max(SPREAD_FLOOR_SHARE * typical, 1e-3))
+    return cast(np.ndarray, np.maximum(std, max(SPREAD_FLOOR_SHARE * typical, 1e-3)))

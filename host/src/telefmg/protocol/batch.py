@@ -8,11 +8,12 @@ from __future__ import annotations
 
 import struct
 from dataclasses import dataclass
+from typing import cast
 
 import numpy as np
 
 from .framing import CRC_TABLE, FrameStatus, classify
-from .messages import ProtocolError, decode, field_offsets
+from .messages import Message, ProtocolError, decode, field_offsets
 from .wire import MsgType
 
 __all__ = ["DataBatch", "split_frames", "decode_data_frames", "data_encoded_len"]
@@ -115,7 +116,7 @@ def _crc_rows(data: np.ndarray) -> np.ndarray:
     return crc
 
 
-def decode_data_frames(buf: bytes | bytearray, n_channels: int):
+def decode_data_frames(buf: bytes | bytearray, n_channels: int) -> tuple[DataBatch, list[Message], int, int]:
     """Decode every complete frame in buf.
 
     Returns (batch of DATA frames in stream order, list of other decoded Messages, count of corrupt
@@ -158,7 +159,9 @@ def decode_data_frames(buf: bytes | bytearray, n_channels: int):
 SMALL_BATCH = 8  # below this many frames numpy's fixed costs exceed a plain loop
 
 
-def _decode_few(buf: bytes, starts, ends, n_channels: int):
+def _decode_few(
+    buf: bytes, starts: np.ndarray, ends: np.ndarray, n_channels: int
+) -> tuple[DataBatch, list[Message], int]:
     rows, others, corrupt = [], [], 0
     for a, b in zip(starts.tolist(), ends.tolist()):
         status, payload = classify(buf[a:b])
@@ -180,7 +183,7 @@ def _decode_few(buf: bytes, starts, ends, n_channels: int):
 def _column(rows: np.ndarray, name: str) -> np.ndarray:
     at, code = DATA_FIELDS[name]
     size = struct.calcsize(code)
-    return rows[:, at : at + size].copy().view(f"<u{size}").ravel()
+    return cast(np.ndarray, rows[:, at : at + size].copy().view(f"<u{size}").ravel())
 
 
 def _fields(rows: np.ndarray, n: int) -> DataBatch:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import binascii
+from collections.abc import Iterator
 from enum import Enum
 
 from .wire import MAX_PAYLOAD
@@ -103,7 +104,7 @@ class FrameSplitter:
     def __init__(self) -> None:
         self._buf = bytearray()
 
-    def feed(self, data: bytes):
+    def feed(self, data: bytes) -> Iterator[tuple[FrameStatus, bytes]]:
         self._buf += data
         start = 0
         while True:

@@ -8,6 +8,7 @@ import hashlib
 import struct
 import zlib
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -55,7 +56,7 @@ class BlobShape:
     rate_hz: float
     model_id: int = 0
     weight_type: str = "float32"
-    extra: dict = field(default_factory=dict, compare=False)
+    extra: dict[str, Any] = field(default_factory=dict, compare=False)
 
     @property
     def inputs(self) -> int:

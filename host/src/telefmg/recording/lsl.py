@@ -3,7 +3,10 @@
 from __future__ import annotations
 
 import time
+from typing import Any
 
+from telefmg.driver.frames import Frames
+from telefmg.driver.info import DeviceInfo
 from telefmg.errors import ErrorCode, TeleFMGError
 
 __all__ = ["make_outlet", "FrameOutlet"]
@@ -13,15 +16,15 @@ class FrameOutlet:
     """Pushes calibrated frames stamped in LSL's clock (pylsl.local_clock, not the epoch), so LSL
     recorders line them up with every other stream."""
 
-    def __init__(self, outlet, pylsl) -> None:
+    def __init__(self, outlet: Any, pylsl: Any) -> None:
         self.outlet, self._clock = outlet, pylsl.local_clock
 
-    def push(self, frames) -> None:
+    def push(self, frames: Frames) -> None:
         offset = self._clock() - time.time()  # epoch -> LSL clock, read now for each chunk
         self.outlet.push_chunk(frames.calibrated.tolist(), (frames.t_host + offset).tolist())
 
 
-def make_outlet(info, rate_hz: float, name: str = "TeleFMG", kind: str = "FMG"):
+def make_outlet(info: DeviceInfo, rate_hz: float, name: str = "TeleFMG", kind: str = "FMG") -> FrameOutlet:
     try:
         import pylsl
     except ImportError:

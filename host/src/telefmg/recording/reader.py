@@ -8,6 +8,7 @@ from __future__ import annotations
 import contextlib
 import json
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -21,12 +22,12 @@ HDF5_SIGNATURE = b"\x89HDF\r\n\x1a\n"
 STREAM_FIELDS = {"seq": 1, "t_device_us": 1, "t_host": 1, "flags": 1, "baseline_id": 1, "raw": 2, "calibrated": 2}
 
 
-def _bad(path, why: str) -> TeleFMGError:
+def _bad(path: str | Path, why: str) -> TeleFMGError:
     return TeleFMGError(ErrorCode.BAD_FILE, f"{path}: {why}")
 
 
 @contextlib.contextmanager
-def _damage_reported(f):
+def _damage_reported(f: Any) -> Any:
     """What HDF5 raises on a damaged file (bad checksums, broken heaps) as a clear error naming it."""
     try:
         yield
@@ -48,7 +49,7 @@ def _stored_eof(path: Path) -> int | None:
     return int.from_bytes(head[28:36], "little")
 
 
-def open_recording(path: str | Path, follow: bool = False):
+def open_recording(path: str | Path, follow: bool = False) -> Any:
     """Open a recording read-only (follow=True: one that is still being written)."""
     h5py = h5py_module()
     path = checked_path(path)
@@ -79,7 +80,7 @@ def open_recording(path: str | Path, follow: bool = False):
     return f
 
 
-def _check_format(f, path: Path) -> None:
+def _check_format(f: Any, path: Path) -> None:
     if attr_text(f.attrs.get("format")) != FORMAT:
         raise _bad(path, f"HDF5 but not a TeleFMG recording (no format={FORMAT!r})")
     try:
@@ -93,7 +94,7 @@ def _check_format(f, path: Path) -> None:
         )
 
 
-def list_sessions(f) -> list[str]:
+def list_sessions(f: Any) -> list[str]:
     with _damage_reported(f):
         names = sorted(k for k in f if k.startswith("session_"))
         for name in names:
@@ -102,7 +103,7 @@ def list_sessions(f) -> list[str]:
     return names
 
 
-def _json_attr(g, name: str, default: str):
+def _json_attr(g: Any, name: str, default: str) -> Any:
     text = attr_text(g.attrs.get(name, default))
     try:
         return json.loads(text if text is not None else "not text")
@@ -110,7 +111,7 @@ def _json_attr(g, name: str, default: str):
         raise _bad(g.file.filename, f"{g.name} attribute {name} is not JSON") from None
 
 
-def _stream(g, stream: str) -> dict[str, np.ndarray]:
+def _stream(g: Any, stream: str) -> dict[str, np.ndarray]:
     """The stream's datasets, checked for presence, shape and numeric type, all of one length."""
     h5py, where = h5py_module(), f"{g.name}/{stream}"
     if stream not in g or not isinstance(g[stream], h5py.Group):
@@ -127,7 +128,7 @@ def _stream(g, stream: str) -> dict[str, np.ndarray]:
     return out
 
 
-def load_session(f, name: str) -> dict:
+def load_session(f: Any, name: str) -> dict[str, Any]:
     """Arrays of one session: band raw/calibrated/t_host/t_device_us/seq/flags/baseline_id, labels
     (N, 10) where present, metadata."""
     with _damage_reported(f):
@@ -137,7 +138,7 @@ def load_session(f, name: str) -> dict:
 _BAND_KEYS = ("raw", "calibrated", "t_host", "t_device_us", "seq", "flags", "baseline_id")  # what load_session returns
 
 
-def _load_session(f, name: str) -> dict:
+def _load_session(f: Any, name: str) -> dict[str, Any]:
     g = f[name]
     out = {"name": name, "user": _json_attr(g, "user", "{}"), "band_info": _json_attr(g, "band_info", "{}")}
     try:
@@ -159,13 +160,13 @@ def _load_session(f, name: str) -> dict:
     return out
 
 
-def session_summary(f, name: str) -> dict:
+def session_summary(f: Any, name: str) -> dict[str, Any]:
     """What `telefmg inspect` prints for one session."""
     with _damage_reported(f):
         return _session_summary(f, name)
 
 
-def _session_summary(f, name: str) -> dict:
+def _session_summary(f: Any, name: str) -> dict[str, Any]:
     g = f[name]
     band = _stream(g, "band")  # every frame, even past the labels' end
     session = _load_session(f, name)

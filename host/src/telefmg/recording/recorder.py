@@ -4,9 +4,12 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable
+from typing import Any
 
 import numpy as np
 
+from telefmg.driver.device import Device
+from telefmg.driver.frames import Frames
 from telefmg.hand.glove import GloveCalibration, nominal_calibration
 
 from .writer import RecordingWriter
@@ -44,21 +47,21 @@ class _Aligner:
 
 
 def record_session(
-    band,
+    band: Device,
     writer: RecordingWriter,
     duration_s: float,
-    glove=None,
+    glove: Device | None = None,
     calibration: GloveCalibration | None = None,
     on_tick: Callable[[float], None] | None = None,
     stop: Callable[[], bool] | None = None,
-) -> dict:
+) -> dict[str, Any]:
     """Streams until duration_s (or stop()); the caller has started the devices."""
     cal = calibration or nominal_calibration()
     aligner = _Aligner() if glove is not None else None
     t0 = time.monotonic()
     gaps_written = 0
 
-    def take(frames, final: bool = False) -> None:
+    def take(frames: Frames, final: bool = False) -> None:
         """Writes band frames and whatever the glove has, then the labels the glove now covers."""
         if len(frames):
             writer.write_frames("band", frames)

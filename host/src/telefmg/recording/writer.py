@@ -7,6 +7,7 @@ import json
 import os
 import time
 from pathlib import Path
+from typing import Any, cast
 
 import numpy as np
 
@@ -42,17 +43,17 @@ def inline_text(text: str) -> np.bytes_:
     """Text attributes as fixed-length UTF-8, stored inside the checksummed object header: h5py's
     default variable-length strings live in the global heap, whose damage can hang libhdf5 on read
     (found by `make fuzz`)."""
-    return np.bytes_(text.encode("utf-8"))
+    return cast(np.bytes_, np.bytes_(text.encode("utf-8")))
 
 
-def attr_text(value) -> str | None:
+def attr_text(value: object) -> str | None:
     """A text attribute as str, whether written inline (bytes) or by older writers (str)."""
     if isinstance(value, (bytes, np.bytes_)):
         return bytes(value).decode("utf-8", errors="replace")
     return value if isinstance(value, str) else None
 
 
-def h5py_module():
+def h5py_module() -> Any:
     try:
         import h5py
     except ImportError:
@@ -72,9 +73,9 @@ class RecordingWriter:
         *,
         append: bool = False,
         force: bool = False,
-        user: dict | None = None,
-        band_info: dict | None = None,
-        glove_info: dict | None = None,
+        user: dict[str, Any] | None = None,
+        band_info: dict[str, Any] | None = None,
+        glove_info: dict[str, Any] | None = None,
         rate_hz: float = 0,
         glove_calibration: str = "",
         flush_s: float = 1.0,
@@ -206,8 +207,8 @@ class RecordingWriter:
         finally:
             self.f.close()
 
-    def __enter__(self):
+    def __enter__(self) -> RecordingWriter:
         return self
 
-    def __exit__(self, *exc) -> None:
+    def __exit__(self, *exc: object) -> None:
         self.close()
