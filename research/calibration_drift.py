@@ -32,9 +32,7 @@ def _without_drifts(out: Path, user: str, plan: Plan) -> Path:
     if path.exists():
         return path
     off = {d: 0.0 for d in DRIFTS}
-    generate_dataset(
-        out, user, 1, plan.unseen_min, scenario="prompted_protocol", seed=plan.seed + 500, effects=off
-    )
+    generate_dataset(out, user, 1, plan.unseen_min, scenario="prompted_protocol", seed=plan.seed + 500, effects=off)
     return path
 
 

@@ -8,8 +8,8 @@ from pathlib import Path
 
 from telefmg.cli.args import SEED, OldSpelling, number, whole
 from telefmg.cli.infer import add_model_args, band_for
-from telefmg.errors import ErrorCode, TeleFMGError
 from telefmg.driver import Band, Device
+from telefmg.errors import ErrorCode, TeleFMGError
 from telefmg.inference.session import adaptation_reporter
 
 __all__ = ["register"]
