@@ -68,7 +68,7 @@ REQUIRED: dict[str, type | tuple[type, ...]] = {
     "grid_cols": int,
     "window": int,
     "sample_rate_hz": (int, float),
-    "sensor_order": list[Any],
+    "sensor_order": list,
     "protocol_version": int,
 }
 
