@@ -278,3 +278,20 @@ def test_a_library_importing_a_command_module_is_found(tmp_path):
         "teleop.pipeline imports the command module telefmg.cli.on_device"
     ]
     assert command_imports([("teleop.cli", path)]) == []
+
+
+def test_the_driver_has_no_import_circle_and_its_picture_is_current():
+    """tools/house_map.py reads the same imports: no circle among the driver's modules, and
+    docs/HOUSE.md shows the rooms and the arrows between them as they are (regenerate it with the tool
+    when a room or an arrow between rooms changes; its line counts may lag)."""
+    from tools.house_map import survey
+
+    house = survey(PACKAGES["telefmg"])
+    assert house["circles"] == []
+    rows = [line.split("|")[1:-1] for line in (REPO / "docs" / "HOUSE.md").read_text().splitlines()]
+    drawn_rooms = {r[0].strip() for r in rows if len(r) == 3 and r[2].strip().isdigit() and r[1].strip().isdigit()}
+    drawn_arrows = {(r[0].strip(), r[1].strip()) for r in rows if len(r) == 3 and not r[1].strip().isdigit()}
+    assert drawn_rooms == {room for room, _ in house["rooms"]}
+    assert drawn_arrows - {("from", "to"), ("room", "modules"), ("---", "---")} == {
+        (a, b) for a, b, _ in house["room_arrows"]
+    }

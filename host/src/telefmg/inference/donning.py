@@ -12,7 +12,7 @@ from __future__ import annotations
 from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:
-    from .runners import Runner
+    from .runner_api import Runner
 import numpy as np
 
 from .drift_tracker import DriftTracker

@@ -12,7 +12,7 @@ from __future__ import annotations
 from typing import TYPE_CHECKING, cast
 
 if TYPE_CHECKING:
-    from .runners import Runner
+    from .runner_api import Runner
 from typing import Any
 
 import numpy as np

@@ -5,7 +5,7 @@ file and wraps a model that adapts to each donning in its live adapter."""
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any, Protocol, cast
+from typing import Any, cast
 
 import numpy as np
 
@@ -13,21 +13,9 @@ from telefmg.errors import ErrorCode, TeleFMGError
 
 from .adaptations import adaptation_of
 from .metadata import check_input_shape, load_model
+from .runner_api import Runner
 
-__all__ = ["StepRunner", "WindowRunner", "make_runner"]
-
-
-class Runner(Protocol):
-    """What steps a model frame by frame: StepRunner, WindowRunner and the donning adapters around them."""
-
-    meta: dict[str, Any]
-
-    @property
-    def warming_up(self) -> bool: ...
-
-    def reset(self) -> None: ...
-
-    def step(self, frame: np.ndarray) -> np.ndarray: ...
+__all__ = ["Runner", "StepRunner", "WindowRunner", "make_runner"]
 
 
 class StepRunner:
