@@ -163,9 +163,10 @@ ladder: setup native  ## the generalisation ladder (paper protocol, emulator) an
 	$(VENV)/bin/telefmg external-check --data datasets/flexgrid --epochs 15 --no-progress --out $(LADDER)/flexgrid \
 	  --results bench/results.json
 
-table3: setup native  ## the paper's Table III in simulation: 20 attempts per task, 5 users, before/after fine-tuning -> docs/TABLE3.md (ON_DEVICE=1: each model on the band too -> docs/TABLE3_ON_DEVICE.md)
-	MUJOCO_GL=$${MUJOCO_GL:-osmesa} $(VENV)/bin/telefmg table3 --out docs \
-	  $(if $(ON_DEVICE),--on-device --results bench/results.json,$(if $(wildcard build/new-users/multi_user.pt),--new-user-model build/new-users/multi_user.pt))
+TABLE3_SEEDS ?= 7,17,27,37,47
+table3: setup native  ## the paper's Table III in simulation: 20 attempts per task, 5 users, before/after fine-tuning (paper's and guarded), with and without the pose snapper, mean over TABLE3_SEEDS -> docs/TABLE3.md, figures -> bench/results.json (ON_DEVICE=1: one seed, each model on the band too -> docs/TABLE3_ON_DEVICE.md)
+	MUJOCO_GL=$${MUJOCO_GL:-osmesa} $(VENV)/bin/telefmg table3 --out docs --results bench/results.json \
+	  $(if $(ON_DEVICE),--on-device,--seeds $(TABLE3_SEEDS) --jobs 2 --snap)
 
 include firmware/teensy41.mk
 

@@ -21,7 +21,7 @@ PACKAGES = {
 }
 # The only teleop modules that run the emulator and the model tools: the demo and Table III (its
 # new-user columns in a module of their own).
-SIM_APPS = {"teleop.demo", "teleop.table3", "teleop.table3_new_users"}
+SIM_APPS = {"teleop.demo", "teleop.table3", "teleop.table3_new_users", "teleop.table3_seeds"}
 
 
 def layer(module: str) -> str | None:

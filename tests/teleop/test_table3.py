@@ -10,7 +10,7 @@ pytest.importorskip("torch")
 from hil_sim.scenarios import ATTEMPT  # noqa: E402 (imported after the importorskip/sys.path line above)
 from telefmg.hand.poses import GESTURES, GRASPS, REST_POSE  # noqa: E402 (imported after the importorskip/sys.path line above)
 from teleop.retarget import load_hand  # noqa: E402 (imported after the importorskip/sys.path line above)
-from teleop.table3 import _attempt_session, markdown_table3  # noqa: E402 (imported after the importorskip/sys.path line above)
+from teleop.table3 import attempt_session, markdown_table3  # noqa: E402 (imported after the importorskip/sys.path line above)
 from teleop.taskeval import score_attempts  # noqa: E402 (imported after the importorskip/sys.path line above)
 from teleop.taskworld import task_worlds  # noqa: E402 (imported after the importorskip/sys.path line above)
 
@@ -21,7 +21,7 @@ HAND = load_hand("allegro")
 
 @pytest.fixture(scope="module")
 def setup():
-    return task_worlds(HAND), _attempt_session("train", 1, seed=3)
+    return task_worlds(HAND), attempt_session("train", 1, seed=3)
 
 
 def test_one_round_has_one_attempt_per_task(setup):

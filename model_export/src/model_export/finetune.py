@@ -57,12 +57,16 @@ def finetune(
     progress: bool = False,
     paper_epochs: bool = False,
     freeze_batchnorm: bool = False,
+    validation: list[Session] | None = None,
+    patience: int | None = None,
 ) -> TrainedModel:
     """A copy of `trained` trained further on `sessions`. paper_epochs: an epoch is every window of the
     new data once, PAPER_BATCH windows a step (as the paper's recipe counts them); otherwise the
     trainer's own epoch (every frame once as a target, about 3,600 targets a step for the TCN, so
     8 epochs over 1 % of the data are a handful of steps). freeze_batchnorm: the batch-norm layers
-    keep the base model's running statistics instead of drifting to each small batch."""
+    keep the base model's running statistics instead of drifting to each small batch. validation:
+    sessions kept out of the training whose error stops it (the best epoch is kept) after `patience`
+    epochs without a gain (default: never stop early)."""
     cfg = trained.config
     longest = max((len(s) for s in sessions), default=0)
     if longest <= cfg.receptive_field:  # no full window to train on: it would return the model unchanged
@@ -81,7 +85,7 @@ def finetune(
     tcfg = TrainConfig(
         epochs=epochs,
         lr=lr,
-        patience=epochs + 1,
+        patience=patience if patience is not None else epochs + 1,
         seed=seed,
         chunk=chunk,
         batch_chunks=batch_chunks,
@@ -89,7 +93,8 @@ def finetune(
         noise_std=0.0,
         freeze_batchnorm=freeze_batchnorm,
     )
-    train_model(m.net, cfg, tcfg, m.seen(sessions), [], m.norm, progress=progress, lr=lr, film=m.film())
+    val = m.seen(validation) if validation else []
+    train_model(m.net, cfg, tcfg, m.seen(sessions), val, m.norm, progress=progress, lr=lr, film=m.film())
     return m
 
 

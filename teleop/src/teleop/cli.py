@@ -110,6 +110,20 @@ def register(sub) -> None:
     )
     p.add_argument("--seed", type=SEED, default=7, help="seeds the users' sessions and the fine-tuning")
     p.add_argument(
+        "--seeds",
+        default=None,
+        help="comma-separated evaluation seeds: the whole table once per seed, each figure the mean over them "
+        "with its spread (make table3 uses 5); overrides --seed",
+    )
+    p.add_argument(
+        "--jobs", type=whole(1, 64, "a worker count"), default=2, help="with --seeds: seeds run side by side"
+    )
+    p.add_argument(
+        "--snap",
+        action="store_true",
+        help="every column also with its output through the pose snapper (--snap of teleop)",
+    )
+    p.add_argument(
         "--new-user-model",
         default=None,
         help="a multi-user model, .pt (`make new-users` writes build/new-users/multi_user.pt): adds each new "
@@ -125,8 +139,8 @@ def register(sub) -> None:
     p.add_argument(
         "--results",
         default=None,
-        help="with --on-device: merge its figures (success on the host and the band, the gap) into this JSON "
-        "(e.g. bench/results.json)",
+        help="merge the figures into this JSON (e.g. bench/results.json): with --seeds the table3_* means "
+        "(teleop/table3_seeds.py), with --on-device the host against the band; a single seed writes none",
     )
     p.set_defaults(func=cmd_table3)
 
@@ -190,6 +204,8 @@ def cmd_table3(args) -> int:
 
     if args.attempts < 1 or args.finetune_minutes <= 0:
         raise TeleFMGError(ErrorCode.BAD_ARGUMENT, "--attempts must be >= 1 and --finetune-minutes > 0")
+    if args.seeds:
+        return _table3_seeds(args)
     res = run_table3_for_model(
         args.model,
         tuple(args.users.split(",")),
@@ -214,8 +230,52 @@ def cmd_table3(args) -> int:
     md = markdown_table3(res)
     (out / f"{name.upper()}.md").write_text(md)
     if args.results and args.on_device:
-        from .table3 import merge_on_device_figures
+        from .table3_figures import merge_on_device_figures
 
         merge_on_device_figures(args.results, res)
+    print(md)
+    return 0
+
+
+def _table3_seeds(args) -> int:
+    from dataclasses import asdict
+
+    from .pose_snap import SnapConfig
+    from .table3 import markdown_table3
+    from .table3_seeds import SeedRun, markdown_seeds, run_table3_seeds, seed_figures
+
+    try:
+        seeds = [int(x) for x in args.seeds.split(",") if x.strip()]
+    except ValueError:
+        raise TeleFMGError(
+            ErrorCode.BAD_ARGUMENT, f"--seeds {args.seeds!r}: give whole numbers, e.g. 7,17,27"
+        ) from None
+    if not seeds or len(set(seeds)) != len(seeds) or args.new_user_model or args.on_device:
+        raise TeleFMGError(
+            ErrorCode.BAD_ARGUMENT,
+            "--seeds needs distinct seeds and runs the base columns only (without --new-user-model and --on-device)",
+        )
+    run = SeedRun(
+        args.model,
+        tuple(args.users.split(",")),
+        args.attempts,
+        args.finetune_minutes,
+        args.epochs,
+        args.lr,
+        snap=asdict(SnapConfig()) if args.snap else None,
+    )
+    res = run_table3_seeds(run, seeds, args.jobs)
+    res["model"] = Path(args.model).name if args.model else "tcn_demo.pt, the shipped plain TCN"
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "table3.json").write_text(json.dumps(res, indent=1) + "\n")
+    first = res["seeds"][str(seeds[0])]
+    first["model"] = res["model"]
+    md = markdown_seeds(res) + f"\nSeed {seeds[0]} alone:\n\n" + markdown_table3(first)
+    (out / "TABLE3.md").write_text(md)
+    if args.results:
+        from telefmg.figures import merge_figures
+
+        merge_figures(args.results, seed_figures(res["summary"]))
     print(md)
     return 0

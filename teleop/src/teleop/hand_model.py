@@ -9,6 +9,9 @@ here, as its JSON's `"adapt"` block says:
 - its actuators are renamed `<joint>_act`, their velocity gain set to `servo_kv` (the published kv
   makes a 1 rad step take 0.77 s; docs/TELEOP.md); its collision geoms touch objects but not each
   other (contype 2, conaffinity 1) with the stated friction and contact dimension;
+- each actuator's torque limited as the real hand's driver limits its motor current
+  (`torque_limit_nm`, per joint of a finger and of the thumb: a finger pressing an object stops
+  pushing harder, as the paper's "maximum current limit"; the published model has no limit);
 - joint armature (the reflected inertia of each joint's motor and gearbox, which the published model
   leaves out), the stated joint damping and the implicit-fast integrator;
 - a floor, lights and the `front` camera for the pictures.
@@ -80,11 +83,32 @@ def _adapt(spec, hand: HandConfig, adapt: dict, mj) -> None:
         if j.name in joints:
             j.armature, j.damping = float(adapt["armature"]), [float(adapt["damping"]), 0.0, 0.0]
     kv = float(adapt["servo_kv"])
+    limits = _torque_limits(hand, adapt.get("torque_limit_nm"))
     for a in spec.actuators:
         if a.target in joints:
             a.name = f"{a.target}_act"
             a.biasprm = [a.biasprm[0], a.biasprm[1], -kv] + list(a.biasprm[3:])
+            if a.target in limits:
+                a.forcelimited = mj.mjtLimited.mjLIMITED_TRUE
+                a.forcerange = [-limits[a.target], limits[a.target]]
     _scene(spec, mj)
+
+
+def _torque_limits(hand: HandConfig, table: dict | None) -> dict[str, float]:
+    """joint name -> its actuator's torque limit (N m), from {"finger": [j0..j3], "thumb": [...]}."""
+    if not table:
+        return {}
+    out = {}
+    for finger, spec in hand.raw["fingers"].items():
+        per_joint = table["thumb" if finger == "thumb" else "finger"]
+        if len(per_joint) != len(spec["joints"]) or min(per_joint) <= 0:
+            raise TeleFMGError(
+                ErrorCode.BAD_FILE,
+                f"{hand.path}: torque_limit_nm needs one positive limit per joint of each finger "
+                f"({len(spec['joints'])}), got {per_joint}",
+            )
+        out.update(zip(spec["joints"], (float(v) for v in per_joint)))
+    return out
 
 
 def _scene(spec, mj) -> None:

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import sys
 import time
+from dataclasses import asdict
 
 import numpy as np
 
@@ -23,12 +24,15 @@ from hil_sim.scenarios import ATTEMPT, attempts_round_s, make_scenario
 from model_export.data import Session
 from model_export.evaluate import WARMUP
 from model_export.finetune import finetune
+from model_export.guarded_finetune import guarded_finetune
 from model_export.registry import shipped_checkpoint
 from model_export.trained import TrainedModel
 from telefmg.hand.poses import GESTURES, GRASPS
 from telefmg.protocol import Flag
 
+from .pose_snap import SnapConfig, snap_sequence
 from .retarget import load_hand
+from .table3_figures import on_device_gaps, success_pct
 from .taskeval import POSE_TOL_RAD, score_attempts
 from .taskworld import task_worlds
 
@@ -37,8 +41,6 @@ __all__ = [
     "run_table3_for_model",
     "markdown_table3",
     "on_device_gaps",
-    "on_device_figures",
-    "merge_on_device_figures",
     "success_pct",
 ]
 
@@ -53,7 +55,7 @@ def _emulated(user: str, seed: int, minutes: float, scenario: str):
     return band.t_device_us[first:] / 1e6, x, truth[first:].astype(np.float32)
 
 
-def _attempt_session(user: str, rounds: int, seed: int):
+def attempt_session(user: str, rounds: int, seed: int):
     """The user's attempts at every task: (t s, calibrated (T, 4, 7), exact angles, scenario)."""
     minutes = (8.0 + rounds * attempts_round_s() + 1.0) / 60.0
     return (*_emulated(user, seed, minutes, "attempts"), make_scenario("attempts", minutes, seed))
@@ -86,25 +88,34 @@ def run_table3(
     log=lambda line: print(line, file=sys.stderr, flush=True),
     multi: TrainedModel | None = None,
     on_device: bool = False,
+    guarded: bool = True,
+    snap: SnapConfig | None = None,
 ) -> dict:
     """Success counts per column and task, mean angle errors, settings and timings. With on_device,
     each model also gets an "on band" column: the same model as the band's blob (export --on-device,
-    int8), run by the firmware core on the same frames (the emulated band runs that code)."""
+    int8), run by the firmware core on the same frames (the emulated band runs that code). guarded:
+    each new user also gets a "guarded" column, fine-tuned on the same recording with a minute of it
+    kept aside (model_export.guarded_finetune: stopped on that minute, refused unless it got better).
+    snap: every column also gets a "snapped" twin, its output through the pose snapper (pose_snap)."""
     hand = load_hand("allegro")
     worlds = task_worlds(hand)
-    table, errors = {}, {}
+    table, errors, guard_log = {}, {}, {}
     t0 = time.time()
     for k, user in enumerate(users):
         log(
             f"table3: [{k + 1}/{len(users)}] {user}: emulating {attempts} attempts at each task "
             f"({time.time() - t0:.0f} s so far)"
         )
-        t, x, truth, scenario = _attempt_session(user, attempts, seed + k)
+        t, x, truth, scenario = attempt_session(user, attempts, seed + k)
         models = {"before": model}
         if user != "train":
             log(f"table3: [{k + 1}/{len(users)}] {user}: recording {finetune_minutes:g} min and fine-tuning")
             pool = _finetune_sessions(user, finetune_minutes, 1000 + 10 * (seed + k), scenarios)
             models["after"] = finetune(model, pool, epochs=epochs, lr=lr, seed=seed)
+            if guarded:
+                res = guarded_finetune(model, pool, epochs=epochs, lr=lr, seed=seed)
+                models["guarded"] = res.model
+                guard_log[user] = res.summary()
         if multi is not None and user != "train":  # the multi-user model's columns
             from .table3_new_users import new_user_columns
 
@@ -119,12 +130,16 @@ def run_table3(
                 runs[f"{user} {tag} on band"] = _on_band(m)
             for col, predict in runs.items():
                 pred = predict(x)
-                errors[col] = float(np.abs(pred - truth)[WARMUP:].mean())
-                table[col] = _rates(score_attempts(t, pred, truth, scenario.segments, hand, worlds, ATTEMPT))
-                log(
-                    f"table3: {col}: error {errors[col]:.2f} deg, "
-                    f"{sum(r['success'] for r in table[col].values())} successes ({time.time() - t0:.0f} s)"
-                )
+                outputs = {col: pred}
+                if snap is not None:
+                    outputs[f"{col} snapped"] = snap_sequence(t, pred, snap)
+                for name, out in outputs.items():
+                    errors[name] = float(np.abs(out - truth)[WARMUP:].mean())
+                    table[name] = _rates(score_attempts(t, out, truth, scenario.segments, hand, worlds, ATTEMPT))
+                    log(
+                        f"table3: {name}: error {errors[name]:.2f} deg, "
+                        f"{sum(r['success'] for r in table[name].values())} successes ({time.time() - t0:.0f} s)"
+                    )
         if k == 0:
             table["exact angles"] = _rates(score_attempts(t, truth, truth, scenario.segments, hand, worlds, ATTEMPT))
     result = {
@@ -142,7 +157,10 @@ def run_table3(
             "hand": "allegro",
             "multi_user_model": multi is not None,
             "on_device": on_device,
+            "guarded": guarded,
+            "snap": asdict(snap) if snap is not None else None,
         },
+        "guarded_finetune": guard_log,
     }
     if on_device:
         result["on_device_gap_points"] = on_device_gaps(table)
@@ -164,41 +182,6 @@ def _on_band(model: TrainedModel):
             band.close()
 
     return predict
-
-
-def success_pct(rates: dict) -> float:
-    """A column's success over every task and attempt, percent."""
-    return 100.0 * sum(r["success"] for r in rates.values()) / max(sum(r["attempts"] for r in rates.values()), 1)
-
-
-def on_device_gaps(table: dict) -> dict:
-    """Per host column with an "on band" twin: the band's success minus the host's, points, and the
-    mean over them."""
-    gaps = {
-        col: round(success_pct(table[f"{col} on band"]) - success_pct(table[col]), 2)
-        for col in table
-        if f"{col} on band" in table
-    }
-    return {"columns": gaps, "mean": round(float(np.mean(list(gaps.values()))), 2) if gaps else 0.0}
-
-
-def on_device_figures(result: dict) -> dict:
-    """Table III on the band against the host, as bench/results.json figures: success over every
-    host column and its band twin (percent) and the largest gap of one column (points)."""
-    table, gaps = result["table"], result["on_device_gap_points"]["columns"]
-    host = [success_pct(table[c]) for c in gaps]
-    band = [success_pct(table[f"{c} on band"]) for c in gaps]
-    return {
-        "table3_host_success_pct": round(float(np.mean(host)), 2),
-        "table3_ondevice_success_pct": round(float(np.mean(band)), 2),
-        "table3_ondevice_gap_max_points": round(max(abs(g) for g in gaps.values()), 2),
-    }
-
-
-def merge_on_device_figures(path: str, result: dict) -> None:
-    from telefmg.figures import merge_figures
-
-    merge_figures(path, on_device_figures(result))
 
 
 def markdown_table3(result: dict) -> str:
@@ -225,7 +208,19 @@ def markdown_table3(result: dict) -> str:
             f"and column. Gestures: joints within {st['pose_tolerance_rad']} rad of the user's pose for 1 s; "
             "grasps: object held against gravity for 2 s. `after`: fine-tuned on "
             f"{st['finetune_minutes']:g} min ({' + '.join(st['finetune_scenarios'])}) from another session, "
-            f"{st['epochs']} epochs, lr {st['lr']:g}. `exact angles`: the user's own angles, no model. "
+            f"{st['epochs']} epochs, lr {st['lr']:g}. "
+            + (
+                "`guarded`: the same recording, a minute of it kept aside; fine-tuning stops at the epoch that "
+                "minute likes best and is refused (the base model kept) unless the minute's error went down. "
+                if st.get("guarded")
+                else ""
+            )
+            + (
+                "`snapped`: the column's output through the pose snapper (teleop/pose_snap.py). "
+                if st.get("snap")
+                else ""
+            )
+            + "`exact angles`: the user's own angles, no model. "
             + (
                 "`zero-shot`, `calibrated`, `fine-tuned`: the multi-user model (`make new-users`) in one "
                 "donning: as it is, after glove-free calibration on the prompts, after the paper's recipe "

@@ -150,10 +150,12 @@ class GraspWorld:
         descend: tuple[float, float],
         release_s: float,
         record: list | None = None,
+        forces: list | None = None,
     ) -> dict:
         """Commands q_cmd[k] (rad) from time t[k] (s) until release_s + LIFT_S + HOLD_S; the hand goes
         down from APPROACH_M to the object over `descend` (start, end). Returns success and the
-        object's largest drift from its place in the hand after the release (m)."""
+        object's largest drift from its place in the hand after the release (m). forces, if given,
+        collects each command's actuator torques (N m, the hand's joint order)."""
         end = release_s + LIFT_S + HOLD_S
         keep = t <= end
         t, q_cmd = t[keep], q_cmd[keep]
@@ -175,6 +177,8 @@ class GraspWorld:
             self.step(q_cmd[k], lift, dt)
             if record is not None and k % 8 == 0:
                 record.append(self.qpos())
+            if forces is not None:
+                forces.append(self.data.actuator_force[self._act].copy())
             if ref is not None:
                 drift = max(drift, float(np.linalg.norm(self.object_in_palm_frame() - ref)))
         held = ref is not None and t[-1] >= end - 0.05 and drift < HOLD_TOL_M
