@@ -7,8 +7,9 @@ model's predictions, and per task:
   and with the user's exact angles (the harness's own ceiling);
 - at the moment a gesture is scored (its hold window), each human joint's error against the truth
   (deg), and the robot joint that misses its goal most (rad; the rule is on their mean, 0.3 rad);
-- how far each attempt's pose is from anything the training protocol held (the nearest training label,
-  mean absolute degrees over the ten joints): what the model never saw.
+- how far each attempt's pose is from anything the shipped model's training data held (the nearest
+  label of the recipe's own sessions, model_export/demo_recipe, their scenarios replayed without the
+  band: mean absolute degrees over the ten joints): what the model never saw.
 Seeds here are for measuring and choosing (validation); the scored seeds are Table III's own."""
 
 from __future__ import annotations
@@ -20,6 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from hil_sim.scenarios import ATTEMPT
+from hil_sim.users import get_user
 from model_export.registry import shipped_checkpoint
 from model_export.trained import TrainedModel
 from telefmg.hand.joints import JOINT_NAMES
@@ -74,22 +76,35 @@ def coverage(train_labels: np.ndarray, t, truth, segments) -> dict[str, float]:
     return {k: round(float(np.median(v)), 1) for k, v in out.items()}
 
 
+def recipe_labels(rate_hz: float = 40.0) -> np.ndarray:
+    """The true angles of the shipped model's training sessions (demo_recipe: `telefmg sim-dataset`
+    seeds each session seed * 1000 + k), from their scenarios alone."""
+    from hil_sim.scenarios import make_scenario
+    from model_export.demo_recipe import RECORDINGS
+
+    out = []
+    for _, options in RECORDINGS:
+        opt = dict(zip(options[::2], options[1::2]))
+        minutes, seed = float(opt["--minutes"]), int(opt["--seed"])
+        for k in range(int(opt["--sessions"])):
+            motion = make_scenario(
+                opt.get("--scenario", "protocol"), minutes, seed * 1000 + k, user=get_user(opt["--user"])
+            )
+            out.append(motion.sample(np.arange(0, minutes * 60, 1 / rate_hz)).angles)
+    return np.concatenate(out)
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--out", default="build/task-loss", help="the folder for task_loss.json")
     ap.add_argument("--seeds", default="101,102", help="attempt seeds (validation: never Table III's scored ones)")
     ap.add_argument("--users", default="train,user1,user2,user3,user4")
     ap.add_argument("--attempts", type=int, default=10)
-    ap.add_argument("--data", nargs="*", default=[], help="the training recordings, for the coverage column")
     args = ap.parse_args(argv)
     model = TrainedModel.load(shipped_checkpoint())
     hand = load_hand("allegro")
     worlds = task_worlds(hand)
-    labels = None
-    if args.data:
-        from model_export.data import load_recordings
-
-        labels = np.concatenate([s.y for s in load_recordings(args.data)])
+    labels = recipe_labels()
     result: dict = {}
     for seed in (int(s) for s in args.seeds.split(",")):
         for k, user in enumerate(args.users.split(",")):
@@ -104,8 +119,7 @@ def main(argv: list[str] | None = None) -> int:
                 for col, a in runs.items()
             }
             row["gesture_errors"] = gesture_errors(t, pred, truth, scenario.segments, hand)
-            if labels is not None:
-                row["coverage_deg"] = coverage(labels, t, truth, scenario.segments)
+            row["coverage_deg"] = coverage(labels, t, truth, scenario.segments)
             result[f"{user} seed {seed}"] = row
             print(user, seed, {c: sum(row[c].values()) for c in runs}, flush=True)
     out = Path(args.out)

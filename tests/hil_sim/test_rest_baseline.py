@@ -58,7 +58,11 @@ def test_a_moving_arm_is_still_refused():
 def test_every_command_captures_with_the_shared_defaults():
     parser = build_parser()
     sub = next(a for a in parser._actions if a.dest == "command")
-    for name, frames_opt in (("record", "baseline_frames"), ("infer", "baseline_frames"), ("baseline", "baseline_frames")):
+    for name, frames_opt in (
+        ("record", "baseline_frames"),
+        ("infer", "baseline_frames"),
+        ("baseline", "baseline_frames"),
+    ):
         p = sub.choices[name]
         assert p.get_default(frames_opt) == RELAXED_FRAMES, name
         assert p.get_default("max_spread") == RELAXED_MAX_SPREAD, name

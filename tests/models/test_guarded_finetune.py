@@ -47,3 +47,35 @@ def test_a_fine_tuning_that_helps_is_kept_and_lowers_the_minute():
     res = guarded_finetune(base, [_donning(6, frames=4400)], epochs=1, lr=3e-3)
     assert res.kept and res.after_deg < res.before_deg
     assert res.summary()["validation_frames"] == 2400
+
+
+@pytest.mark.emulator
+def test_telefmg_finetune_model_out_writes_a_usable_model_and_says_whether_it_kept_it(telefmg_cmd, tmp_path):
+    import json
+    import subprocess
+
+    from hil_sim.dataset import generate_dataset
+    from model_export.data import load_recordings
+
+    base_data = generate_dataset(tmp_path / "base", "train", 1, 2.0, seed=21)
+    base = TrainedModel.new("fcnn", load_recordings([base_data], label="angles"))
+    base.save(tmp_path / "base.pt")
+    user = generate_dataset(tmp_path / "user", "user2", 3, 1.2, seed=22)
+    r = subprocess.run(
+        telefmg_cmd
+        + ["finetune", "--model", str(tmp_path / "base.pt"), "--base-training-frames", "4800", "--data", str(user)]
+        + ["--fractions", "0.2", "--epochs", "1", "--lr", "1e-3", "--out", str(tmp_path / "ft")]
+        + ["--model-out", str(tmp_path / "mine" / "user2")],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert r.returncode == 0, r.stderr
+    record = json.loads((tmp_path / "mine" / "user2.json").read_text())
+    assert record["kind"] == "guarded fine-tuning" and record["validation_frames"] == 2400
+    written = TrainedModel.load(tmp_path / "mine" / "user2.pt")
+    assert written.calibration["kept"] == record["kept"]
+    verdict = "kept" if record["kept"] else "refused"
+    assert f"guarded fine-tuning {verdict}" in r.stderr and "use --model" in r.stderr
+    if not record["kept"]:  # refused: the base model, unchanged
+        assert record["test_deg"]["written"] == record["test_deg"]["base"]

@@ -86,3 +86,35 @@ def test_a_config_that_cannot_work_is_refused_with_its_reason(bad):
 
     with pytest.raises(TeleFMGError, match="snap"):
         PoseSnapper(SnapConfig(**bad))
+
+
+def test_teleop_sends_the_snapped_pose_to_the_sink_once_a_gesture_is_held():
+    from types import SimpleNamespace
+
+    from telefmg.driver import WARMUP_FRAMES
+    from teleop.pipeline import Pipeline
+    from teleop.retarget import load_hand
+
+    class Sink:
+        def __init__(self):
+            self.sent = []
+
+        def send(self, q, seq, state, angles_deg, stamp):
+            self.sent.append((q, angles_deg))
+
+    sink, hand = Sink(), load_hand("allegro")
+    pipe = Pipeline(None, None, hand, sink, snapper=PoseSnapper(), keep_log=False)
+    frame = pipe.on_device_frame()
+    target = GESTURES["thumbs_up"][0]
+    n = WARMUP_FRAMES + 80
+    frames = SimpleNamespace(
+        angles=_held(target + 3.0, n),
+        t_host=np.arange(n) / RATE,
+        seq=np.arange(n),
+        t_device_us=np.arange(n) * 25000,
+    )
+    for i in range(n):
+        frame(frames, i)
+    _, last_angles = sink.sent[-1]
+    np.testing.assert_allclose(last_angles, target)  # the named pose, not the prediction 3 deg off
+    assert sink.sent[WARMUP_FRAMES - 1][1] is None  # the warm-up still sends no pose

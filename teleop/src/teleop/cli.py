@@ -36,6 +36,12 @@ def register(sub) -> None:
     )
     p.add_argument("--smooth", action="store_true", help="One-Euro filter on the predicted angles")
     p.add_argument(
+        "--snap",
+        action="store_true",
+        help="gesture-aware output: a held pose near one of the paper's gestures and grasps is sent as that pose "
+        "(teleop/pose_snap.py; off by default: on Table III's validation seeds it holds fewer tasks, docs/RESULTS.md)",
+    )
+    p.add_argument(
         "--stale-ms",
         type=number(above=0, hi=10000, what="milliseconds"),
         default=150.0,
@@ -121,7 +127,7 @@ def register(sub) -> None:
     p.add_argument(
         "--snap",
         action="store_true",
-        help="every column also with its output through the pose snapper (--snap of teleop)",
+        help="each user's before column also through the pose snapper (teleop --snap)",
     )
     p.add_argument(
         "--new-user-model",
@@ -147,6 +153,7 @@ def register(sub) -> None:
 
 def cmd_teleop(args) -> int:
     from .pipeline import Pipeline
+    from .pose_snap import PoseSnapper
     from .retarget import load_hand
     from .safety import SafetyConfig
     from .sinks import make_sinks
@@ -156,15 +163,16 @@ def cmd_teleop(args) -> int:
     sink = make_sinks(args.sink or ["mujoco"], hand, ros_home_on_exit=args.ros_home_on_exit)
     safety = SafetyConfig(stale_s=args.stale_ms / 1000, max_velocity_rad_s=args.max_velocity)
     smoothing = OneEuro() if args.smooth else None
+    snapper = PoseSnapper() if args.snap else None
     band: Device
     if args.on_device:  # the band's own ANGLES through the same safety, smoothing and sinks
         from telefmg.driver import open_band
 
         band = open_band(args.port, low_latency=True)
-        pipe = Pipeline(band, None, hand, sink, safety, smoothing)
+        pipe = Pipeline(band, None, hand, sink, safety, smoothing, snapper=snapper)
     else:
         band, runner = band_for(args)
-        pipe = Pipeline(band, runner, hand, sink, safety, smoothing)
+        pipe = Pipeline(band, runner, hand, sink, safety, smoothing, snapper=snapper)
     try:
         if args.on_device:
             if args.baseline_frames:

@@ -1,4 +1,4 @@
-"""Frames -> streaming model -> (One-Euro) -> retarget -> safety -> sink. Latency is counted from the
+"""Frames -> streaming model -> (One-Euro) -> (pose snapper) -> retarget -> safety -> sink. Latency is counted from the
 time the frame's bytes were read off the port to the time the command left the sink."""
 
 from __future__ import annotations
@@ -10,6 +10,7 @@ import numpy as np
 
 from telefmg.inference.live import InferenceLog, StreamingInference
 
+from .pose_snap import PoseSnapper
 from .retarget import HandConfig, retarget
 from .safety import SafetyConfig, SafetyFilter
 from .smoothing import OneEuro
@@ -33,8 +34,10 @@ class Pipeline:
         safety: SafetyConfig | None = None,
         smoothing: OneEuro | None = None,
         keep_log: bool = True,
+        snapper: PoseSnapper | None = None,
     ) -> None:
         self.band, self.runner, self.hand, self.sink = band, runner, hand, sink
+        self.snapper = snapper
         self.safety = SafetyFilter(hand, safety) if hand is not None else None
         self.smoothing = smoothing
         self.keep_log = keep_log
@@ -61,6 +64,8 @@ class Pipeline:
         def handle(part, i, angles):
             if self.smoothing is not None:
                 angles[:] = self.smoothing(part.t_host[i], angles)
+            if self.snapper is not None and not self.runner.warming_up:
+                angles[:] = self.snapper.update(float(part.t_host[i]), angles)
             # before the model has a full history its outputs are not poses: the hand gets none
             self.emit(None if self.runner.warming_up else angles, int(part.seq[i]))
             if on_frame is not None:
@@ -84,6 +89,8 @@ class Pipeline:
             if self.smoothing is not None:
                 angles = self.smoothing(float(frames.t_host[i]), angles)
             seen += 1
+            if self.snapper is not None and seen > WARMUP_FRAMES:
+                angles = self.snapper.update(float(frames.t_host[i]), angles)
             self.emit(None if seen <= WARMUP_FRAMES else angles, int(frames.seq[i]))
             if on_frame is not None:
                 on_frame(frames, i, angles)

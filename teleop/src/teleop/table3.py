@@ -96,7 +96,8 @@ def run_table3(
     int8), run by the firmware core on the same frames (the emulated band runs that code). guarded:
     each new user also gets a "guarded" column, fine-tuned on the same recording with a minute of it
     kept aside (model_export.guarded_finetune: stopped on that minute, refused unless it got better).
-    snap: every column also gets a "snapped" twin, its output through the pose snapper (pose_snap)."""
+    snap: each user's "before" column also gets a "snapped" twin, its output through the pose
+    snapper (pose_snap)."""
     hand = load_hand("allegro")
     worlds = task_worlds(hand)
     table, errors, guard_log = {}, {}, {}
@@ -131,7 +132,7 @@ def run_table3(
             for col, predict in runs.items():
                 pred = predict(x)
                 outputs = {col: pred}
-                if snap is not None:
+                if snap is not None and tag == "before":  # the snapper's effect, without the fine-tunings' cost
                     outputs[f"{col} snapped"] = snap_sequence(t, pred, snap)
                 for name, out in outputs.items():
                     errors[name] = float(np.abs(out - truth)[WARMUP:].mean())

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import sys
 from pathlib import Path
 
 from telefmg.cli.args import OldSpelling, whole
@@ -87,6 +88,14 @@ def register(sub) -> None:
         "of the protocol (1: the first frames, in order)",
     )
     p.add_argument("--out", required=True, help="directory for the JSON and the PNG")
+    p.add_argument(
+        "--model-out",
+        default=None,
+        metavar="PATH",
+        help="also fine-tune on all of the user's recordings but the test session, a minute of them kept aside: "
+        "stopped at the epoch that minute likes best and refused unless it got better (the base model is then "
+        "written unchanged); writes PATH.pt, its ONNX and PATH.json saying which",
+    )
     p.set_defaults(func=cmd_finetune)
 
     p = sub.add_parser(
@@ -183,7 +192,36 @@ def cmd_finetune(args) -> int:
     (out / "finetune.json").write_text(json.dumps(curve, indent=1))
     plot_curve({sessions[0].user or "new user": curve}, str(out / "finetune.png"))
     print(json.dumps(curve))
+    if args.model_out:
+        _guarded_model(args, new_train, new_test)
     return 0
+
+
+def _guarded_model(args, new_train, new_test) -> None:
+    from ..guarded_finetune import guarded_finetune
+    from ..trained import TrainedModel
+
+    base = TrainedModel.load(args.model)
+    res = guarded_finetune(base, new_train, epochs=args.epochs, lr=args.lr)
+    record = {"kind": "guarded fine-tuning", "source": str(args.model), **res.summary()}
+    record["test_deg"] = {"base": round(float(base.errors(new_test).mean()), 2)}
+    record["test_deg"]["written"] = round(float(res.model.errors(new_test).mean()), 2)
+    res.model.calibration = record
+    target = Path(args.model_out)
+    target.parent.mkdir(parents=True, exist_ok=True)
+    res.model.save(target.with_suffix(".pt"))
+    paths = {k: str(v) for k, v in res.model.export(target.parent, target.name).items()}
+    target.with_suffix(".json").write_text(
+        json.dumps({"checkpoint": str(target.with_suffix(".pt")), **paths, **record}, indent=1)
+    )
+    verdict = (
+        "kept" if res.kept else "refused: the validation minute got no better, the base model is written unchanged"
+    )
+    print(
+        f"guarded fine-tuning {verdict} (validation minute {res.before_deg:.2f} -> {res.after_deg:.2f} deg); "
+        f"use --model {paths.get('step', paths['window'])}",
+        file=sys.stderr,
+    )
 
 
 def cmd_export(args) -> int:
