@@ -37,7 +37,7 @@ def test_a_fine_tuning_that_makes_the_minute_worse_is_refused_and_the_base_model
     y = new_user.y.copy()
     y[:cut] = y[:cut][::-1]  # what it would train on contradicts the signals; the kept minute does not
     res = guarded_finetune(base, [dataclasses.replace(new_user, y=y)], epochs=1, lr=3e-3)
-    assert not res.kept and res.after_deg > res.before_deg
+    assert not res.kept and res.after > res.before
     for p, q in zip(base.net.state_dict().values(), res.model.net.state_dict().values()):
         assert np.array_equal(p.numpy(), q.numpy())
 
@@ -45,7 +45,7 @@ def test_a_fine_tuning_that_makes_the_minute_worse_is_refused_and_the_base_model
 def test_a_fine_tuning_that_helps_is_kept_and_lowers_the_minute():
     base = TrainedModel.new("fcnn", [_donning(5)])
     res = guarded_finetune(base, [_donning(6, frames=4400)], epochs=1, lr=3e-3)
-    assert res.kept and res.after_deg < res.before_deg
+    assert res.kept and res.after < res.before
     assert res.summary()["validation_frames"] == 2400
 
 
@@ -79,3 +79,17 @@ def test_telefmg_finetune_model_out_writes_a_usable_model_and_says_whether_it_ke
     assert f"guarded fine-tuning {verdict}" in r.stderr and "use --model" in r.stderr
     if not record["kept"]:  # refused: the base model, unchanged
         assert record["test_deg"]["written"] == record["test_deg"]["base"]
+
+
+def test_the_judge_decides_what_better_means():
+    """Table III judges by the robot pose, not the angle error: a judge that finds every fine-tuning
+    worse refuses even one that lowers the angle error."""
+    base = TrainedModel.new("fcnn", [_donning(5)])
+    calls = []
+
+    def judge(model, sessions):
+        calls.append(model is base)
+        return 1.0 if model is base else 2.0
+
+    res = guarded_finetune(base, [_donning(6, frames=4400)], epochs=1, lr=3e-3, judge=judge, min_gain=0.0)
+    assert not res.kept and (res.before, res.after) == (1.0, 2.0) and calls == [True, False]

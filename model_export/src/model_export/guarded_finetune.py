@@ -5,6 +5,7 @@ Table III's `guarded` column and the studies use it; the paper's recipe is `fine
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 from telefmg.errors import ErrorCode, TeleFMGError
@@ -23,17 +24,21 @@ MIN_GAIN_DEG = 0.05  # a gain smaller than this on the minute is noise: the base
 class GuardedResult:
     model: TrainedModel
     kept: bool  # True: the fine-tuned model; False: the base model, refused
-    before_deg: float  # the base model's error on the validation minute
-    after_deg: float  # the fine-tuned model's (before the choice)
+    before: float  # the base model's error on the validation minute (the judge's unit)
+    after: float  # the fine-tuned model's (before the choice)
     validation_frames: int
 
     def summary(self) -> dict:
         return {
             "kept": self.kept,
-            "validation_before_deg": round(self.before_deg, 2),
-            "validation_after_deg": round(self.after_deg, 2),
+            "validation_before": round(self.before, 2),
+            "validation_after": round(self.after, 2),
             "validation_frames": self.validation_frames,
         }
+
+
+def _angle_error(model: TrainedModel, sessions: list[Session]) -> float:
+    return float(model.errors(sessions).mean())
 
 
 def hold_out(sessions: list[Session], seconds: float, min_frames: int) -> tuple[list[Session], list[Session]]:
@@ -69,13 +74,19 @@ def guarded_finetune(
     lr: float = 1e-4,
     seed: int = 0,
     patience: int = 2,
+    judge: Callable[[TrainedModel, list[Session]], float] | None = None,
+    min_gain: float = MIN_GAIN_DEG,
     **recipe,
 ) -> GuardedResult:
-    """finetune() on all but the validation minute, early-stopped on it, kept only if it got better."""
+    """finetune() on all but the validation minute, early-stopped on it, kept only if it got better.
+    judge(model, validation) -> lower is better (default: the mean angle error, deg); the result is
+    kept only if it beats the base model's by more than min_gain in the judge's unit. Table III's
+    judge is the share of frames whose robot pose misses the user's (teleop.taskeval)."""
     rf = trained.config.receptive_field
     train, val = hold_out(sessions, validation_s, rf + 40)
-    before = float(trained.errors(val).mean())
+    judge = judge or _angle_error
+    before = float(judge(trained, val))
     tuned = finetune(trained, train, epochs=epochs, lr=lr, seed=seed, validation=val, patience=patience, **recipe)
-    after = float(tuned.errors(val).mean())
-    kept = after < before - MIN_GAIN_DEG
+    after = float(judge(tuned, val))
+    kept = after < before - min_gain
     return GuardedResult(tuned if kept else trained.copy(), kept, before, after, sum(len(s) for s in val))

@@ -122,6 +122,8 @@ def run_demo(
         print(f"demo: {gif}; try MUJOCO_GL=egl or MUJOCO_GL=osmesa with libosmesa6", file=sys.stderr)
     summary = {
         "model": _which_model(model, on_device),
+        "output": "the continuous predicted angles, no pose snapper: on Table III's validation seeds the "
+        "snapper holds fewer tasks (docs/RESULTS.md, where the tasks are lost)",
         "angle_error_deg": err,
         "latency": log.latency_stats(),
         "task_success": f"{sum(r['success'] for r in tasks)}/{len(tasks)}",
@@ -222,6 +224,7 @@ def _markdown(s: dict) -> str:
         "# TeleFMG demo",
         "",
         f"- model: {s['model']}",
+        f"- output: {s['output']}",
         f"- mean angle error: {s['angle_error_deg']:.2f} deg over {s['frames']} frames",
         f"- latency (frame bytes read -> hand command sent): p50 {s['latency'].get('p50_ms', 0):.2f} ms, "
         f"p99 {s['latency'].get('p99_ms', 0):.2f} ms",

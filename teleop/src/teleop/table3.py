@@ -33,7 +33,7 @@ from telefmg.protocol import Flag
 from .pose_snap import SnapConfig, snap_sequence
 from .retarget import load_hand
 from .table3_figures import on_device_gaps, success_pct
-from .taskeval import POSE_TOL_RAD, score_attempts
+from .taskeval import POSE_TOL_RAD, pose_miss_percent, score_attempts
 from .taskworld import task_worlds
 
 __all__ = [
@@ -114,7 +114,7 @@ def run_table3(
             pool = _finetune_sessions(user, finetune_minutes, 1000 + 10 * (seed + k), scenarios)
             models["after"] = finetune(model, pool, epochs=epochs, lr=lr, seed=seed)
             if guarded:
-                res = guarded_finetune(model, pool, epochs=epochs, lr=lr, seed=seed)
+                res = guarded_finetune(model, pool, epochs=epochs, lr=lr, seed=seed, **_pose_judge(hand))
                 models["guarded"] = res.model
                 guard_log[user] = res.summary()
         if multi is not None and user != "train":  # the multi-user model's columns
@@ -166,6 +166,17 @@ def run_table3(
     if on_device:
         result["on_device_gap_points"] = on_device_gaps(table)
     return result
+
+
+def _pose_judge(hand) -> dict:
+    """guarded_finetune's judge for the tasks: the validation minute's share of frames whose robot
+    pose misses the user's (percent; kept only for a gain of a point or more)."""
+
+    def judge(m: TrainedModel, sessions: list[Session]) -> float:
+        misses = [pose_miss_percent(m.predict(s.x, s.rate_hz), s.y, hand, WARMUP) for s in sessions]
+        return float(np.average(misses, weights=[len(s) for s in sessions]))
+
+    return {"judge": judge, "min_gain": 1.0}
 
 
 def _on_band(model: TrainedModel):

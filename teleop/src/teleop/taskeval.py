@@ -11,7 +11,7 @@ import numpy as np
 from .retarget import HandConfig, retarget
 from .safety import SafetyFilter
 
-__all__ = ["score_attempts", "commands", "POSE_TOL_RAD", "POSE_OK_S"]
+__all__ = ["score_attempts", "commands", "pose_miss_percent", "POSE_TOL_RAD", "POSE_OK_S"]
 
 POSE_TOL_RAD, POSE_OK_S = 0.3, 1.0
 
@@ -20,6 +20,14 @@ def commands(t: np.ndarray, angles: np.ndarray, hand: HandConfig) -> np.ndarray:
     """Angles (deg) -> what teleoperation would send: retargeted, through the safety rules."""
     safety = SafetyFilter(hand)
     return np.array([safety.update(ti, retarget(a, hand)) for ti, a in zip(t, angles)])
+
+
+def pose_miss_percent(angles: np.ndarray, truth: np.ndarray, hand: HandConfig, skip: int = 0) -> float:
+    """Share of frames (%) whose retargeted pose is POSE_TOL_RAD or more (mean absolute) from the
+    user's own retargeted: the gesture rule, frame by frame, without the physics."""
+    q = np.array([retarget(a, hand) for a in angles[skip:]])
+    goal = np.array([retarget(a, hand) for a in truth[skip:]])
+    return float(100.0 * (np.abs(q - goal).mean(1) >= POSE_TOL_RAD).mean()) if len(q) else 0.0
 
 
 def score_attempts(

@@ -218,7 +218,7 @@ def _guarded_model(args, new_train, new_test) -> None:
         "kept" if res.kept else "refused: the validation minute got no better, the base model is written unchanged"
     )
     print(
-        f"guarded fine-tuning {verdict} (validation minute {res.before_deg:.2f} -> {res.after_deg:.2f} deg); "
+        f"guarded fine-tuning {verdict} (validation minute {res.before:.2f} -> {res.after:.2f} deg); "
         f"use --model {paths.get('step', paths['window'])}",
         file=sys.stderr,
     )
