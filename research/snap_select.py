@@ -23,6 +23,8 @@ CANDIDATES = {
     "tasks 12/18": SnapConfig(enter_deg=12, exit_deg=18, margin_deg=6),
     "gestures 20/30": SnapConfig(poses="gestures"),
     "gestures 12/18": SnapConfig(enter_deg=12, exit_deg=18, margin_deg=6, poses="gestures"),
+    "grasps 20/30": SnapConfig(poses="grasps"),
+    "grasps 12/18": SnapConfig(enter_deg=12, exit_deg=18, margin_deg=6, poses="grasps"),
 }
 
 
@@ -32,17 +34,19 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--users", default="train,user1,user2,user3,user4")
     ap.add_argument("--attempts", type=int, default=10)
     ap.add_argument("--out", default="build/snap-select")
+    ap.add_argument("--only", default=None, help="comma-separated candidate names to score (default: all)")
     args = ap.parse_args(argv)
+    candidates = CANDIDATES if not args.only else {n: CANDIDATES[n] for n in args.only.split(",")}
     model = TrainedModel.load(shipped_checkpoint())
     hand = load_hand("allegro")
     worlds = task_worlds(hand)
-    totals: dict[str, int] = {"continuous": 0, **{name: 0 for name in CANDIDATES}}
+    totals: dict[str, int] = {"continuous": 0, **{name: 0 for name in candidates}}
     rows: dict = {}
     for seed in (int(s) for s in args.seeds.split(",")):
         for k, user in enumerate(args.users.split(",")):
             t, x, truth, scenario = attempt_session(user, args.attempts, seed + k)
             pred = model.predict(x)
-            outputs = {"continuous": pred, **{n: snap_sequence(t, pred, c) for n, c in CANDIDATES.items()}}
+            outputs = {"continuous": pred, **{n: snap_sequence(t, pred, c) for n, c in candidates.items()}}
             row = {}
             for name, out in outputs.items():
                 scores = score_attempts(t, out, truth, scenario.segments, hand, worlds, ATTEMPT)
@@ -51,7 +55,7 @@ def main(argv: list[str] | None = None) -> int:
             rows[f"{user} seed {seed}"] = row
             print(user, seed, {n: sum(r.values()) for n, r in row.items()}, flush=True)
     best = max(totals, key=lambda n: totals[n])
-    result = {"totals": totals, "best": best, "rows": rows, "candidates": {n: vars(c) for n, c in CANDIDATES.items()}}
+    result = {"totals": totals, "best": best, "rows": rows, "candidates": {n: vars(c) for n, c in candidates.items()}}
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     (out / "snap_select.json").write_text(json.dumps(result, indent=1))

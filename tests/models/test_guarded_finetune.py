@@ -50,6 +50,7 @@ def test_a_fine_tuning_that_helps_is_kept_and_lowers_the_minute():
 
 
 @pytest.mark.emulator
+@pytest.mark.slow
 def test_telefmg_finetune_model_out_writes_a_usable_model_and_says_whether_it_kept_it(telefmg_cmd, tmp_path):
     import json
     import subprocess

@@ -68,7 +68,7 @@ def test_a_multi_user_model_gets_zero_shot_calibrated_and_fine_tuned_columns_per
     """The new-user columns run in one donning: prompts, protocol, then one attempt at every task."""
     from model_export.registry import shipped_checkpoint
     from model_export.trained import TrainedModel
-    from teleop.table3 import _emulated, _rates
+    from teleop.table3 import emulated_session, success_rates
     from teleop.table3_new_users import new_user_columns
 
     worlds, _ = setup
@@ -80,8 +80,8 @@ def test_a_multi_user_model_gets_zero_shot_calibrated_and_fine_tuned_columns_per
         HAND,
         worlds,
         1,
-        _emulated,
-        _rates,
+        emulated_session,
+        success_rates,
         ATTEMPT,
         print,
         {"calibration": {"steps": 20}, "recipe": {"epochs": 1}},  # the plumbing, not the full effort

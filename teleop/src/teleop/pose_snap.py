@@ -22,11 +22,11 @@ from telefmg.hand.poses import GESTURES, GRASPS
 __all__ = ["SnapConfig", "PoseSnapper", "named_poses", "snap_sequence"]
 
 
-POSE_SETS = {"gestures": GESTURES, "tasks": {**GESTURES, **GRASPS}}
+POSE_SETS = {"gestures": GESTURES, "grasps": GRASPS, "tasks": {**GESTURES, **GRASPS}}
 
 
 def named_poses(which: str = "tasks") -> dict[str, np.ndarray]:
-    """The poses a snapper knows: "gestures" (the five), "tasks" (gestures and grasps)."""
+    """The poses a snapper knows: "gestures" (the five), "grasps" (the five), "tasks" (all ten)."""
     table = POSE_SETS[which]
     return {name: np.asarray(angles, dtype=float) for name, (angles, _) in table.items()}
 

@@ -42,12 +42,16 @@ __all__ = [
     "markdown_table3",
     "on_device_gaps",
     "success_pct",
+    "attempt_session",
+    "emulated_session",
+    "success_rates",
+    "pose_judge",
 ]
 
 RATE_HZ = 40
 
 
-def _emulated(user: str, seed: int, minutes: float, scenario: str):
+def emulated_session(user: str, seed: int, minutes: float, scenario: str):
     """One emulated session from its baseline on: (t s, calibrated (T, 4, 7), exact angles)."""
     band, _, truth, _ = run_session(user, seed, minutes, RATE_HZ, scenario)
     first = int(np.argmax((band.flags & Flag.BASELINE_APPLIED) != 0))
@@ -58,10 +62,10 @@ def _emulated(user: str, seed: int, minutes: float, scenario: str):
 def attempt_session(user: str, rounds: int, seed: int):
     """The user's attempts at every task: (t s, calibrated (T, 4, 7), exact angles, scenario)."""
     minutes = (8.0 + rounds * attempts_round_s() + 1.0) / 60.0
-    return (*_emulated(user, seed, minutes, "attempts"), make_scenario("attempts", minutes, seed))
+    return (*emulated_session(user, seed, minutes, "attempts"), make_scenario("attempts", minutes, seed))
 
 
-def _rates(results: dict) -> dict:
+def success_rates(results: dict) -> dict:
     return {k: {"success": int(sum(v)), "attempts": len(v)} for k, v in results.items()}
 
 
@@ -71,7 +75,7 @@ def _finetune_sessions(user: str, minutes: float, seed: int, scenarios=("protoco
     out = []
     for k, scenario in enumerate(scenarios):
         share = minutes * (0.6 if scenario == "protocol" else 0.4) if len(scenarios) > 1 else minutes
-        _, x, y = _emulated(user, seed + k, share, scenario)
+        _, x, y = emulated_session(user, seed + k, share, scenario)
         out.append(Session(f"{user}/finetune-{scenario}", user, x, y, RATE_HZ))
     return out
 
@@ -114,14 +118,14 @@ def run_table3(
             pool = _finetune_sessions(user, finetune_minutes, 1000 + 10 * (seed + k), scenarios)
             models["after"] = finetune(model, pool, epochs=epochs, lr=lr, seed=seed)
             if guarded:
-                res = guarded_finetune(model, pool, epochs=epochs, lr=lr, seed=seed, **_pose_judge(hand))
+                res = guarded_finetune(model, pool, epochs=epochs, lr=lr, seed=seed, **pose_judge(hand))
                 models["guarded"] = res.model
                 guard_log[user] = res.summary()
         if multi is not None and user != "train":  # the multi-user model's columns
             from .table3_new_users import new_user_columns
 
             cols = new_user_columns(
-                user, seed + k + 100, multi, hand, worlds, attempts, _emulated, _rates, ATTEMPT, log
+                user, seed + k + 100, multi, hand, worlds, attempts, emulated_session, success_rates, ATTEMPT, log
             )
             for col, (rates, err) in cols.items():
                 table[col], errors[col] = rates, err
@@ -136,13 +140,15 @@ def run_table3(
                     outputs[f"{col} snapped"] = snap_sequence(t, pred, snap)
                 for name, out in outputs.items():
                     errors[name] = float(np.abs(out - truth)[WARMUP:].mean())
-                    table[name] = _rates(score_attempts(t, out, truth, scenario.segments, hand, worlds, ATTEMPT))
+                    table[name] = success_rates(score_attempts(t, out, truth, scenario.segments, hand, worlds, ATTEMPT))
                     log(
                         f"table3: {name}: error {errors[name]:.2f} deg, "
                         f"{sum(r['success'] for r in table[name].values())} successes ({time.time() - t0:.0f} s)"
                     )
         if k == 0:
-            table["exact angles"] = _rates(score_attempts(t, truth, truth, scenario.segments, hand, worlds, ATTEMPT))
+            table["exact angles"] = success_rates(
+                score_attempts(t, truth, truth, scenario.segments, hand, worlds, ATTEMPT)
+            )
     result = {
         "table": table,
         "angle_error_deg": errors,
@@ -168,7 +174,7 @@ def run_table3(
     return result
 
 
-def _pose_judge(hand) -> dict:
+def pose_judge(hand) -> dict:
     """guarded_finetune's judge for the tasks: the validation minute's share of frames whose robot
     pose misses the user's (percent; kept only for a gain of a point or more)."""
 

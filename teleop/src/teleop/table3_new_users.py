@@ -5,7 +5,10 @@ task (the emulator's `prompted_attempts` scenario). Columns, all scored on those
 - `zero-shot`: the multi-user model as it is;
 - `calibrated`: after glove-free calibration on the prompts (model_export.calibrate);
 - `fine-tuned`: after the paper's recipe (lr 1e-5, 8 epochs, frozen batch norm, the paper's epoch) on
-  the 5 protocol minutes, labelled with the virtual user's angles as the `after` columns are.
+  the 5 protocol minutes, labelled with the virtual user's angles as the `after` columns are;
+- `guarded` (when a judge is given): the guarded fine-tuning (model_export.guarded_finetune) on the
+  same 5 minutes, a minute of them kept aside: the same donning as the attempts, as a user who
+  calibrates after putting the band on.
 """
 
 from __future__ import annotations
@@ -37,10 +40,12 @@ def new_user_columns(
     timing,
     log,
     effort: dict | None = None,
+    guard: dict | None = None,
 ) -> dict:
     """{column: (success rates, angle error)} for one new user; `emulated(user, seed, minutes,
     scenario)` -> (t, x, truth) is Table III's own emulation. effort: {"calibration": settings,
-    "recipe": overrides} (tests shorten both)."""
+    "recipe": overrides} (tests shorten both). guard: guarded_finetune's keyword arguments (judge,
+    min_gain, epochs, lr), for the `guarded` column."""
     effort = effort or {}
     minutes = prompts_end_s() / 60.0 + PROMPTED_POOL_MIN + (8.0 + attempts * attempts_round_s() + 1.0) / 60.0
     t, x, truth = emulated(user, seed, minutes, "prompted_attempts")
@@ -53,9 +58,16 @@ def new_user_columns(
     prompts = calibration_session(x, t, 0.0, f"{user}/prompts")
     calibrated = calibrate_model(multi, prompts, effort.get("calibration"))
     tuned = finetune(multi, [pool], seed=seed, **{**RECIPE, **effort.get("recipe", {})})
+    models = {"zero-shot": multi, "calibrated": calibrated, "fine-tuned": tuned}
+    if guard is not None:
+        from model_export.guarded_finetune import guarded_finetune
+
+        res = guarded_finetune(multi, [pool], seed=seed, **guard)
+        models["guarded"] = res.model
+        log(f"table3: {user} guarded in the donning: {res.summary()}")
     out = {}
     after = t > pool_end  # the attempts: scored and errors counted there only
-    for tag, m in {"zero-shot": multi, "calibrated": calibrated, "fine-tuned": tuned}.items():
+    for tag, m in models.items():
         pred = m.predict(x)
         err = float(np.abs(pred - truth)[after][WARMUP:].mean())
         out[f"{user} {tag}"] = (rates(score_attempts(t, pred, truth, segments, hand, worlds, timing)), err)
