@@ -56,7 +56,7 @@ def main(argv: list[str] | None = None) -> int:
     result: dict = {"seeds": {}, "limits_nm": limited.raw["adapt"]["torque_limit_nm"]}
     for seed in (int(s) for s in args.seeds.split(",")):
         t, _, truth, scenario = attempt_session("train", args.attempts, seed)
-        row = {}
+        row: dict = {}
         for label, (hand, worlds) in hands.items():
             scores = score_attempts(t, truth, truth, scenario.segments, hand, worlds, ATTEMPT)
             row[label] = {k: int(sum(v)) for k, v in scores.items()}

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import json
 import sys
+from typing import Any
 
 from model_export.config import TrainConfig
 from model_export.data import Session, load_recordings
@@ -21,7 +22,7 @@ from model_export.trained import TrainedModel
 
 from .new_users import load_trained, mean_error_deg, split_unseen
 
-STRONG = {"lr": 1e-4, "epochs": 8, "paper_epochs": True, "freeze_batchnorm": True}
+STRONG: dict[str, Any] = {"lr": 1e-4, "epochs": 8, "paper_epochs": True, "freeze_batchnorm": True}
 
 
 def main(work: str = "build/new-users", users: str = "pop100,pop101,pop102") -> None:

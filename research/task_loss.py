@@ -49,12 +49,12 @@ def gesture_errors(t, pred, truth, segments, hand) -> dict[str, dict]:
     """Per gesture: the mean error of each human joint over the holds (deg), and the robot joint whose
     command misses its goal most often (rad, over the holds' frames)."""
     q = commands(t, pred, hand)
-    out = {}
+    out: dict[str, dict] = {}
     for name, wins in hold_windows(t, segments).items():
         human = np.mean([np.abs(pred[w] - truth[w]).mean(0) for w in wins if w.any()], 0)
         robot = np.mean([np.abs(q[w] - retarget(truth[w].mean(0), hand)).mean(0) for w in wins if w.any()], 0)
         out[name] = {
-            "human_joint_error_deg": dict(zip(JOINT_NAMES, np.round(human, 1).tolist())),
+            "human_joint_error_deg": {j: round(float(e), 1) for j, e in zip(JOINT_NAMES, list(human))},
             "worst_robot_joint": hand.joint_names[int(np.argmax(robot))],
             "worst_robot_joint_rad": round(float(robot.max()), 3),
             "robot_mean_rad": round(float(robot.mean()), 3),
@@ -111,7 +111,7 @@ def main(argv: list[str] | None = None) -> int:
             t, x, truth, scenario = attempt_session(user, args.attempts, seed + k)
             pred = model.predict(x)
             runs = {"predicted": pred, "snapped": snap_sequence(t, pred, SnapConfig()), "exact": truth}
-            row = {
+            row: dict = {
                 col: {
                     k2: sum(v)
                     for k2, v in score_attempts(t, a, truth, scenario.segments, hand, worlds, ATTEMPT).items()

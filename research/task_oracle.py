@@ -49,7 +49,7 @@ def main(argv: list[str] | None = None) -> int:
                 seed=seed,
             )
             scored = [s for s in segments if s[0] >= split_t]
-            row = {}
+            row: dict = {}
             for col, m in (("base", model), ("oracle", oracle)):
                 pred = m.predict(x)
                 scores = score_attempts(t, pred, truth, scored, hand, worlds, ATTEMPT)

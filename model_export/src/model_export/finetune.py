@@ -120,8 +120,8 @@ def finetune_curve(
         if n > available:
             rows.append({"fraction": f, "frames": n, "error_deg": None, "note": f"only {available} frames available"})
             continue
-        opts = {"paper_epochs": paper_recipe, "freeze_batchnorm": paper_recipe}
-        m = finetune(trained, take_fraction(new_train, n, pieces), epochs, lr, **opts)
+        share = take_fraction(new_train, n, pieces)
+        m = finetune(trained, share, epochs, lr, paper_epochs=paper_recipe, freeze_batchnorm=paper_recipe)
         rows.append({"fraction": f, "frames": n, "error_deg": float(m.errors(new_test).mean())})
     return {
         "before_deg": before,

@@ -98,7 +98,7 @@ def _torque_limits(hand: HandConfig, table: dict | None) -> dict[str, float]:
     """joint name -> its actuator's torque limit (N m), from {"finger": [j0..j3], "thumb": [...]}."""
     if not table:
         return {}
-    out = {}
+    out: dict[str, float] = {}
     for finger, spec in hand.raw["fingers"].items():
         per_joint = table["thumb" if finger == "thumb" else "finger"]
         if len(per_joint) != len(spec["joints"]) or min(per_joint) <= 0:
