@@ -229,12 +229,12 @@ def markdown_table3(result: dict) -> str:
             f"{st['epochs']} epochs, lr {st['lr']:g}. "
             + (
                 "`guarded`: the same recording, a minute of it kept aside; fine-tuning stops at the epoch that "
-                "minute likes best and is refused (the base model kept) unless the minute's error went down. "
+                "minute likes best and is refused (the base model kept) unless the share of its frames whose robot pose misses the user's fell by a point. "
                 if st.get("guarded")
                 else ""
             )
             + (
-                "`snapped`: the column's output through the pose snapper (teleop/pose_snap.py). "
+                "`snapped`: the base model's output through the pose snapper (teleop/pose_snap.py). "
                 if st.get("snap")
                 else ""
             )
