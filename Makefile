@@ -64,7 +64,7 @@ test-firmware: $(BUILD)/firmware_tests  ## C++ core tests under ASan/UBSan
 # so the workers do not fight over the cores.
 TEST_WORKERS ?= 4
 test-python: setup native  ## pytest: codec, emulator, driver, models, teleop, packaging, end to end
-	OMP_NUM_THREADS=1 $(VENV)/bin/pytest -q tests --ignore=tests/qemu -n $(TEST_WORKERS) --dist loadgroup
+	OMP_NUM_THREADS=1 $(VENV)/bin/pytest -q tests --ignore=tests/qemu -n $(TEST_WORKERS) --dist loadgroup --durations=15
 
 PY_PKGS := host:telefmg hil_sim:hil_sim model_export:model_export teleop:teleop view:telefmg_view
 PY_SRC := host/src/telefmg hil_sim/src/hil_sim model_export/src/model_export teleop/src/teleop view/src/telefmg_view

@@ -16,8 +16,10 @@ from teleop.sinks.lsl_sink import LslSink  # noqa: E402 (imported after the impo
 pytestmark = pytest.mark.emulator  # drives the emulator itself (its ports, faults or truth)
 
 
-def _inlet(name):
-    found = pylsl.resolve_byprop("name", name, 1, 10.0)
+def _inlet(name, wait_s=30.0):
+    # the stream command starts a Python process, the emulator and a baseline first: on a loaded
+    # two-core machine that alone can take more than 10 s
+    found = pylsl.resolve_byprop("name", name, 1, wait_s)
     assert found, f"no LSL stream {name} seen"
     return pylsl.StreamInlet(found[0], max_buflen=10)
 
