@@ -63,6 +63,12 @@ def hold_out(sessions: list[Session], seconds: float, min_frames: int) -> tuple[
         cut = len(s) - k
         train.append(Session(s.name, s.user, s.x[:cut], s.y[:cut], s.rate_hz))
         val.append(Session(f"{s.name}/validation", s.user, s.x[cut:], s.y[cut:], s.rate_hz))
+    if not val:
+        raise TeleFMGError(
+            ErrorCode.BAD_ARGUMENT,
+            f"no session of the new user's data is long enough to keep part of it aside ({min_frames} frames "
+            "and more on each side): record longer sessions",
+        )
     return train, val
 
 

@@ -76,6 +76,7 @@ class PoseSnapper:
 
     def reset(self) -> None:
         self.current, self._candidate, self._weight, self._last_t = None, None, 0.0, None
+        self._blend_name = None
 
     def distances(self, angles: np.ndarray) -> np.ndarray:
         return np.asarray(np.abs(self._poses - np.asarray(angles, dtype=float)).mean(1))

@@ -229,7 +229,8 @@ def markdown_table3(result: dict) -> str:
             f"{st['epochs']} epochs, lr {st['lr']:g}. "
             + (
                 "`guarded`: the same recording, a minute of it kept aside; fine-tuning stops at the epoch that "
-                "minute likes best and is refused (the base model kept) unless the share of its frames whose robot pose misses the user's fell by a point. "
+                "minute likes best and is refused (the base model kept) unless the share of its frames whose "
+                "robot pose misses the user's fell by a point. "
                 if st.get("guarded")
                 else ""
             )

@@ -202,7 +202,8 @@ def _guarded_model(args, new_train, new_test) -> None:
     from ..trained import TrainedModel
 
     base = TrainedModel.load(args.model)
-    res = guarded_finetune(base, new_train, epochs=args.epochs, lr=args.lr)
+    paper = not args.trainer_epochs  # the same recipe as the curve's
+    res = guarded_finetune(base, new_train, epochs=args.epochs, lr=args.lr, paper_epochs=paper, freeze_batchnorm=paper)
     record = {"kind": "guarded fine-tuning", "source": str(args.model), **res.summary()}
     record["test_deg"] = {"base": round(float(base.errors(new_test).mean()), 2)}
     record["test_deg"]["written"] = round(float(res.model.errors(new_test).mean()), 2)
