@@ -62,7 +62,7 @@ test-firmware: $(BUILD)/firmware_tests  ## C++ core tests under ASan/UBSan
 # three, one run each on this 2-core machine). The suites that measure rates or follow real-time
 # timelines share one worker, one after another (tests/conftest.py); one intra-op thread per worker
 # so the workers do not fight over the cores.
-TEST_WORKERS ?= 4
+TEST_WORKERS ?= 3
 test-python: setup native  ## pytest: codec, emulator, driver, models, teleop, packaging, end to end
 	OMP_NUM_THREADS=1 $(VENV)/bin/pytest -q tests --ignore=tests/qemu -n $(TEST_WORKERS) --dist loadgroup --durations=15
 
