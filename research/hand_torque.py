@@ -5,7 +5,6 @@ attempts, and the largest torque each joint asked for in the unlimited hand's gr
 
 from __future__ import annotations
 
-import argparse
 import copy
 import json
 from pathlib import Path
@@ -13,6 +12,7 @@ from pathlib import Path
 import numpy as np
 
 from hil_sim.scenarios import ATTEMPT
+from research.command import run
 from teleop.retarget import HandConfig, load_hand
 from teleop.table3 import attempt_session, success_pct
 from teleop.taskeval import score_attempts
@@ -44,12 +44,13 @@ def peak_torques(worlds: dict, t, truth, segments, hand) -> dict[str, float]:
     return dict(zip(hand.joint_names, np.round(peak, 3).tolist()))
 
 
-def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+def _args(ap) -> None:
     ap.add_argument("--seeds", default="7,8,9")
     ap.add_argument("--attempts", type=int, default=20)
     ap.add_argument("--out", default="build/hand-torque")
-    args = ap.parse_args(argv)
+
+
+def _main(args) -> int:
     limited = load_hand("allegro")
     published = as_published(limited)
     hands = {"as published": (published, task_worlds(published)), "torque-limited": (limited, task_worlds(limited))}
@@ -72,6 +73,10 @@ def main(argv: list[str] | None = None) -> int:
     out.mkdir(parents=True, exist_ok=True)
     (out / "hand_torque.json").write_text(json.dumps(result, indent=1))
     return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    return run("hand_torque", (__doc__ or "").split("\n\n")[0], _args, _main, argv)
 
 
 if __name__ == "__main__":

@@ -6,26 +6,27 @@ glove-free calibration, the paper's recipe, the guarded fine-tuning (judged by t
 
 from __future__ import annotations
 
-import argparse
 import json
 from pathlib import Path
 
 from hil_sim.scenarios import ATTEMPT
 from model_export.registry import shipped_checkpoint
 from model_export.trained import TrainedModel
+from research.command import run
 from teleop.retarget import load_hand
 from teleop.table3 import emulated_session, pose_judge, success_pct, success_rates
 from teleop.table3_new_users import new_user_columns
 from teleop.taskworld import task_worlds
 
 
-def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+def _args(ap) -> None:
     ap.add_argument("--seeds", default="7")
     ap.add_argument("--users", default="user1,user2,user3,user4")
     ap.add_argument("--attempts", type=int, default=20)
     ap.add_argument("--out", default="build/same-donning")
-    args = ap.parse_args(argv)
+
+
+def _main(args) -> int:
     model = TrainedModel.load(shipped_checkpoint())
     hand = load_hand("allegro")
     worlds = task_worlds(hand)
@@ -55,6 +56,10 @@ def main(argv: list[str] | None = None) -> int:
     out.mkdir(parents=True, exist_ok=True)
     (out / "same_donning.json").write_text(json.dumps(result, indent=1))
     return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    return run("same_donning", (__doc__ or "").split("\n\n")[0], _args, _main, argv)
 
 
 if __name__ == "__main__":

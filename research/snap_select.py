@@ -5,13 +5,13 @@ the continuous output; the result says whether any setting holds more tasks than
 
 from __future__ import annotations
 
-import argparse
 import json
 from pathlib import Path
 
 from hil_sim.scenarios import ATTEMPT
 from model_export.registry import shipped_checkpoint
 from model_export.trained import TrainedModel
+from research.command import run
 from teleop.pose_snap import SnapConfig, snap_sequence
 from teleop.retarget import load_hand
 from teleop.table3 import attempt_session
@@ -28,14 +28,15 @@ CANDIDATES = {
 }
 
 
-def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+def _args(ap) -> None:
     ap.add_argument("--seeds", default="101,102")
     ap.add_argument("--users", default="train,user1,user2,user3,user4")
     ap.add_argument("--attempts", type=int, default=10)
     ap.add_argument("--out", default="build/snap-select")
     ap.add_argument("--only", default=None, help="comma-separated candidate names to score (default: all)")
-    args = ap.parse_args(argv)
+
+
+def _main(args) -> int:
     candidates = CANDIDATES if not args.only else {n: CANDIDATES[n] for n in args.only.split(",")}
     model = TrainedModel.load(shipped_checkpoint())
     hand = load_hand("allegro")
@@ -61,6 +62,10 @@ def main(argv: list[str] | None = None) -> int:
     (out / "snap_select.json").write_text(json.dumps(result, indent=1))
     print(json.dumps({"totals": totals, "best": best}))
     return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    return run("snap_select", (__doc__ or "").split("\n\n")[0], _args, _main, argv)
 
 
 if __name__ == "__main__":

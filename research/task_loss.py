@@ -14,7 +14,6 @@ Seeds here are for measuring and choosing (validation); the scored seeds are Tab
 
 from __future__ import annotations
 
-import argparse
 import json
 from pathlib import Path
 
@@ -24,6 +23,7 @@ from hil_sim.scenarios import ATTEMPT
 from hil_sim.users import get_user
 from model_export.registry import shipped_checkpoint
 from model_export.trained import TrainedModel
+from research.command import run
 from telefmg.hand.joints import JOINT_NAMES
 from telefmg.hand.poses import GESTURES
 from teleop.pose_snap import SnapConfig, snap_sequence
@@ -94,13 +94,14 @@ def recipe_labels(rate_hz: float = 40.0) -> np.ndarray:
     return np.concatenate(out)
 
 
-def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+def _args(ap) -> None:
     ap.add_argument("--out", default="build/task-loss", help="the folder for task_loss.json")
     ap.add_argument("--seeds", default="101,102", help="attempt seeds (validation: never Table III's scored ones)")
     ap.add_argument("--users", default="train,user1,user2,user3,user4")
     ap.add_argument("--attempts", type=int, default=10)
-    args = ap.parse_args(argv)
+
+
+def _main(args) -> int:
     model = TrainedModel.load(shipped_checkpoint())
     hand = load_hand("allegro")
     worlds = task_worlds(hand)
@@ -126,6 +127,10 @@ def main(argv: list[str] | None = None) -> int:
     out.mkdir(parents=True, exist_ok=True)
     (out / "task_loss.json").write_text(json.dumps(result, indent=1))
     return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    return run("task_loss", (__doc__ or "").split("\n\n")[0], _args, _main, argv)
 
 
 if __name__ == "__main__":

@@ -6,7 +6,6 @@ on this band's signals will (short of a new architecture or more sensors)."""
 
 from __future__ import annotations
 
-import argparse
 import json
 from pathlib import Path
 
@@ -17,20 +16,22 @@ from model_export.data import Session
 from model_export.finetune import finetune
 from model_export.registry import shipped_checkpoint
 from model_export.trained import TrainedModel
+from research.command import run
 from teleop.retarget import load_hand
 from teleop.table3 import RATE_HZ, attempt_session
 from teleop.taskeval import score_attempts
 from teleop.taskworld import task_worlds
 
 
-def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+def _args(ap) -> None:
     ap.add_argument("--seeds", default="101")
     ap.add_argument("--users", default="train,user2")
     ap.add_argument("--attempts", type=int, default=10, help="rounds scored; as many again train the oracle")
     ap.add_argument("--epochs", type=int, default=8)
     ap.add_argument("--out", default="build/task-oracle")
-    args = ap.parse_args(argv)
+
+
+def _main(args) -> int:
     model = TrainedModel.load(shipped_checkpoint())
     hand = load_hand("allegro")
     worlds = task_worlds(hand)
@@ -61,6 +62,10 @@ def main(argv: list[str] | None = None) -> int:
     out.mkdir(parents=True, exist_ok=True)
     (out / "task_oracle.json").write_text(json.dumps(result, indent=1))
     return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    return run("task_oracle", (__doc__ or "").split("\n\n")[0], _args, _main, argv)
 
 
 if __name__ == "__main__":
