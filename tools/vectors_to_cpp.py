@@ -15,6 +15,7 @@ STRUCTS = {
     "LOG": "Log",
     "STATS": "Stats",
     "ANGLES": "Angles",
+    "DIAG": "Diag",
 }
 COMMAND_MEMBERS = {
     "PING": "ping",
@@ -24,6 +25,7 @@ COMMAND_MEMBERS = {
     "MODEL_BEGIN": "model_begin",
     "MODEL_CHUNK": "model_chunk",
     "SET_OUTPUT": "set_output",
+    "RUN_DIAG": "run_diag",
 }
 
 

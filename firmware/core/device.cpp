@@ -1,5 +1,6 @@
 #include "device.hpp"
 
+#include "diag.hpp"
 #include "framer.hpp"
 #include "scanner.hpp"
 
@@ -124,10 +125,30 @@ void Device::handle(const msg::Command& c) {
     case MsgType::kSetOutput:
       handle_model(c);
       break;
+    case MsgType::kRunDiag:
+      handle_diag(c.run_diag);
+      break;
     default:
       ++stats_.rx_rejected;
       nak(static_cast<uint8_t>(c.type), NakCode::kUnknownType);
   }
+}
+
+void Device::handle_diag(const msg::RunDiag& d) {
+  const uint8_t type = static_cast<uint8_t>(MsgType::kRunDiag);
+  if (streaming_ || capture_.active()) {  // the scans own the banks: never two sensors on one input
+    nak(type, NakCode::kBusy);
+    return;
+  }
+  const uint8_t reads = d.reads == 0 ? kDiagReadsDefault : d.reads;
+  if (reads < kDiagReadsMin || reads > kDiagReadsMax) {
+    ++stats_.rx_rejected;
+    nak(type, NakCode::kOutOfRange, kDiagReadsMax);
+    return;
+  }
+  msg::Diag report;
+  run_diag(hal_, board_, reads, oversampling_, report);
+  send(report);
 }
 
 void Device::handle_model(const msg::Command& c) {

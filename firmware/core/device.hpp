@@ -50,6 +50,7 @@ class Device {
   void log(wire::LogLevel level, const char* text);
   void send_info();
   void handle_model(const msg::Command& c);
+  void handle_diag(const msg::RunDiag& d);
   void reply(wire::MsgType type, const SlotResult& r);
 
   const BoardConfig& board_;

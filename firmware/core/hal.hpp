@@ -19,6 +19,7 @@ class Hal {
   virtual void select_bank(uint8_t bank) = 0;  // wire::kNoBank switches every bank off
   virtual void set_oversampling(uint8_t n) = 0;
   virtual uint16_t read_input(uint8_t input) = 0;  // 12-bit counts
+  virtual uint16_t read_rail() = 0;                // the ADC reading its own reference: 4095 when sound
   virtual size_t link_space() = 0;                 // bytes link_write takes now without blocking
   virtual void link_write(const uint8_t* data, size_t len) = 0;
   virtual LinkInfo link_info() = 0;

@@ -36,6 +36,9 @@ DecodeError decode_command(const uint8_t* payload, size_t len, Command& out) {
     case MsgType::kSetOutput:
       out.set_output.output = r.u8();
       break;
+    case MsgType::kRunDiag:
+      out.run_diag.reads = r.u8();
+      break;
     case MsgType::kModelCommit:
     case MsgType::kGetInfo:
     case MsgType::kStop:
@@ -134,6 +137,22 @@ void encode(const Angles& m, ByteWriter& w) {
   w.u32(m.model_id);
   w.u8(m.n);
   for (uint8_t i = 0; i < m.n && i < wire::kMaxAngles; ++i) w.u16(static_cast<uint16_t>(m.centideg[i]));
+}
+
+void encode(const Diag& m, ByteWriter& w) {
+  w.u8(static_cast<uint8_t>(MsgType::kDiag));
+  w.u8(m.n_inputs);
+  w.u8(m.n);
+  w.u8(m.reads);
+  w.u16(m.rail);
+  w.u16(m.bits_and);
+  w.u16(m.bits_or);
+  w.u32(m.elapsed_us);
+  for (uint8_t i = 0; i < m.n_inputs && i < kMaxChannels; ++i) w.u16(m.off[i]);
+  for (uint8_t i = 0; i < m.n && i < kMaxChannels; ++i) w.u16(m.level[i]);
+  for (uint8_t i = 0; i < m.n && i < kMaxChannels; ++i) w.u16(m.lo[i]);
+  for (uint8_t i = 0; i < m.n && i < kMaxChannels; ++i) w.u16(m.hi[i]);
+  for (uint8_t i = 0; i < m.n_inputs && i < kMaxChannels; ++i) w.u16(m.settle_us[i]);
 }
 
 }  // namespace tf::msg

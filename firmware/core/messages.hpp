@@ -37,6 +37,9 @@ struct ModelChunk {
 struct SetOutput {
   uint8_t output = 0;
 };
+struct RunDiag {
+  uint8_t reads = 0;  // samples per channel, kDiagReadsMin..kDiagReadsMax
+};
 
 struct Command {
   wire::MsgType type{};
@@ -47,6 +50,7 @@ struct Command {
   ModelBegin model_begin;
   ModelChunk model_chunk;
   SetOutput set_output;
+  RunDiag run_diag;
 };
 
 enum class DecodeError : uint8_t { kOk, kUnknownType, kBadLength };
@@ -118,6 +122,18 @@ struct Angles {
   int16_t centideg[wire::kMaxAngles] = {};
 };
 
+// DIAG: what the band's inputs read with no person involved (diag.hpp says how each is taken).
+struct Diag {
+  uint8_t n_inputs = 0, n = 0, reads = 0;
+  uint16_t rail = 0;                     // the ADC reading its own reference (VREFSH): 4095 nominal
+  uint16_t bits_and = 0, bits_or = 0;    // over every sample: a stuck ADC bit is set in both or neither
+  uint32_t elapsed_us = 0;
+  uint16_t off[kMaxChannels] = {};       // by analog input, every bank off
+  uint16_t level[kMaxChannels] = {};     // by channel, its bank alone, settled: mean of the samples
+  uint16_t lo[kMaxChannels] = {}, hi[kMaxChannels] = {};
+  uint16_t settle_us[kMaxChannels] = {};  // by analog input: the longest of its banks
+};
+
 struct Stats {
   uint32_t frames_scanned = 0, frames_sent = 0, frames_dropped = 0, scan_overruns = 0;
   uint32_t rx_frames = 0, rx_crc_errors = 0, rx_framing_errors = 0, rx_rejected = 0;
@@ -132,6 +148,7 @@ void encode(const Nak& m, ByteWriter& w);
 void encode(const Log& m, ByteWriter& w);
 void encode(const Stats& m, ByteWriter& w);
 void encode(const Angles& m, ByteWriter& w);
+void encode(const Diag& m, ByteWriter& w);
 
 // Size of one encoded DATA frame on the wire (COBS and delimiter included) for n channels.
 constexpr size_t data_wire_size(size_t n) {

@@ -6,7 +6,7 @@
 
 namespace tf::wire {
 
-constexpr uint8_t kProtocolVersion = 2;
+constexpr uint8_t kProtocolVersion = 3;
 constexpr size_t kMaxChannels = 28;
 constexpr size_t kMaxPayload = 250;                                  // type + body + crc, before COBS
 constexpr size_t kMaxEncoded = kMaxPayload + kMaxPayload / 254 + 1;  // COBS, without delimiter
@@ -27,6 +27,7 @@ enum class MsgType : uint8_t {
   kModelChunk = 0x0C,
   kModelCommit = 0x0D,
   kSetOutput = 0x0E,
+  kRunDiag = 0x0F,
   kData = 0x81,
   kInfo = 0x82,
   kBaseline = 0x83,
@@ -35,6 +36,7 @@ enum class MsgType : uint8_t {
   kLog = 0x86,
   kStats = 0x87,
   kAngles = 0x88,
+  kDiag = 0x89,
 };
 
 enum class NakCode : uint8_t {

@@ -16,6 +16,7 @@ class FuzzHal final : public tf::Hal {
   void select_bank(uint8_t) override {}
   void set_oversampling(uint8_t) override {}
   uint16_t read_input(uint8_t input) override { return static_cast<uint16_t>((input * 97u + now_) & 0xFFF); }
+  uint16_t read_rail() override { return tf::wire::kAdcMax; }
   size_t link_space() override { return space_; }
   void link_write(const uint8_t*, size_t len) override { space_ = len > space_ ? 0 : space_ - len; }
   tf::LinkInfo link_info() override { return {tf::wire::LinkKind::kBluetooth, 11520}; }

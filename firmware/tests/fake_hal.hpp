@@ -14,6 +14,9 @@ struct FakeHal final : tf::Hal {
   uint8_t bank = tf::wire::kNoBank;
   std::vector<std::string> events;  // "bank:N", "delay:N", "read:input@bank"
   uint16_t adc[2][14] = {};         // [bank][input]; bank index 0 also serves a bankless board
+  bool banked = false;              // true: reads with every bank off give adc_off (else adc[0])
+  uint16_t adc_off[14] = {};
+  uint16_t rail = 4095;
   size_t space = 1 << 20;
   std::vector<uint8_t> tx;
   tf::LinkInfo link{tf::wire::LinkKind::kUsb, 1000000};
@@ -35,8 +38,10 @@ struct FakeHal final : tf::Hal {
   uint16_t read_input(uint8_t input) override {
     events.push_back("read:" + std::to_string(input) + "@" + std::to_string(bank));
     now += 2;
+    if (bank == tf::wire::kNoBank && banked) return adc_off[input];
     return adc[bank == tf::wire::kNoBank ? 0 : bank][input];
   }
+  uint16_t read_rail() override { return rail; }
   size_t link_space() override { return space; }
   void link_write(const uint8_t* d, size_t n) override {
     tx.insert(tx.end(), d, d + n);

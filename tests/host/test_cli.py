@@ -46,7 +46,7 @@ def test_info_json_describes_the_band():
     r = run("info", "--port", "sim://", "--json")
     assert r.returncode == 0, r.stderr
     d = json.loads(r.stdout)
-    assert d["device_kind"] == "band" and d["protocol_version"] == 2 and d["grid_shape"] == [4, 7]
+    assert d["device_kind"] == "band" and d["protocol_version"] == 3 and d["grid_shape"] == [4, 7]
     assert len(d["sensor_map"]) == 28
     assert d["sensor_map"][20] == {"channel": 20, "bank": 1, "input": 6, "row": 2, "col": 6}
 
@@ -109,7 +109,7 @@ def future_device():
                         encode_frame(
                             MsgType.INFO,
                             dict(
-                                protocol_version=3,
+                                protocol_version=4,
                                 fw_major=3,
                                 fw_minor=0,
                                 fw_patch=0,
@@ -145,7 +145,7 @@ def future_device():
 def test_incompatible_protocol_version_is_refused_with_both_versions(future_device):
     r = run("info", "--port", future_device)
     assert r.returncode == 2
-    assert "protocol v3" in r.stderr and "v2" in r.stderr and "update the driver" in r.stderr
+    assert "protocol v4" in r.stderr and "v3" in r.stderr and "update the driver" in r.stderr
 
 
 def test_record_takes_port_like_every_command_and_the_old_band_spelling_with_a_note(tmp_path):

@@ -10,6 +10,7 @@ class NullHal final : public tf::Hal {
   void select_bank(uint8_t) override {}
   void set_oversampling(uint8_t) override {}
   uint16_t read_input(uint8_t input) override { return static_cast<uint16_t>(input * 100u); }
+  uint16_t read_rail() override { return tf::wire::kAdcMax; }
   size_t link_space() override { return 512; }
   void link_write(const uint8_t* data, size_t len) override { sink_ ^= len ? data[0] : 0; }
   tf::LinkInfo link_info() override { return {tf::wire::LinkKind::kUsb, 1000000}; }

@@ -24,6 +24,7 @@ class NativeHal final : public Hal {
   void select_bank(uint8_t bank) override;
   void set_oversampling(uint8_t n) override { oversampling_ = n ? n : 1; }
   uint16_t read_input(uint8_t input) override;
+  uint16_t read_rail() override { return wire::kAdcMax; }
   size_t link_space() override { return tx_capacity_ - tx_len_; }
   void link_write(const uint8_t* data, size_t len) override;
   LinkInfo link_info() override { return link_; }
@@ -33,6 +34,12 @@ class NativeHal final : public Hal {
 
   // Simulation side
   void set_sensor(uint8_t channel, double volts, double tau_us);
+  // A hand-built band's faults that live in the circuit rather than in a sensor (hil_sim's hw=):
+  // a bank whose MOSFET conducts whatever its gate says (kNoBank: none), and per-sample noise
+  // on a channel (volts rms: a loose crimp or a broken shield), from a seeded generator.
+  void set_stuck_bank(uint8_t bank);
+  void set_read_noise(uint8_t channel, double volts_rms);
+  void seed_noise(uint64_t seed) { rng_ = seed | 1; }
   void set_link(LinkInfo link) { link_ = link; }
   void set_tx_capacity(size_t n) { tx_capacity_ = n < kTxCapacityMax ? n : kTxCapacityMax; }
   void set_conversion_ns(uint32_t ns) { conversion_ns_ = ns; }
@@ -49,6 +56,7 @@ class NativeHal final : public Hal {
 
  private:
   double node_volts(uint8_t input) const;
+  double gaussian();
 
   const BoardConfig& board_;
   uint64_t now_ns_ = 0;
@@ -61,6 +69,10 @@ class NativeHal final : public Hal {
   double node_start_v_[wire::kMaxChannels] = {};
   uint64_t node_switch_ns_[wire::kMaxChannels] = {};
   int8_t node_driver_[wire::kMaxChannels] = {};
+  int8_t node_stuck_[wire::kMaxChannels] = {};  // the stuck bank's sensor on that input, or -1
+  uint8_t stuck_bank_ = wire::kNoBank;
+  double read_noise_v_[wire::kMaxChannels] = {};
+  uint64_t rng_ = 0x9E3779B97F4A7C15ull;
   double target_v_[wire::kMaxChannels] = {};
   double tau_us_[wire::kMaxChannels] = {};
   uint8_t tx_[kTxCapacityMax];

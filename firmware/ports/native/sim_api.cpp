@@ -71,6 +71,16 @@ void tf_sim_set_sensors(void* h, const double* volts, const double* tau_us, size
   }
 }
 
+// hw= faults of the circuit: the bank whose MOSFET is stuck on (-1: none), per-sample noise (V rms).
+void tf_sim_set_stuck_bank(void* h, int bank) {
+  static_cast<SimDevice*>(h)->hal.set_stuck_bank(bank < 0 ? tf::wire::kNoBank : static_cast<uint8_t>(bank));
+}
+void tf_sim_set_read_noise(void* h, const double* volts_rms, size_t n, uint64_t seed) {
+  auto& hal = static_cast<SimDevice*>(h)->hal;
+  hal.seed_noise(seed);
+  for (size_t i = 0; i < n && i < tf::wire::kMaxChannels; ++i) hal.set_read_noise(static_cast<uint8_t>(i), volts_rms[i]);
+}
+
 void tf_sim_rx(void* h, const uint8_t* data, size_t len) { static_cast<SimDevice*>(h)->dev.on_rx(data, len); }
 
 // Advances the virtual clock by us, firing the scan timer on its period grid like an ISR would:

@@ -93,8 +93,17 @@ bool QemuHal::request_bank(uint8_t bank) {
   return true;
 }
 
+uint16_t QemuHal::read_input(uint8_t input) {
+  if (off_pending_) {  // only DIAG reads with every bank off: ask the feed then, not at every scan
+    off_pending_ = false;
+    select_bank(kFeedNoBank);
+  }
+  return input < 14 ? values_[input] : 0;
+}
+
 void QemuHal::select_bank(uint8_t bank) {
-  if (bank == wire::kNoBank) return;
+  off_pending_ = bank == wire::kNoBank;
+  if (off_pending_) return;
   for (int attempt = 0; attempt < 5; ++attempt) {
     if (request_bank(bank)) return;
     ++feed_retries_;

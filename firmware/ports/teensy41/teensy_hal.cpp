@@ -53,6 +53,15 @@ uint16_t TeensyHal::read_input(uint8_t input) {
   return static_cast<uint16_t>(analogRead(pin));
 }
 
+uint16_t TeensyHal::read_rail() {
+  // ADC1 input 25 is VREFSH, the converter's own high reference (i.MX RT1060 reference manual,
+  // ADC_HC ADCH), for self-test: a sound ADC reads full scale.
+  ADC1_HC0 = 25;
+  while (!(ADC1_HS & ADC_HS_COCO0)) {
+  }
+  return static_cast<uint16_t>(ADC1_R0);
+}
+
 size_t TeensyHal::link_space() {
   return static_cast<size_t>(bluetooth_active_ ? Serial1.availableForWrite() : Serial.availableForWrite());
 }

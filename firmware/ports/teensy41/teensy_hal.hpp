@@ -19,6 +19,7 @@ class TeensyHal final : public Hal {
   void select_bank(uint8_t bank) override;
   void set_oversampling(uint8_t n) override { analogReadAveraging(n); }
   uint16_t read_input(uint8_t input) override;
+  uint16_t read_rail() override;
   size_t link_space() override;
   void link_write(const uint8_t* data, size_t len) override;
   LinkInfo link_info() override;

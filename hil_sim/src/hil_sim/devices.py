@@ -11,6 +11,7 @@ from .faults import BT_BYTES_PER_S, FaultConfig, FaultInjector
 from .forearm import Forearm
 from .glove import Glove
 from .hand_state import Motion
+from .hardware import HardwareFaults, HardwareState
 from .native import NativeDevice
 
 __all__ = ["VirtualDevice", "BT_TX_SPACE"]
@@ -34,12 +35,15 @@ class VirtualDevice:
         seed: int = 0,
         tx_capacity: int = 4096,
         flash_model: bytes = b"",
+        hardware: HardwareFaults | None = None,
     ) -> None:
         self.kind, self.physics, self.scenario, self.endpoint = kind, physics, scenario, endpoint
         self.flash_model = flash_model  # a model blob "in flash": survives a power cycle, like the firmware
         self.faults_cfg = faults
         self.injector = FaultInjector(faults, seed + kind)
         self.tx_capacity = tx_capacity
+        self.hardware = HardwareState(hardware or HardwareFaults(), seed)
+        self._rx_tail = b""  # host bytes after the last frame delimiter (a DIAG may be split)
         self.dev = self._boot(b"")
         self._cache_t = np.zeros(0)
         self._cache_v = self._cache_tau = np.zeros((0, self.dev.n_channels))
@@ -63,6 +67,9 @@ class VirtualDevice:
                     ErrorCode.BAD_ARGUMENT,
                     f"sim:// model refused by the band: {model_nak_reason(refused >> 24, refused & 0xFFFFFF)}",
                 )
+        hw = self.hardware.faults
+        if hw:
+            dev.set_circuit_faults(hw.stuck_bank, hw.read_noise_v(), self.hardware.seed + 1)
         dev.set_tx_capacity(BT_TX_SPACE if self.faults_cfg.throttle_bt else self.tx_capacity)
         if self.faults_cfg.throttle_bt:
             dev.set_link(2, BT_BYTES_PER_S)
@@ -79,6 +86,7 @@ class VirtualDevice:
         t = t0 + period_s * np.arange(CHUNK_TICKS)
         h = self.scenario.sample(t)
         v, tau = self.physics.sensor_volts(h)
+        v, tau = self.hardware.apply(v, tau, t)
         self._cache_t, self._cache_v, self._cache_tau, self._ci = t.astype(np.float64), v, tau, 0
 
     def _sensors_at(self, t: float, period_s: float) -> None:
@@ -99,8 +107,38 @@ class VirtualDevice:
             if period_us == 0 or nxt > end_ns:
                 self.dev.advance_ns(end_ns - now)
                 return
+            begin = getattr(self.scenario, "begin", None)
+            if begin is not None and self.dev.streaming:  # a person who follows prompts shown from the stream's start
+                begin(nxt / 1e9)
             self._sensors_at(nxt / 1e9, period_us / 1e6)
             self.dev.advance_ns(max(nxt - now, 0))
+
+    def _asks_diag(self, rx: bytes) -> bool:
+        """Whether these host bytes finish a RUN_DIAG frame. A stopped band's inputs are otherwise
+        never read, so only then is the virtual arm brought to this instant (no other command moves
+        the physics' random streams)."""
+        from telefmg.protocol import MsgType
+        from telefmg.protocol.framing import FramingError, unframe
+
+        *frames, self._rx_tail = (self._rx_tail + rx).split(b"\x00")
+        self._rx_tail = self._rx_tail[-512:]
+        for f in frames:
+            try:
+                payload = unframe(f) if f else b""
+            except FramingError:
+                continue
+            if payload[:1] == bytes([MsgType.RUN_DIAG]):
+                return True
+        return False
+
+    def _sensors_now(self) -> None:
+        t = self.t_s
+        if len(self._cache_t) and self._cache_t[0] <= t <= self._cache_t[-1]:  # a chunk streamed ahead
+            k = int(np.argmin(np.abs(self._cache_t - t)))
+            self.dev.set_sensors(self._cache_v[k], self._cache_tau[k])
+            return
+        self._refill(t, 0.025)
+        self.dev.set_sensors(self._cache_v[0], self._cache_tau[0])
 
     # ---- link ----
     def pump(self, t_s: float) -> int:
@@ -118,6 +156,8 @@ class VirtualDevice:
             return 0
         rx = self.endpoint.read()
         while rx:
+            if self.dev.period_us == 0 and self._asks_diag(rx):
+                self._sensors_now()
             self.dev.rx(rx)
             rx = self.endpoint.read()
         dt = max(t_s - self._last_t, 0.0)

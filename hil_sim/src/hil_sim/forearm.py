@@ -289,7 +289,8 @@ class Forearm:
         self._prev_t = float(h.t[-1])
         f = self.fit
         skin = f.tension * f.contact[None, :] * sweat * (F0_N + KP_N * p)
-        return cast(np.ndarray, np.maximum(skin + self.band_load(h, phi_s), 0.0))
+        outside = 0.0 if h.press_n is None else h.press_n
+        return cast(np.ndarray, np.maximum(skin + self.band_load(h, phi_s) + outside, 0.0))
 
     def sensor_volts(self, h: HandState) -> tuple[np.ndarray, np.ndarray]:
         """(volts, node tau in us), each (T, 28), noise included."""

@@ -19,6 +19,7 @@ class HandState:
     rotation: np.ndarray  # (T,) deg
     grip: np.ndarray  # (T,) 0..1
     arm_acc: np.ndarray | None = None  # (T, 3) m/s^2, world frame (x along the forearm, z up); None: still
+    press_n: np.ndarray | None = None  # (T, 28) N pressed onto the sensors from outside (the other hand)
 
     def __len__(self) -> int:
         return len(self.t)

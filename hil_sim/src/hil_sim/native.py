@@ -49,6 +49,8 @@ def _load() -> ctypes.CDLL:
         "tf_sim_set_tx_capacity": ([vp, ctypes.c_size_t], None),
         "tf_sim_set_conversion_ns": ([vp, ctypes.c_uint32], None),
         "tf_sim_set_sensors": ([vp, dp, dp, ctypes.c_size_t], None),
+        "tf_sim_set_stuck_bank": ([vp, ctypes.c_int], None),
+        "tf_sim_set_read_noise": ([vp, dp, ctypes.c_size_t, ctypes.c_uint64], None),
         "tf_sim_rx": ([vp, u8p, ctypes.c_size_t], None),
         "tf_sim_advance_ns": ([vp, ctypes.c_uint64], ctypes.c_uint32),
         "tf_sim_next_tick_ns": ([vp], ctypes.c_uint64),
@@ -129,6 +131,14 @@ class NativeDevice:
         t = np.ascontiguousarray(tau_us, dtype=np.float64)
         dp = ctypes.POINTER(ctypes.c_double)
         self._lib.tf_sim_set_sensors(self._h, v.ctypes.data_as(dp), t.ctypes.data_as(dp), len(v))
+
+    def set_circuit_faults(self, stuck_bank: int | None, read_noise_v: np.ndarray, seed: int) -> None:
+        """hw= faults of the circuit (hardware.py): a stuck bank MOSFET, per-sample noise by channel."""
+        self._lib.tf_sim_set_stuck_bank(self._h, -1 if stuck_bank is None else int(stuck_bank))
+        noise = np.ascontiguousarray(read_noise_v, dtype=np.float64)
+        self._lib.tf_sim_set_read_noise(
+            self._h, noise.ctypes.data_as(ctypes.POINTER(ctypes.c_double)), len(noise), seed & (2**64 - 1)
+        )
 
     def rx(self, data: bytes) -> None:
         if data:

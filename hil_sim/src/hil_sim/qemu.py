@@ -25,6 +25,7 @@ from telefmg.protocol import ADC_MAX, BAND_CHANNELS
 
 from .endpoints import PtyEndpoint
 from .forearm import Forearm, SessionFit
+from .hardware import HardwareFaults, HardwareState, bank_volts
 from .realism import Realism
 from .scenarios import make_scenario
 from .simulator import SimConfig
@@ -33,6 +34,7 @@ from .users import get_user
 __all__ = ["QemuSimulator", "pattern_counts", "default_image"]
 
 FEED_REQUEST, FEED_ANSWER = 0xB0, 0xA0
+FEED_NO_BANK = 0x0F  # the firmware's "every bank off" (only DIAG reads then)
 
 
 def default_image() -> Path:
@@ -91,6 +93,8 @@ class QemuSimulator:
         realism = Realism.at(self.cfg.severity, **self.cfg.effects)
         fit = SessionFit.random(np.random.default_rng(self.cfg.seed), realism)
         self.forearm = Forearm(user, fit, self.cfg.seed, realism=realism)
+        self.hardware = HardwareState(HardwareFaults.parse(self.cfg.hw), self.cfg.seed)
+        self._noise = np.random.default_rng([self.cfg.seed, 45])
         self._stop = threading.Event()
         self.error: BaseException | None = None
         self.feed_requests = 0
@@ -177,16 +181,22 @@ class QemuSimulator:
                     time.sleep(0.001)
 
     def _bank_counts(self, bank: int) -> np.ndarray:
+        hw = self.hardware.faults
         if self.pattern:
             counts = pattern_counts()
         else:
-            t = time.monotonic() - self._t0
-            v, _ = self.forearm.sensor_volts(self.scenario.sample(np.array([t])))
+            t = np.array([time.monotonic() - self._t0])
+            v, tau = self.forearm.sensor_volts(self.scenario.sample(t))
+            if hw:  # the circuit's faults: each answer is a new sample of a noisy one
+                v, _ = self.hardware.apply(v, tau, t)
+                noisy = v[0] + self._noise.normal(0.0, 1.0, 28) * hw.read_noise_v()
+                volts = bank_volts(noisy, None if bank == FEED_NO_BANK else bank, hw.stuck_bank)
+                return cast(np.ndarray, np.clip(np.round(volts / 3.3 * ADC_MAX), 0, ADC_MAX).astype(np.uint16))
             counts = np.clip(np.round(v[0] / 3.3 * ADC_MAX), 0, ADC_MAX).astype(np.uint16)
-        # channel -> (bank, input): rows 2 bank + input // 7, col input % 7
-        inputs = np.arange(14)
-        channels = (bank * 2 + inputs // 7) * 7 + inputs % 7
-        return cast(np.ndarray, counts[channels])
+        if bank == FEED_NO_BANK:  # every bank off: the pull-downs
+            return np.zeros(14, np.uint16)
+        inputs = np.arange(14)  # channel -> (bank, input): rows 2 bank + input // 7, col input % 7
+        return cast(np.ndarray, counts[(bank * 2 + inputs // 7) * 7 + inputs % 7])
 
     def _serve_feed(self) -> None:
         for req in self._received(self._feed, 64):

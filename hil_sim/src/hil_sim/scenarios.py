@@ -171,6 +171,7 @@ SCENARIOS = (
     "prompts",
     "prompted_protocol",
     "prompted_attempts",
+    "selftest",
 )
 PROMPTED_POOL_MIN = 5.0  # prompted_attempts: minutes of the protocol between the prompts and the attempts
 # The `attempts` timeline (s from a segment's start), shared with the task evaluation.
@@ -209,6 +210,10 @@ def make_scenario(
         head = make_scenario("prompted_protocol", PROMPTED_POOL_MIN + 56.0 / 60.0, seed, arm_motion, user)
         rest = max(minutes - head.duration_s / 60.0, attempts_round_s() / 60.0)
         return Sequenced(head, make_scenario("attempts", rest, seed, arm_motion, user))
+    if name == "selftest":  # a person who follows telefmg selftest's prompts
+        from .selftest_person import SelftestPerson
+
+        return SelftestPerson(minutes, seed)
     b = _Builder(np.random.default_rng(seed), arm_motion)
     total = minutes * 60.0
     if name == "keyframed":

@@ -14,6 +14,7 @@ from .endpoints import Endpoint, MemoryEndpoint, PtyEndpoint, TcpEndpoint
 from .faults import FaultConfig
 from .forearm import Forearm, SessionFit
 from .glove import Glove
+from .hardware import HardwareFaults
 from .native import BAND, GLOVE
 from .realism import Realism
 from .scenarios import make_scenario
@@ -39,6 +40,7 @@ class SimConfig:
     glove: bool = True
     severity: float | None = None  # strength of the non-idealities (realism.py); None: the calibrated one
     effects: dict[str, float] = field(default_factory=dict)  # effect strengths set by name over the severity's
+    hw: str = ""  # a hand-built band's wiring faults (hardware.py), e.g. "open:5,stuck_bank:1"
     model: str = ""  # a model blob (.fmgm) in the band's flash, as `make teensy MODEL=` builds it
 
 
@@ -70,6 +72,7 @@ class Simulator:
                 FaultConfig.parse(cfg.faults),
                 cfg.seed,
                 flash_model=_read_model(cfg.model),
+                hardware=HardwareFaults.parse(cfg.hw),
             )
         if cfg.glove:
             self.devices["glove"] = VirtualDevice(

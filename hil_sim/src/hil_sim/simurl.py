@@ -14,6 +14,8 @@ from urllib.parse import parse_qs, urlparse
 from telefmg.errors import ErrorCode, TeleFMGError
 
 from .faults import FaultConfig
+from .hardware import HELP as HARDWARE_HELP
+from .hardware import HardwareFaults
 from .scenarios import SCENARIOS
 from .simulator import SimConfig
 from .users import USER_NAMES_HELP, is_user_name
@@ -30,6 +32,7 @@ OPTIONS = {
     "firmware": "native (default: the core built for this PC) or qemu (the Cortex-M7 image, band only)",
     "faults": "band link faults, e.g. loss=1,flip=0.5,stall=200@5,disconnect=10:2",
     "glove_faults": "glove link faults, same form",
+    "hw": f"a hand-built band's wiring faults: {HARDWARE_HELP}",
     "severity": "strength of the non-idealities, 0 .. 1 (default: the calibrated one)",
     "model": "a model blob (.fmgm, telefmg export --on-device) in the band's flash, run by the band itself",
 }
@@ -54,6 +57,7 @@ class SimUrl:
             c.faults,
             c.glove_faults,
             c.severity,
+            c.hw,
             c.model,
             self.firmware,
         )
@@ -106,6 +110,7 @@ def parse_sim_url(url: str) -> SimUrl:
         raise _bad("user", opts["user"])
     FaultConfig.parse(opts.get("faults", ""))  # refused here, before anything starts
     FaultConfig.parse(opts.get("glove_faults", ""))
+    HardwareFaults.parse(opts.get("hw", ""))
     minutes = _number(opts, "minutes", 600.0, 0.0, 1e5)
     if minutes <= 0:
         raise _bad("minutes", opts["minutes"])
@@ -119,6 +124,7 @@ def parse_sim_url(url: str) -> SimUrl:
         glove_faults=opts.get("glove_faults", ""),
         severity=_number(opts, "severity", 0.0, 0.0, 1.0) if "severity" in opts else None,
         model=opts.get("model", ""),
+        hw=opts.get("hw", ""),
     )
     sim = SimUrl(cfg, opts.get("device", "band"), opts.get("firmware", "native"))
     if sim.firmware == "qemu":

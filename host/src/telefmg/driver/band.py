@@ -6,6 +6,7 @@ from __future__ import annotations
 import time
 from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
 from telefmg.errors import ErrorCode, TeleFMGError
 from telefmg.protocol import MsgType, NakCode, Output
@@ -44,6 +45,18 @@ class Band(Device):
         self._refresh_info()
         self._reader.restore.blob, self._reader.restore.model_id = bytes(blob), model_id  # for a reconnect
         return model_id
+
+    def diagnose(self, reads: int = 32, timeout: float = 10.0) -> dict[str, Any]:
+        """DIAG (protocol v3): every input read with no person involved, while stopped; the reply's fields."""
+        if self.info.protocol_version < 3:
+            raise TeleFMGError(
+                ErrorCode.PROTOCOL_VERSION,
+                f"the band speaks protocol v{self.info.protocol_version}; its self-test (DIAG) needs v3: "
+                "flash the current firmware (make flash)",
+            )
+        if self.rate_hz:
+            self.stop()
+        return dict(self.channel.request(MsgType.RUN_DIAG, {"reads": reads}, reply=MsgType.DIAG, timeout=timeout).fields)
 
     def set_output(self, *, data: bool = True, angles: bool = False) -> None:
         """What a stream carries from the next START: DATA frames, the band's ANGLES, or both."""

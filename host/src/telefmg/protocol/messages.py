@@ -33,6 +33,7 @@ LAYOUTS: dict[MsgType, list[tuple[str, str]]] = {
     MsgType.MODEL_CHUNK: [("offset", "I"), ("data", "bytes")],
     MsgType.MODEL_COMMIT: [],
     MsgType.SET_OUTPUT: [("output", "B")],
+    MsgType.RUN_DIAG: [("reads", "B")],
     MsgType.DATA: [
         ("seq", "I"),
         ("t_us", "I"),
@@ -70,6 +71,20 @@ LAYOUTS: dict[MsgType, list[tuple[str, str]]] = {
     MsgType.NAK: [("cmd_type", "B"), ("code", "B"), ("detail", "I")],
     MsgType.LOG: [("level", "B"), ("text", "text")],
     MsgType.ANGLES: [("seq", "I"), ("t_us", "I"), ("model_id", "I"), ("n", "B"), ("centideg", "h[n]")],
+    MsgType.DIAG: [
+        ("n_inputs", "B"),
+        ("n", "B"),
+        ("reads", "B"),
+        ("rail", "H"),
+        ("bits_and", "H"),
+        ("bits_or", "H"),
+        ("elapsed_us", "I"),
+        ("off", "H[n_inputs]"),
+        ("level", "H[n]"),
+        ("lo", "H[n]"),
+        ("hi", "H[n]"),
+        ("settle_us", "H[n_inputs]"),
+    ],
     MsgType.STATS: [
         (name, "I")
         for name in (
@@ -87,13 +102,20 @@ LAYOUTS: dict[MsgType, list[tuple[str, str]]] = {
 SENSOR_KEYS = ("bank", "input", "row", "col")
 
 
+def _array(code: str) -> tuple[str, str] | None:
+    """'H[n]' -> ('H', 'n'): a u16 (or i16, 'h') array counted by an earlier field."""
+    if len(code) > 3 and code[0] in "Hh" and code[1] == "[" and code.endswith("]") and code != "sensors[n]":
+        return code[0], code[2:-1]
+    return None
+
+
 def field_offsets(msg_type: MsgType) -> dict[str, tuple[int, str]]:
     """Offset in the payload (type byte = 0) and struct code of each field, up to and including the
     first variable-length one (whose offset is where its data starts)."""
     out, pos = {}, 1
     for name, code in LAYOUTS[msg_type]:
         out[name] = (pos, code)
-        if code in ("H[n]", "h[n]", "sensors[n]", "text", "bytes"):
+        if _array(code) or code in ("sensors[n]", "text", "bytes"):
             break
         pos += struct.calcsize("<" + code)
     return out
@@ -115,9 +137,10 @@ def encode(msg_type: MsgType | int, fields: dict[str, Any] | None = None) -> byt
     out = bytearray([msg_type])
     for name, code in LAYOUTS[msg_type]:
         value = fields[name]
-        if code in ("H[n]", "h[n]"):
-            if len(value) != fields["n"]:
-                raise ProtocolError(f"{name} has {len(value)} values but n = {fields['n']}")
+        array = _array(code)
+        if array:
+            if len(value) != fields[array[1]]:
+                raise ProtocolError(f"{name} has {len(value)} values but {array[1]} = {fields[array[1]]}")
             out += struct.pack(f"<{len(value)}{code[0]}", *value)
         elif code == "bytes":
             if not 0 < len(value) <= MAX_MODEL_CHUNK:
@@ -145,11 +168,12 @@ def decode(payload: bytes) -> Message:
     fields: dict[str, Any] = {}
     try:
         for name, code in LAYOUTS[msg_type]:
-            if code in ("H[n]", "h[n]"):
-                n = fields["n"]
-                limit = MAX_CHANNELS if code == "H[n]" else MAX_ANGLES
+            array = _array(code)
+            if array:
+                n = fields[array[1]]
+                limit = MAX_CHANNELS if code[0] == "H" else MAX_ANGLES
                 if n > limit:
-                    raise ProtocolError(f"n = {n} exceeds {limit}")
+                    raise ProtocolError(f"{array[1]} = {n} exceeds {limit}")
                 fields[name] = list(struct.unpack_from(f"<{n}{code[0]}", body, pos))
                 pos += 2 * n
             elif code == "bytes":

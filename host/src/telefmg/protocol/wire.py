@@ -34,10 +34,10 @@ __all__ = [
     "GLOVE_GRID",
 ]
 
-PROTOCOL_VERSION = 2
-SUPPORTED_PROTOCOL_VERSIONS = (2,)
+PROTOCOL_VERSION = 3
+SUPPORTED_PROTOCOL_VERSIONS = (2, 3)  # a v2 band streams and takes models; only DIAG needs v3
 # Versions whose DATA frames read the same: a model recorded or trained against any of them fits.
-DATA_COMPATIBLE_VERSIONS = (1, 2)
+DATA_COMPATIBLE_VERSIONS = (1, 2, 3)
 MAX_MODEL_CHUNK = 240
 MAX_ANGLES = 16
 MAX_CHANNELS = 28
@@ -71,6 +71,7 @@ class MsgType(IntEnum):
     MODEL_CHUNK = 0x0C
     MODEL_COMMIT = 0x0D
     SET_OUTPUT = 0x0E
+    RUN_DIAG = 0x0F
     DATA = 0x81
     INFO = 0x82
     BASELINE = 0x83
@@ -79,6 +80,7 @@ class MsgType(IntEnum):
     LOG = 0x86
     STATS = 0x87
     ANGLES = 0x88
+    DIAG = 0x89
 
 
 class NakCode(IntEnum):

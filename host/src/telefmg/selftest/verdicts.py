@@ -1,0 +1,309 @@
+"""From what each sensor did to a verdict per sensor: pure functions over the DIAG reply and the guided
+stream, so the emulator's benchmark and a hardware lab's CI read the same rules.
+
+The rules and why their numbers hold (12-bit counts, 3.3 V, 4.7 kOhm pull-downs):
+- shorted: its bank alone reads >= 4070 with the hand relaxed. A sound FSR-400 stays above 250 Ohm
+  (data sheet, 10 kg), at most 3,900 counts; a bridged one reads the rail.
+- stuck bank: with every bank off an input reads its pull-down, 0 V; a bank whose MOSFET stays on
+  makes >= 3 inputs read what that bank's sensor reads alone (or pressing its cells lights their pair).
+- noisy: 32 single samples of a settled input span <= 8 counts on a sound Teensy 4.1 ADC; > 24, or a
+  relaxed stream whose frame-to-frame steps are > 10 counts (robust s.d.), is a noise source.
+- intermittent: >= 2 drop-outs within one frame to under 40 % of the level just before (>= 80 counts),
+  back within 0.5 s: no tissue unloads and reloads a cell that fast; a crimp does (with a bank stuck
+  on, the pair-mate in parallel keeps the drop off the floor).
+- dead or open: its own press raises it < 40 counts and it is not half of a swap; without
+  the presses a cell that stays <= 20 counts relaxed, closed and open is only "quiet".
+- swapped: pressing A shows at B and pressing B shows at A, each > 2x what it shows at its own place.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, field
+from typing import Any
+
+import numpy as np
+
+from telefmg.protocol import ADC_MAX
+
+from .timeline import Step
+from .wiring import BANK_GATE_PINS, HARDWARE_DOC, place
+
+__all__ = ["Passive", "Guided", "Finding", "Report", "judge", "SENSOR_FAULTS"]
+
+SHORT_COUNTS = 4070
+OFF_LEAK_COUNTS = 40
+STUCK_MIN_INPUTS = 3
+NOISY_P2P_COUNTS = 24
+NOISY_STEP_COUNTS = 10.0
+DROP_FLOOR, DROP_SHARE, DROP_CONTEXT, DROP_MAX_FRAMES, DROP_MIN_EVENTS = 12, 0.4, 80, 20, 2
+RESPONSE_COUNTS = 40
+QUIET_COUNTS = 20
+SWAP_RATIO = 2.0
+RAIL_MIN = 4000
+SENSOR_FAULTS = ("open", "short", "swap", "noisy", "intermittent", "stuck_pair")
+
+FIX = {
+    "open": f"a broken FSR tail or crimp: check {HARDWARE_DOC} 'Checks before power' 4 at this input",
+    "short": f"the FSR's leads touch: look for a solder bridge or a crushed tail; {HARDWARE_DOC} check 3",
+    "swap": f"two sensors sit in each other's places: swap their leads at the connector ({HARDWARE_DOC} wiring table)",
+    "noisy": "a loose crimp or a broken shield: re-crimp, keep the lead away from the USB and Bluetooth wires",
+    "intermittent": "a crimp that works only when pressed: wiggle the lead while watching `telefmg view`, re-crimp",
+    "stuck_pair": "reads its pair too: the other bank's MOSFET stays on (see the bank finding)",
+    "stuck_bank": f"the MOSFET conducts with its gate off: check its gate resistor and pull-down ({HARDWARE_DOC} check 6), then the MOSFET",
+    "leak": f"the input floats or leaks to the supply: the 4.7 kOhm pull-down is missing or cold ({HARDWARE_DOC} check 2)",
+    "rail": "the ADC reads its own reference low: the Teensy's 3.3 V is loaded down (check 1) or the board is damaged",
+    "adc_bit": "an ADC bit never changes: a damaged Teensy, or an input pin shorted to a neighbour",
+    "quiet": "no reading relaxed, closed or open: press it (telefmg selftest --press) to tell a dead sensor from one that does not touch the skin",
+}
+
+
+@dataclass(frozen=True)
+class Passive:
+    """The DIAG reply (PROTOCOL.md), as arrays."""
+
+    off: np.ndarray
+    level: np.ndarray
+    lo: np.ndarray
+    hi: np.ndarray
+    settle_us: np.ndarray
+    rail: int
+    bits_and: int
+    bits_or: int
+    elapsed_us: int
+    reads: int
+
+    @classmethod
+    def of(cls, fields: dict[str, Any]) -> Passive:
+        a = {k: np.asarray(fields[k], np.int64) for k in ("off", "level", "lo", "hi", "settle_us")}
+        return cls(**a, **{k: int(fields[k]) for k in ("rail", "bits_and", "bits_or", "elapsed_us", "reads")})
+
+
+@dataclass(frozen=True)
+class Guided:
+    """The streamed frames of the guided part: t (s from the first frame) and raw counts (T, 28)."""
+
+    t: np.ndarray
+    raw: np.ndarray
+    steps: list[Step]
+
+    def window(self, step: Step) -> np.ndarray:
+        m = (self.t >= step.window[0]) & (self.t < step.window[1])
+        return self.raw[m]
+
+
+@dataclass
+class Finding:
+    kind: str  # open, short, swap, noisy, intermittent, stuck_pair, stuck_bank, leak, rail, adc_bit, quiet
+    channels: list[int]
+    where: str
+    evidence: str
+    fix: str
+    bank: int | None = None
+    fails: bool = True  # False: a warning that does not fail the band
+
+    def as_dict(self) -> dict[str, Any]:
+        return asdict(self)
+
+
+@dataclass
+class Report:
+    findings: list[Finding] = field(default_factory=list)
+    sensors: list[dict[str, Any]] = field(default_factory=list)
+    passive_s: float = 0.0
+    guided_s: float = 0.0
+    pressed: bool = False
+
+    @property
+    def passed(self) -> bool:
+        return not any(f.fails for f in self.findings)
+
+    def distrusted(self) -> list[int]:
+        """Cells the models should treat as dead."""
+        return sorted({c for f in self.findings if f.fails for c in f.channels})
+
+    def as_dict(self) -> dict[str, Any]:
+        return {
+            "passed": self.passed,
+            "pressed": self.pressed,
+            "passive_s": round(self.passive_s, 3),
+            "guided_s": round(self.guided_s, 3),
+            "distrusted_cells": self.distrusted(),
+            "findings": [f.as_dict() for f in self.findings],
+            "sensors": self.sensors,
+        }
+
+
+def _where(ch: int, sensors: list[tuple[int, int]]) -> str:
+    bank, analog_input = sensors[ch]
+    return place(ch, bank, analog_input).where()
+
+
+def _dropouts(x: np.ndarray) -> int:
+    """Falls to under DROP_SHARE of the level just before (the floor, or what a pair-mate in
+    parallel still gives) within one frame, and back within DROP_MAX_FRAMES."""
+    events, i, n = 0, 2, len(x)
+    while i < n:
+        ref = float(x[i - 2 : i].min())
+        low = max(DROP_FLOOR, DROP_SHARE * ref)
+        if ref < DROP_CONTEXT or x[i] > low:
+            i += 1
+            continue
+        j = i
+        while j < n and x[j] <= low:
+            j += 1
+        if j < n - 1 and j - i <= DROP_MAX_FRAMES and x[j : j + 2].min() >= (1 - DROP_SHARE) * ref:
+            events += 1
+        i = j + 1
+    return events
+
+
+def _robust_step(x: np.ndarray) -> float:
+    if len(x) < 4:
+        return 0.0
+    d = np.diff(x.astype(float))
+    return float(1.4826 * np.median(np.abs(d - np.median(d))) / np.sqrt(2))
+
+
+def judge(passive: Passive, guided: Guided | None, sensors: list[tuple[int, int]]) -> Report:
+    """sensors: (bank, analog input) per channel, from INFO."""
+    n = len(sensors)
+    rep = Report(pressed=guided is not None and any(s.kind == "press" for s in guided.steps))
+    per: dict[int, list[str]] = {c: [] for c in range(n)}
+
+    def add(kind: str, chans: list[int], evidence: str, bank: int | None = None, fails: bool = True) -> None:
+        where = "; ".join(_where(c, sensors) for c in chans) if chans else f"bank {bank} gate pin {BANK_GATE_PINS[bank or 0]}"
+        rep.findings.append(Finding(kind, chans, where, evidence, FIX[kind], bank, fails))
+        for c in chans:
+            per[c].append(kind)
+
+    # --- the ADC itself
+    if passive.rail < RAIL_MIN:
+        rep.findings.append(Finding("rail", [], "the Teensy's ADC", f"reference reads {passive.rail} of {ADC_MAX}", FIX["rail"]))
+    top = int(passive.hi.max()) if len(passive.hi) else 0
+    for bit in range(12):
+        b = 1 << bit
+        if (passive.bits_and & b) and int(passive.lo.min()) < b:
+            rep.findings.append(Finding("adc_bit", [], "the Teensy's ADC", f"bit {bit} is set in every sample", FIX["adc_bit"]))
+        elif not (passive.bits_or & b) and top >= 2 * b:
+            rep.findings.append(Finding("adc_bit", [], "the Teensy's ADC", f"bit {bit} is set in no sample", FIX["adc_bit"]))
+
+    # --- shorts, then a bank that stays on, then leaks
+    for c in range(n):
+        if passive.level[c] >= SHORT_COUNTS:
+            add("short", [c], f"reads {passive.level[c]} counts with its bank alone, hand relaxed")
+    pair = {(b, i): c for c, (b, i) in enumerate(sensors)}
+    explained: set[int] = set()
+    stuck: int | None = None
+    leaking = [i for i in range(len(passive.off)) if passive.off[i] >= OFF_LEAK_COUNTS]
+
+    def misfit(b: int, i: int) -> float:
+        level = float(passive.level[pair[(b, i)]]) if (b, i) in pair else 0.0
+        return abs(float(passive.off[i]) - level) / max(40.0, 0.15 * level)
+
+    fits = {b: [i for i in leaking if misfit(b, i) <= 1.0] for b in (0, 1)}
+    best = max((0, 1), key=lambda b: (len(fits[b]), -sum(misfit(b, i) for i in fits[b])))
+    if len(fits[best]) >= STUCK_MIN_INPUTS:  # the bank whose sensors alone read what the off inputs do
+        stuck = best
+        explained |= set(fits[best])
+        n_fit = len(fits[best])
+        add("stuck_bank", [], f"with every bank off {n_fit} inputs read what bank {best}'s sensors read alone", bank=best)
+    press = _press_matrix(guided) if guided is not None else None
+    if stuck is None and press is not None:
+        for b in (0, 1):
+            lit = [
+                k
+                for k in range(n)
+                if sensors[k][0] == b
+                and (1 - b, sensors[k][1]) in pair
+                and press[k, k] >= RESPONSE_COUNTS
+                and press[k, pair[(1 - b, sensors[k][1])]] >= 0.5 * press[k, k]
+            ]
+            if len(lit) >= STUCK_MIN_INPUTS:
+                stuck = b
+                add("stuck_bank", [], f"pressing {len(lit)} of bank {b}'s cells lights their pair on the other bank", bank=b)
+                break
+    if stuck is not None:
+        for c, (b, i) in enumerate(sensors):
+            if b == 1 - stuck:
+                per[c].append("stuck_pair")
+    for i in range(len(passive.off)):
+        if passive.off[i] >= OFF_LEAK_COUNTS and i not in explained:
+            chans = [c for c, (_, inp) in enumerate(sensors) if inp == i]
+            add("leak", chans, f"input reads {passive.off[i]} counts with every bank off (0 expected)", fails=True)
+
+    # --- noise
+    relax = guided.window(guided.steps[0]) if guided is not None else None
+    for c in range(n):
+        if "short" in per[c]:
+            continue
+        p2p = int(passive.hi[c] - passive.lo[c])
+        step = _robust_step(relax[:, c]) if relax is not None else 0.0
+        if p2p > NOISY_P2P_COUNTS or step > NOISY_STEP_COUNTS:
+            add("noisy", [c], f"{passive.reads} samples span {p2p} counts; relaxed frames step {step:.0f} counts (s.d.)")
+
+    if guided is None:
+        _sensor_rows(rep, per, n, sensors)
+        return rep
+    # --- drop-outs over the whole guided stream
+    for c in range(n):
+        if "short" in per[c]:
+            continue
+        drops = _dropouts(guided.raw[:, c])
+        if drops >= DROP_MIN_EVENTS:
+            add("intermittent", [c], f"{drops} drop-outs to the floor and back within 0.5 s")
+
+    # --- presses: swaps and dead cells; without them, quiet cells
+    if press is not None:
+        shows_at = {}
+        for k in range(n):
+            row = press[k].copy()
+            row[k] = -np.inf
+            best = int(np.argmax(row))
+            spread = float(np.median(np.abs(press[k][np.isfinite(row)])))
+            clear = max(SWAP_RATIO * max(press[k, k], 0.0), RESPONSE_COUNTS, 4 * spread)
+            if press[k, best] >= clear:
+                shows_at[k] = best
+        done: set[int] = set()
+        for a, b in shows_at.items():
+            if shows_at.get(b) == a and a not in done:
+                done |= {a, b}
+                add("swap", [a, b], f"pressing cell {a} shows at channel {b} and pressing {b} at {a}")
+        for k in range(n):
+            if k in done or per[k] and set(per[k]) & {"short", "intermittent"}:
+                continue
+            if press[k, k] < RESPONSE_COUNTS:  # the cells beside it share a press, never its whole
+                add("open", [k], f"its press raised it {press[k, k]:.0f} counts ({RESPONSE_COUNTS} expected at least)")
+    else:
+        moving = [s for s in guided.steps if s.kind in ("relax", "fist", "open")]
+        peak = np.max([guided.window(s).max(0) if len(guided.window(s)) else np.zeros(n) for s in moving], axis=0)
+        for c in range(n):
+            if not per[c] and peak[c] <= QUIET_COUNTS and passive.level[c] <= QUIET_COUNTS:
+                add("quiet", [c], f"at most {peak[c]:.0f} counts relaxed, closed and open", fails=False)
+    _sensor_rows(rep, per, n, sensors)
+    return rep
+
+
+def _press_matrix(guided: Guided) -> np.ndarray | None:
+    """(cell pressed, channel): how far each channel rose during each press over the relaxed level."""
+    presses = [s for s in guided.steps if s.kind == "press"]
+    if not presses:
+        return None
+    n = guided.raw.shape[1]
+    # each cell is pressed once: over all the presses a channel's median is its level unpressed (the
+    # band has crept and relaxed since the first seconds, by hundreds of counts)
+    during = (guided.t >= presses[0].start_s) & (guided.t < presses[-1].end_s)
+    rest = np.median(guided.raw[during], axis=0) if during.any() else np.zeros(n)
+    out = np.zeros((n, n))
+    for s in presses:
+        w = guided.window(s)
+        if len(w) and s.cell is not None:
+            out[s.cell] = np.percentile(w, 80, axis=0) - rest  # a drop-out in the window does not hide the press
+    return out
+
+
+def _sensor_rows(rep: Report, per: dict[int, list[str]], n: int, sensors: list[tuple[int, int]]) -> None:
+    for c in range(n):
+        bank, analog_input = sensors[c]
+        p = place(c, bank, analog_input)
+        kinds = per[c]
+        rep.sensors.append({"channel": c, "verdict": ", ".join(kinds) if kinds else "ok", **asdict(p)})
