@@ -49,3 +49,18 @@ def device_json(band: Device, baseline_t: float) -> dict:
         "baseline_valid": band.baseline.valid,
         "baseline_age_s": round(time.time() - baseline_t, 1),
     }
+
+
+def selftest_json(port: str) -> dict | None:
+    """The last `telefmg selftest` of this port: whether it passed and which cells to distrust."""
+    from telefmg.selftest.store import last_result
+
+    last = last_result(port)
+    if last is None:
+        return None
+    return {
+        "passed": bool(last.get("passed")),
+        "when": last.get("when"),
+        "distrusted": [int(c) for c in last.get("distrusted_cells", [])],
+        "findings": list(last.get("findings", []))[:8],
+    }

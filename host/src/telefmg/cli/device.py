@@ -82,8 +82,13 @@ def _open(port: str, **kw: Any) -> Device:
 
 
 def cmd_info(args: argparse.Namespace) -> int:
+    from telefmg.selftest.store import last_result
+
     with _open(args.port) as dev:
         d = dev.info.as_dict()
+    last = last_result(args.port)
+    if last is not None:  # what the last self-test of this port said: which cells to distrust
+        d["selftest"] = {k: last.get(k) for k in ("passed", "when", "distrusted_cells")}
     if args.json:
         print(json.dumps(d))
         return 0

@@ -45,6 +45,12 @@ def add_model_args(p: argparse.ArgumentParser) -> None:
     )
     p.add_argument("--duration", type=SECONDS, default=None, help="seconds (default: until Ctrl-C)")
     p.add_argument(
+        "--dead-cells",
+        default="",
+        help="channels the model treats as dead (they read their baseline), e.g. 3,17; 'selftest': the cells "
+        "the last `telefmg selftest` of this port distrusted",
+    )
+    p.add_argument(
         "--on-device",
         action="store_true",
         help="the band's own model (telefmg upload-model): ANGLES from the band, --model unused, no onnxruntime",
@@ -68,6 +74,7 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
 
 def band_for(args: argparse.Namespace) -> tuple[Device, Runner]:
     """(band, runner) for the options add_model_args gave (telefmg.inference.session.start_band)."""
+    from telefmg.inference.dead_cells import parse_dead_cells
     from telefmg.inference.session import start_band
 
     return start_band(
@@ -77,6 +84,7 @@ def band_for(args: argparse.Namespace) -> tuple[Device, Runner]:
         baseline_frames=args.baseline_frames,
         max_spread=args.max_spread,
         track_drift=getattr(args, "track_drift", False),
+        dead_cells=parse_dead_cells(args.dead_cells, args.port) if args.dead_cells else (),
     )
 
 
@@ -134,7 +142,9 @@ def cmd_infer(args: argparse.Namespace) -> int:
 
     from telefmg.inference.donning import DonningAdapter
 
-    adapter = runner if isinstance(runner, DonningAdapter) else None  # a model that adapts to each donning
+    from telefmg.inference.dead_cells import unwrapped
+
+    adapter = unwrapped(runner) if isinstance(unwrapped(runner), DonningAdapter) else None  # a model that adapts to each donning
     say_state = adaptation_reporter(runner)
 
     def show(part: Frames, i: int, angles: np.ndarray) -> None:

@@ -154,7 +154,9 @@ def _run_recording(
 
 def cmd_record(args: argparse.Namespace) -> int:
     from telefmg.progress import Progress
+    from telefmg.selftest.store import warn_if_failed
 
+    warn_if_failed(args.port)
     try:
         with Progress(args.duration, f"recording {args.out}") as bar:
             counts = _run_recording(args, args.duration, bar.update_to)

@@ -5,7 +5,7 @@ What `telefmg infer`, `teleop` and the view start from, with typed parameters.""
 from __future__ import annotations
 
 import sys
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from pathlib import Path
 
 from telefmg.driver import RELAXED_FRAMES, RELAXED_MAX_SPREAD, Device
@@ -32,11 +32,17 @@ def start_band(
     max_spread: int = RELAXED_MAX_SPREAD,
     track_drift: bool = False,
     say: Callable[[str], None] = say_on_stderr,
+    dead_cells: Sequence[int] = (),
 ) -> tuple[Device, Runner]:
     """(band, runner): the band on `port` streaming at `rate` (default: the model's), its baseline
     captured over baseline_frames (0: the band's stored one, which must exist), the model checked
     against it. The band is closed again if any step fails."""
-    runner = make_runner(model, rate, track_drift=track_drift)
+    runner: Runner = make_runner(model, rate, track_drift=track_drift)
+    if dead_cells:
+        from .dead_cells import DeadCells
+
+        runner = DeadCells(runner, dead_cells)
+        say(f"treating cells {sorted(set(dead_cells))} as dead")
     note = stale_calibration_note(runner.meta)
     if note:
         say(note)
@@ -59,6 +65,9 @@ def start_band(
 def adaptation_reporter(runner: Runner, say: Callable[[str], None] = say_on_stderr) -> Callable[..., None]:
     """A per-frame callback that says a donning-adapting model's state ("adapting: 42 s of 60") every
     10 s while it reads the first minute and once when it is done; a no-op for any other model."""
+    from .dead_cells import unwrapped
+
+    runner = unwrapped(runner)
     if not isinstance(runner, DonningAdapter):
         return lambda *_: None
     said = {"state": ""}

@@ -208,6 +208,9 @@ def cmd_calibrate(args) -> int:
     if args.recording:
         x, t_dev, rest_start = prompts_from_recording(args.recording, rate, cfg.grid_rows * cfg.grid_cols)
     else:
+        from telefmg.selftest.store import warn_if_failed
+
+        warn_if_failed(args.port)
         x, t_dev, rest_start = _prompts_from_band(args.port, source, cfg, rate, args.max_spread)
     grid = x.reshape(len(x), cfg.grid_rows, cfg.grid_cols)
     _check_band_on(x, t_dev - rest_start)

@@ -61,6 +61,12 @@ function drawHeatmap(s) {
     if (cell.textContent !== shown) cell.textContent = shown;
     if (cell.dataset.bg !== bg) { cell.dataset.bg = bg; cell.style.background = bg; }
     if (cell.classList.contains("saturated") !== s.frame.saturated[ch]) cell.classList.toggle("saturated");
+    // the last self-test's verdict: a cell it distrusted is crossed out, its findings in the tooltip
+    const distrusted = !!(s.selftest && s.selftest.distrusted.includes(ch));
+    if (cell.classList.contains("distrusted") !== distrusted) {
+      cell.classList.toggle("distrusted");
+      cell.title = distrusted ? `self-test ${s.selftest.when}: ${s.selftest.findings.join("; ")}` : "";
+    }
   }
 }
 
