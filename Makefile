@@ -120,8 +120,8 @@ firmware-check: $(BUILD)/arm/check.elf  ## cross-build core/ for the Teensy's Co
 	@echo "test image (core + null HAL, newlib-nano):"
 	@arm-none-eabi-size $(BUILD)/arm/check.elf
 	@text=$$(arm-none-eabi-size -t $(ARM_OBJ) | tail -1 | awk '{print $$1}'); \
-	  if [ $$text -ge 16384 ]; then echo "core text $$text B exceeds 16 KB"; exit 1; fi; \
-	  echo "core text: $$text B (limit 16384)"
+	  if [ $$text -ge 20480 ]; then echo "core text $$text B exceeds 20 KB"; exit 1; fi; \
+	  echo "core text: $$text B (limit 20480: it runs from the Teensy's ITCM, beside the model arena in RAM1)"
 
 NATIVE_LIB := hil_sim/src/hil_sim/_native/libtelefmg_sim.so
 NATIVE_SRC := $(wildcard firmware/ports/native/*.cpp)

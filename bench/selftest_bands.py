@@ -21,8 +21,12 @@ def _band(case: tuple[int, str, str, float]) -> dict:
     url = f"sim://?scenario=selftest&realtime=0&minutes=2&seed={seed}&user={user}&severity={severity:.3f}&hw={hw}"
     with telefmg.open(url) as band:
         r = run_selftest(band, press=True, show=lambda s: None)
-    return {"hw": hw, "passive_s": r.passive_s, "guided_s": r.guided_s,
-            "findings": [(f.kind, sorted(f.channels), f.bank) for f in r.findings if f.fails]}
+    return {
+        "hw": hw,
+        "passive_s": r.passive_s,
+        "guided_s": r.guided_s,
+        "findings": [(f.kind, sorted(f.channels), f.bank) for f in r.findings if f.fails],
+    }
 
 
 def _named(fault: str, findings: list) -> bool:

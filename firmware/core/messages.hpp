@@ -125,11 +125,11 @@ struct Angles {
 // DIAG: what the band's inputs read with no person involved (diag.hpp says how each is taken).
 struct Diag {
   uint8_t n_inputs = 0, n = 0, reads = 0;
-  uint16_t rail = 0;                     // the ADC reading its own reference (VREFSH): 4095 nominal
-  uint16_t bits_and = 0, bits_or = 0;    // over every sample: a stuck ADC bit is set in both or neither
+  uint16_t rail = 0;                   // the ADC reading its own reference (VREFSH): 4095 nominal
+  uint16_t bits_and = 0, bits_or = 0;  // over every sample: a stuck ADC bit is set in both or neither
   uint32_t elapsed_us = 0;
-  uint16_t off[kMaxChannels] = {};       // by analog input, every bank off
-  uint16_t level[kMaxChannels] = {};     // by channel, its bank alone, settled: mean of the samples
+  uint16_t off[kMaxChannels] = {};    // by analog input, every bank off
+  uint16_t level[kMaxChannels] = {};  // by channel, its bank alone, settled: mean of the samples
   uint16_t lo[kMaxChannels] = {}, hi[kMaxChannels] = {};
   uint16_t settle_us[kMaxChannels] = {};  // by analog input: the longest of its banks
 };

@@ -73,3 +73,17 @@ def test_virtual_forearm_through_the_sensor_feed():
     timeouts = max(int(re.findall(r"feed_timeouts=(\d+)", m)[0]) for m in band.logs if "feed_timeouts" in m)
     assert timeouts == 0  # every bank's feed answer came: all of it is live forearm data
     assert frames.raw.min() > 0 and frames.raw.max() < 4095 and len(np.unique(frames.raw[0])) > 20
+
+
+def test_diag_on_the_cortex_m7_reads_a_faulty_band_as_the_native_core_does():
+    from hil_sim.simulator import SimConfig
+
+    with QemuSimulator(SimConfig(scenario="relax", hw="short:12,stuck_bank:1")) as sim:
+        with telefmg.open(sim.port(), timeout=3.0) as band:
+            assert band.info.protocol_version == 3
+            d = band.diagnose()
+    assert d["n_inputs"] == 14 and d["n"] == 28 and d["rail"] == 4095
+    assert d["level"][12] >= 4090  # the shorted sensor reads the rail with its bank on
+    lower = d["level"][14:]  # bank 1 stuck on: with every bank off each input reads bank 1's sensor
+    assert all(abs(off - lv) <= max(40, 0.15 * lv) for off, lv in zip(d["off"], lower))
+    assert sum(off >= 40 for off in d["off"]) >= 10

@@ -13,7 +13,7 @@ double conductance(double volts) {
   const double v = volts < kVref - 1e-6 ? volts : kVref - 1e-6;
   return v > 0 ? v / (kPullDownOhm * (kVref - v)) : 0.0;
 }
-}
+}  // namespace
 
 NativeHal::NativeHal(const BoardConfig& board) : board_(board) {
   for (auto& d : node_driver_) d = -1;

@@ -78,7 +78,8 @@ void tf_sim_set_stuck_bank(void* h, int bank) {
 void tf_sim_set_read_noise(void* h, const double* volts_rms, size_t n, uint64_t seed) {
   auto& hal = static_cast<SimDevice*>(h)->hal;
   hal.seed_noise(seed);
-  for (size_t i = 0; i < n && i < tf::wire::kMaxChannels; ++i) hal.set_read_noise(static_cast<uint8_t>(i), volts_rms[i]);
+  for (size_t i = 0; i < n && i < tf::wire::kMaxChannels; ++i)
+    hal.set_read_noise(static_cast<uint8_t>(i), volts_rms[i]);
 }
 
 void tf_sim_rx(void* h, const uint8_t* data, size_t len) { static_cast<SimDevice*>(h)->dev.on_rx(data, len); }

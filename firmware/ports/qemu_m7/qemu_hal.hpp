@@ -29,7 +29,7 @@ class QemuHal final : public Hal {
   void set_oversampling(uint8_t) override {}
   uint16_t read_input(uint8_t input) override;
   uint16_t read_rail() override { return wire::kAdcMax; }  // the feed models the inputs, not the ADC
-  size_t link_space() override { return 1024; }  // writes wait for the one-byte TX register
+  size_t link_space() override { return 1024; }            // writes wait for the one-byte TX register
   void link_write(const uint8_t* data, size_t len) override { host_.write(data, len); }
   LinkInfo link_info() override { return {wire::LinkKind::kUart, kUartBytesPerS}; }
   void set_scan_period_us(uint32_t period_us) override;

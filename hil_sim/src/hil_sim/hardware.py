@@ -20,6 +20,7 @@ circuit, so the native core's HAL and the QEMU feed model them (native_hal.cpp, 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -65,7 +66,7 @@ class HardwareFaults:
 
     @classmethod
     def parse(cls, spec: str) -> HardwareFaults:
-        kinds: dict[str, list] = {k: [] for k in KINDS}
+        kinds: dict[str, list[Any]] = {k: [] for k in KINDS}
         for item in (s.strip() for s in spec.split(",")):
             if not item:
                 continue
@@ -157,7 +158,7 @@ class HardwareState:
         return v, tau
 
 
-def bank_volts(volts: np.ndarray, bank: int, stuck_bank: int | None) -> np.ndarray:
+def bank_volts(volts: np.ndarray, bank: int | None, stuck_bank: int | None) -> np.ndarray:
     """(28,) divider volts -> (14,) what each analog input sees with `bank` powered (None: every bank
     off), a stuck bank's sensors in parallel: the conductances add on the one pull-down."""
     rows = np.arange(N_INPUTS) // 7

@@ -8,11 +8,13 @@ strap, 40 ms of jitter in when each press lands), then relaxed to the end.
 
 from __future__ import annotations
 
+from functools import partial
+
 import numpy as np
 from numpy.typing import ArrayLike
 
 from telefmg.hand.poses import FIST, REST_POSE
-from telefmg.selftest.timeline import PRESS_WINDOW, guided_steps
+from telefmg.selftest.timeline import POSE_HOLD_S, POSE_MOVE_S, PRESS_WINDOW, guided_steps
 
 from .hand_state import HandState
 from .scenarios import Scenario, _Builder
@@ -33,15 +35,18 @@ class SelftestPerson:
         b = _Builder(rng, arm_motion=False)
         steps = guided_steps(press=True)
         for s in steps:
+            d = s.end_s - s.start_s
             if s.kind == "fist":
-                b.segment("fist", lambda: b.hold(FIST, 0.5, 0.6, 1.4, calm=True))
+                b.segment("fist", partial(b.hold, FIST, 0.5, POSE_MOVE_S, POSE_HOLD_S, calm=True))
             elif s.kind == "open":
-                b.segment("open", lambda: b.hold(np.zeros(10), 0.0, 0.6, 1.4, calm=True))
-            elif s.kind == "relax" and s.start_s > 0:
-                b.segment("relax", lambda d=s.end_s - s.start_s: b.hold(REST_POSE, 0.0, d * 0.6, d * 0.4, calm=True))
+                b.segment("open", partial(b.hold, np.zeros(10), 0.0, POSE_MOVE_S, POSE_HOLD_S, calm=True))
+            elif s.kind == "relax" and s.start_s > 0:  # back from the open hand
+                b.segment("relax", partial(b.hold, REST_POSE, 0.0, d * 0.6, d * 0.4, calm=True))
             elif s.kind == "relax":
-                b.segment("relax", lambda d=s.end_s: b.hold(REST_POSE, 0.0, 0.1, d - 0.1, calm=True))
-        b.segment("presses", lambda: b.hold(REST_POSE, 0.0, 0.1, max(steps[-1].end_s - b.times[-1] - 0.1, 0.1), calm=True))
+                b.segment("relax", partial(b.hold, REST_POSE, 0.0, 0.1, d - 0.1, calm=True))
+        b.segment(
+            "presses", lambda: b.hold(REST_POSE, 0.0, 0.1, max(steps[-1].end_s - b.times[-1] - 0.1, 0.1), calm=True)
+        )
         self._poses: Scenario = b.build()
         presses = [s for s in steps if s.kind == "press"]
         self._press_cell = np.array([s.cell for s in presses], int)
@@ -75,7 +80,9 @@ class SelftestPerson:
             on = (dt >= 0) & (dt < self._press_len + PRESS_RAMP_S)
             if not on.any():
                 continue
-            ramp = np.clip(dt / PRESS_RAMP_S, 0, 1) * np.clip((self._press_len + PRESS_RAMP_S - dt) / PRESS_RAMP_S, 0, 1)
+            ramp = np.clip(dt / PRESS_RAMP_S, 0, 1) * np.clip(
+                (self._press_len + PRESS_RAMP_S - dt) / PRESS_RAMP_S, 0, 1
+            )
             f = force * ramp * on
             row, col = divmod(int(cell), COLS)
             press[:, cell] += f

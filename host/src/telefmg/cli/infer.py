@@ -140,11 +140,11 @@ def cmd_infer(args: argparse.Namespace) -> int:
     # joint names in full (thumb_mcp, thumb_pip, ...) so MCP and PIP columns read apart
     width = max(len(n) for n in JOINT_NAMES)
 
+    from telefmg.inference.dead_cells import unwrapped
     from telefmg.inference.donning import DonningAdapter
 
-    from telefmg.inference.dead_cells import unwrapped
-
-    adapter = unwrapped(runner) if isinstance(unwrapped(runner), DonningAdapter) else None  # a model that adapts to each donning
+    inner = unwrapped(runner)
+    adapter = inner if isinstance(inner, DonningAdapter) else None  # a model that adapts to each donning
     say_state = adaptation_reporter(runner)
 
     def show(part: Frames, i: int, angles: np.ndarray) -> None:

@@ -14,7 +14,13 @@ from .args import Parser
 
 __all__ = ["main", "build_parser"]
 
-DRIVER_COMMANDS = ("telefmg.cli.device", "telefmg.cli.record", "telefmg.cli.infer", "telefmg.cli.on_device", "telefmg.cli.selftest")
+DRIVER_COMMANDS = (
+    "telefmg.cli.device",
+    "telefmg.cli.record",
+    "telefmg.cli.infer",
+    "telefmg.cli.on_device",
+    "telefmg.cli.selftest",
+)
 PLUGIN_GROUP = "telefmg.cli"  # other packages add subcommands through this entry point group
 OPTIONAL = {
     "telefmg-sim": "sim, sim-dataset, sim-plot (the emulator)",

@@ -22,8 +22,14 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
         "(docs/HARDWARE.md). Exits 1 when the band fails. The emulator's faulty bands: "
         "sim://?scenario=selftest&hw=open:5,swap:3-17 (hil_sim/README.md).",
     )
-    p.add_argument("--port", required=True, help="the band: a device path, any pyserial URL, or sim:// for the emulator")
-    p.add_argument("--press", action="store_true", help="also press each cell as it is named (finds swaps and dead cells; 19 s in all)")
+    p.add_argument(
+        "--port", required=True, help="the band: a device path, any pyserial URL, or sim:// for the emulator"
+    )
+    p.add_argument(
+        "--press",
+        action="store_true",
+        help="also press each cell as it is named (finds swaps and dead cells; 19 s in all)",
+    )
     p.add_argument("--passive", action="store_true", help="only the part that needs no person (under a second)")
     p.add_argument("--json", action="store_true", help="the whole report as one JSON object (for a hardware lab's CI)")
     p.set_defaults(func=cmd_selftest)
@@ -46,6 +52,9 @@ def cmd_selftest(args: argparse.Namespace) -> int:
         mark = "FAIL" if f.fails else "note"
         print(f"{mark} {f.kind}: {f.where}\n     {f.evidence}\n     try: {f.fix}")
     bad = [s for s in report.sensors if s["verdict"] != "ok"]
-    print(f"{28 - len(bad)} of 28 sensors ok" + (f"; distrust cells {report.distrusted()}" if report.distrusted() else ""))
-    print(f"self-test {'passed' if report.passed else 'FAILED'} (passive {report.passive_s:.2f} s, guided {report.guided_s:.1f} s)")
+    print(
+        f"{28 - len(bad)} of 28 sensors ok" + (f"; distrust cells {report.distrusted()}" if report.distrusted() else "")
+    )
+    verdict = "passed" if report.passed else "FAILED"
+    print(f"self-test {verdict} (passive {report.passive_s:.2f} s, guided {report.guided_s:.1f} s)")
     return 0 if report.passed else 1

@@ -56,7 +56,8 @@ class Band(Device):
             )
         if self.rate_hz:
             self.stop()
-        return dict(self.channel.request(MsgType.RUN_DIAG, {"reads": reads}, reply=MsgType.DIAG, timeout=timeout).fields)
+        reply = self.channel.request(MsgType.RUN_DIAG, {"reads": reads}, reply=MsgType.DIAG, timeout=timeout)
+        return dict(reply.fields)
 
     def set_output(self, *, data: bool = True, angles: bool = False) -> None:
         """What a stream carries from the next START: DATA frames, the band's ANGLES, or both."""

@@ -46,7 +46,8 @@ def parse_dead_cells(text: str, port: str, n: int = 28) -> list[int]:
         last = last_result(port)
         if last is None:
             raise TeleFMGError(
-                ErrorCode.BAD_ARGUMENT, f"--dead-cells selftest: no self-test of {port} yet; run telefmg selftest --port {port}"
+                ErrorCode.BAD_ARGUMENT,
+                f"--dead-cells selftest: no self-test of {port} yet; run telefmg selftest --port {port}",
             )
         return [int(c) for c in last.get("distrusted_cells", [])]
     try:
@@ -55,6 +56,7 @@ def parse_dead_cells(text: str, port: str, n: int = 28) -> list[int]:
         cells = [-1]
     if any(not 0 <= c < n for c in cells):
         raise TeleFMGError(
-            ErrorCode.BAD_ARGUMENT, f"--dead-cells {text!r}: give channels 0..{n - 1} separated by commas, or 'selftest'"
+            ErrorCode.BAD_ARGUMENT,
+            f"--dead-cells {text!r}: give channels 0..{n - 1} separated by commas, or 'selftest'",
         )
     return cells

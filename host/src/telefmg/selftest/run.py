@@ -9,7 +9,7 @@ import numpy as np
 
 from telefmg.driver import Band, Frames
 
-from .timeline import guided_seconds, guided_steps
+from .timeline import Step, guided_seconds, guided_steps
 from .verdicts import Guided, Passive, Report, judge
 
 __all__ = ["run_selftest", "SELFTEST_RATE_HZ"]
@@ -35,7 +35,7 @@ def run_selftest(
     return report
 
 
-def _stream(band: Band, steps: list, show: Callable[[str], None]) -> tuple[np.ndarray, np.ndarray]:
+def _stream(band: Band, steps: list[Step], show: Callable[[str], None]) -> tuple[np.ndarray, np.ndarray]:
     """Streams for the guided steps, showing each prompt as the band's time reaches it; (t, raw)."""
     rate = band.start(SELFTEST_RATE_HZ)
     parts: list[Frames] = []

@@ -38,7 +38,13 @@ def guided_steps(press: bool) -> list[Step]:
     pose_end = RELAX_S + POSE_MOVE_S + POSE_HOLD_S
     steps = [
         Step("relax", "RELAX: forearm still on your lap, hand loose", 0.0, RELAX_S, BASELINE_WINDOW),
-        Step("fist", "FIST: close your hand firmly and hold", RELAX_S, pose_end, (RELAX_S + POSE_WINDOW[0], RELAX_S + POSE_WINDOW[1])),
+        Step(
+            "fist",
+            "FIST: close your hand firmly and hold",
+            RELAX_S,
+            pose_end,
+            (RELAX_S + POSE_WINDOW[0], RELAX_S + POSE_WINDOW[1]),
+        ),
         Step(
             "open",
             "OPEN WIDE: stretch the fingers apart and hold",
@@ -46,7 +52,9 @@ def guided_steps(press: bool) -> list[Step]:
             pose_end + POSE_MOVE_S + POSE_HOLD_S,
             (pose_end + POSE_WINDOW[0], pose_end + POSE_WINDOW[1]),
         ),
-        Step("relax", "RELAX", pose_end + POSE_MOVE_S + POSE_HOLD_S, PRESSES_START_S, (PRESSES_START_S, PRESSES_START_S)),
+        Step(
+            "relax", "RELAX", pose_end + POSE_MOVE_S + POSE_HOLD_S, PRESSES_START_S, (PRESSES_START_S, PRESSES_START_S)
+        ),
     ]
     if press:
         for ch in range(BAND_CHANNELS):

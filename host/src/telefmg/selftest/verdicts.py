@@ -49,11 +49,14 @@ FIX = {
     "noisy": "a loose crimp or a broken shield: re-crimp, keep the lead away from the USB and Bluetooth wires",
     "intermittent": "a crimp that works only when pressed: wiggle the lead while watching `telefmg view`, re-crimp",
     "stuck_pair": "reads its pair too: the other bank's MOSFET stays on (see the bank finding)",
-    "stuck_bank": f"the MOSFET conducts with its gate off: check its gate resistor and pull-down ({HARDWARE_DOC} check 6), then the MOSFET",
-    "leak": f"the input floats or leaks to the supply: the 4.7 kOhm pull-down is missing or cold ({HARDWARE_DOC} check 2)",
+    "stuck_bank": "the MOSFET conducts with its gate off: check its gate resistor and pull-down "
+    f"({HARDWARE_DOC} check 6), then the MOSFET",
+    "leak": "the input floats or leaks to the supply: the 4.7 kOhm pull-down is missing or cold "
+    f"({HARDWARE_DOC} check 2)",
     "rail": "the ADC reads its own reference low: the Teensy's 3.3 V is loaded down (check 1) or the board is damaged",
     "adc_bit": "an ADC bit never changes: a damaged Teensy, or an input pin shorted to a neighbour",
-    "quiet": "no reading relaxed, closed or open: press it (telefmg selftest --press) to tell a dead sensor from one that does not touch the skin",
+    "quiet": "no reading relaxed, closed or open: press it (telefmg selftest --press) to tell a dead sensor "
+    "from one that does not touch the skin",
 }
 
 
@@ -74,8 +77,21 @@ class Passive:
 
     @classmethod
     def of(cls, fields: dict[str, Any]) -> Passive:
-        a = {k: np.asarray(fields[k], np.int64) for k in ("off", "level", "lo", "hi", "settle_us")}
-        return cls(**a, **{k: int(fields[k]) for k in ("rail", "bits_and", "bits_or", "elapsed_us", "reads")})
+        def arr(k: str) -> np.ndarray:
+            return np.asarray(fields[k], np.int64)
+
+        return cls(
+            off=arr("off"),
+            level=arr("level"),
+            lo=arr("lo"),
+            hi=arr("hi"),
+            settle_us=arr("settle_us"),
+            rail=int(fields["rail"]),
+            bits_and=int(fields["bits_and"]),
+            bits_or=int(fields["bits_or"]),
+            elapsed_us=int(fields["elapsed_us"]),
+            reads=int(fields["reads"]),
+        )
 
 
 @dataclass(frozen=True)
@@ -171,21 +187,31 @@ def judge(passive: Passive, guided: Guided | None, sensors: list[tuple[int, int]
     per: dict[int, list[str]] = {c: [] for c in range(n)}
 
     def add(kind: str, chans: list[int], evidence: str, bank: int | None = None, fails: bool = True) -> None:
-        where = "; ".join(_where(c, sensors) for c in chans) if chans else f"bank {bank} gate pin {BANK_GATE_PINS[bank or 0]}"
+        where = (
+            "; ".join(_where(c, sensors) for c in chans)
+            if chans
+            else f"bank {bank} gate pin {BANK_GATE_PINS[bank or 0]}"
+        )
         rep.findings.append(Finding(kind, chans, where, evidence, FIX[kind], bank, fails))
         for c in chans:
             per[c].append(kind)
 
     # --- the ADC itself
     if passive.rail < RAIL_MIN:
-        rep.findings.append(Finding("rail", [], "the Teensy's ADC", f"reference reads {passive.rail} of {ADC_MAX}", FIX["rail"]))
+        rep.findings.append(
+            Finding("rail", [], "the Teensy's ADC", f"reference reads {passive.rail} of {ADC_MAX}", FIX["rail"])
+        )
     top = int(passive.hi.max()) if len(passive.hi) else 0
     for bit in range(12):
         b = 1 << bit
         if (passive.bits_and & b) and int(passive.lo.min()) < b:
-            rep.findings.append(Finding("adc_bit", [], "the Teensy's ADC", f"bit {bit} is set in every sample", FIX["adc_bit"]))
+            rep.findings.append(
+                Finding("adc_bit", [], "the Teensy's ADC", f"bit {bit} is set in every sample", FIX["adc_bit"])
+            )
         elif not (passive.bits_or & b) and top >= 2 * b:
-            rep.findings.append(Finding("adc_bit", [], "the Teensy's ADC", f"bit {bit} is set in no sample", FIX["adc_bit"]))
+            rep.findings.append(
+                Finding("adc_bit", [], "the Teensy's ADC", f"bit {bit} is set in no sample", FIX["adc_bit"])
+            )
 
     # --- shorts, then a bank that stays on, then leaks
     for c in range(n):
@@ -206,7 +232,12 @@ def judge(passive: Passive, guided: Guided | None, sensors: list[tuple[int, int]
         stuck = best
         explained |= set(fits[best])
         n_fit = len(fits[best])
-        add("stuck_bank", [], f"with every bank off {n_fit} inputs read what bank {best}'s sensors read alone", bank=best)
+        add(
+            "stuck_bank",
+            [],
+            f"with every bank off {n_fit} inputs read what bank {best}'s sensors read alone",
+            bank=best,
+        )
     press = _press_matrix(guided) if guided is not None else None
     if stuck is None and press is not None:
         for b in (0, 1):
@@ -220,10 +251,15 @@ def judge(passive: Passive, guided: Guided | None, sensors: list[tuple[int, int]
             ]
             if len(lit) >= STUCK_MIN_INPUTS:
                 stuck = b
-                add("stuck_bank", [], f"pressing {len(lit)} of bank {b}'s cells lights their pair on the other bank", bank=b)
+                add(
+                    "stuck_bank",
+                    [],
+                    f"pressing {len(lit)} of bank {b}'s cells lights their pair on the other bank",
+                    bank=b,
+                )
                 break
     if stuck is not None:
-        for c, (b, i) in enumerate(sensors):
+        for c, (b, _) in enumerate(sensors):
             if b == 1 - stuck:
                 per[c].append("stuck_pair")
     for i in range(len(passive.off)):
@@ -239,7 +275,9 @@ def judge(passive: Passive, guided: Guided | None, sensors: list[tuple[int, int]
         p2p = int(passive.hi[c] - passive.lo[c])
         step = _robust_step(relax[:, c]) if relax is not None else 0.0
         if p2p > NOISY_P2P_COUNTS or step > NOISY_STEP_COUNTS:
-            add("noisy", [c], f"{passive.reads} samples span {p2p} counts; relaxed frames step {step:.0f} counts (s.d.)")
+            add(
+                "noisy", [c], f"{passive.reads} samples span {p2p} counts; relaxed frames step {step:.0f} counts (s.d.)"
+            )
 
     if guided is None:
         _sensor_rows(rep, per, n, sensors)
