@@ -587,6 +587,15 @@ def bench_ros() -> None:
         report(f"{kind}_publish_p99_ms", worst, "ms (the worse of 40 and 200 Hz)")
 
 
+def bench_selftest() -> None:
+    """`telefmg selftest --press` on 200 emulated bands with 1-3 random faults and 100 healthy ones."""
+    from bench.selftest_bands import measure
+
+    units = {"selftest_false_alarms": "bands", "selftest_wrong_findings": "findings"}
+    for name, value in measure(200, 100).items():
+        report(name, value, "s" if "seconds" in name else units.get(name, "%"))
+
+
 def main() -> int:
     only = set(sys.argv[1:])
     benches = [
@@ -604,6 +613,7 @@ def main() -> int:
         bench_pose_lag,
         bench_latency,
         bench_ros,
+        bench_selftest,
     ]
     for b in benches:
         if only and b.__name__.replace("bench_", "") not in only:

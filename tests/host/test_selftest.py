@@ -10,8 +10,9 @@ import numpy as np
 import pytest
 
 import telefmg
+from telefmg.cli.infer import parse_dead_cells
 from telefmg.errors import TeleFMGError
-from telefmg.inference.dead_cells import DeadCells, parse_dead_cells
+from telefmg.inference.dead_cells import DeadCells
 from telefmg.selftest import guided_seconds, run_selftest
 from telefmg.selftest.wiring import BAND_ANALOG_PINS, BANK_GATE_PINS
 

@@ -193,7 +193,8 @@ ROOMS = {
     "recording": {"base", "protocol", "driver", "hand", "recording"},
     "inference": {"base", "protocol", "driver", "hand", "inference"},
     "facade": {"base", "protocol", "driver"},  # telefmg itself: telefmg.open, Band, Frames ...
-    "cli": {"base", "protocol", "driver", "hand", "recording", "inference", "facade", "cli"},
+    "selftest": {"base", "protocol", "driver", "selftest"},
+    "cli": {"base", "protocol", "driver", "hand", "recording", "inference", "selftest", "facade", "cli"},
 }
 
 

@@ -287,9 +287,8 @@ class Forearm:
         p = self._tissue(p, dts)
         sweat = np.exp(self.r.sweat_drift_sd * self._sweat.run(dts) - self.r.sweat_drift_sd**2 / 2)
         self._prev_t = float(h.t[-1])
-        f = self.fit
-        skin = f.tension * f.contact[None, :] * sweat * (F0_N + KP_N * p)
-        outside = 0.0 if h.press_n is None else h.press_n
+        skin = self.fit.tension * self.fit.contact[None, :] * sweat * (F0_N + KP_N * p)
+        outside = 0.0 if h.press_n is None else h.press_n  # the other hand pressing a cell
         return cast(np.ndarray, np.maximum(skin + self.band_load(h, phi_s) + outside, 0.0))
 
     def sensor_volts(self, h: HandState) -> tuple[np.ndarray, np.ndarray]:

@@ -19,7 +19,7 @@ from .band_model import BandModel
 from .guided import GuidedCalibration
 from .history import LinkHistory, strip_picks, strip_tracking
 from .recorder import Recording
-from .snapshot import device_json, frame_json, link_json, selftest_json
+from .snapshot import SelftestWatch, device_json, frame_json, link_json
 from .startup import StartupBaseline
 
 __all__ = ["Monitor"]
@@ -30,7 +30,6 @@ def _rounded(angles: list[float] | None) -> list[float] | None:
 
 
 STRIP_S = 10.0  # seconds of the strip chart
-SELFTEST_REREAD_S = 3.0
 STRIP_HZ = 50.0  # its resolution: one point per 20 ms, whatever the stream rate
 
 
@@ -44,7 +43,7 @@ class Monitor:
         max_recording_bytes: int = 1 << 30,
         on_device: bool = False,
     ) -> None:
-        self.band, self.runner, self.glove = band, runner, glove
+        self.band, self.runner, self.glove, self.selftest = band, runner, glove, SelftestWatch(band.port_url)
         self.band_model = BandModel(band) if on_device and isinstance(band, Band) else None
         self.max_recording_bytes = max_recording_bytes
         self.lock = threading.Lock()
@@ -65,7 +64,6 @@ class Monitor:
         self._tracking: tuple[float, dict] = (0.0, {"mae": None, "lag_ms": None})
         self.baseline_t = time.time()
         self.last_error = ""
-        self._selftest_at: tuple[float, dict | None] = (-1e9, None)
         self._cal = nominal_calibration()
         self.guided = GuidedCalibration(self, model_path)  # always from the model given at start: no compounding
         self.startup = StartupBaseline(self)
@@ -174,14 +172,8 @@ class Monitor:
             "recording": None if rec is None else {"path": rec.path, "frames": rec.frames, "note": rec.stopped_why},
             "error": self.last_error,
             "calibration": self.guided.state(),
-            "selftest": self._selftest(),
+            "selftest": self.selftest.get(),
         }
-
-    def _selftest(self) -> dict | None:
-        now = time.monotonic()
-        if now - self._selftest_at[0] > SELFTEST_REREAD_S:  # a self-test run beside the view shows within seconds
-            self._selftest_at = (now, selftest_json(self.band.port_url))
-        return self._selftest_at[1]
 
     # ---- commands from the page (a worker thread runs them; they wait for the device) ----
     def command(self, cmd: dict) -> dict:

@@ -64,3 +64,20 @@ def selftest_json(port: str) -> dict | None:
         "distrusted": [int(c) for c in last.get("distrusted_cells", [])],
         "findings": list(last.get("findings", []))[:8],
     }
+
+
+class SelftestWatch:
+    """selftest_json of a port, read again at most every REREAD_S: a self-test run beside the view
+    shows within seconds, and a page's 30 updates a second do not each read the file."""
+
+    REREAD_S = 3.0
+
+    def __init__(self, port: str) -> None:
+        self.port, self._at = port, -1e9
+        self._last: dict | None = None
+
+    def get(self) -> dict | None:
+        now = time.monotonic()
+        if now - self._at > self.REREAD_S:
+            self._at, self._last = now, selftest_json(self.port)
+        return self._last

@@ -14,10 +14,12 @@ import json
 import sys
 
 from telefmg.driver.info import RELAXED_FRAMES, RELAXED_MAX_SPREAD
+from telefmg.errors import ErrorCode, TeleFMGError
+from telefmg.selftest.store import last_result
 
 from .args import BASELINE_FRAMES, COUNT, RATE_HZ, SECONDS, SPREAD
 
-__all__ = ["register", "add_model_args", "band_for"]
+__all__ = ["register", "add_model_args", "band_for", "parse_dead_cells"]
 
 
 def add_model_args(p: argparse.ArgumentParser) -> None:
@@ -74,7 +76,6 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
 
 def band_for(args: argparse.Namespace) -> tuple[Device, Runner]:
     """(band, runner) for the options add_model_args gave (telefmg.inference.session.start_band)."""
-    from telefmg.inference.dead_cells import parse_dead_cells
     from telefmg.inference.session import start_band
 
     return start_band(
@@ -174,3 +175,25 @@ def cmd_infer(args: argparse.Namespace) -> int:
     if log is not None:
         print(json.dumps({"latency": log.latency_stats()}), file=sys.stderr)
     return 0
+
+
+def parse_dead_cells(text: str, port: str, n: int = 28) -> list[int]:
+    """'3,17' -> [3, 17]; 'selftest' -> the cells the last self-test of `port` distrusted."""
+    if text.strip() == "selftest":
+        last = last_result(port)
+        if last is None:
+            raise TeleFMGError(
+                ErrorCode.BAD_ARGUMENT,
+                f"--dead-cells selftest: no self-test of {port} yet; run telefmg selftest --port {port}",
+            )
+        return [int(c) for c in last.get("distrusted_cells", [])]
+    try:
+        cells = [int(c) for c in text.split(",") if c.strip()]
+    except ValueError:
+        cells = [-1]
+    if any(not 0 <= c < n for c in cells):
+        raise TeleFMGError(
+            ErrorCode.BAD_ARGUMENT,
+            f"--dead-cells {text!r}: give channels 0..{n - 1} separated by commas, or 'selftest'",
+        )
+    return cells

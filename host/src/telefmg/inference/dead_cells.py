@@ -8,11 +8,9 @@ from typing import Any
 
 import numpy as np
 
-from telefmg.errors import ErrorCode, TeleFMGError
-
 from .runner_api import Runner
 
-__all__ = ["DeadCells", "parse_dead_cells", "unwrapped"]
+__all__ = ["DeadCells", "unwrapped"]
 
 
 class DeadCells:
@@ -36,27 +34,3 @@ class DeadCells:
 def unwrapped(runner: Runner) -> Runner:
     """The model runner inside a DeadCells (a donning adapter says its state through it)."""
     return runner.inner if isinstance(runner, DeadCells) else runner
-
-
-def parse_dead_cells(text: str, port: str, n: int = 28) -> list[int]:
-    """'3,17' -> [3, 17]; 'selftest' -> the cells the last self-test of `port` distrusted."""
-    if text.strip() == "selftest":
-        from telefmg.selftest.store import last_result
-
-        last = last_result(port)
-        if last is None:
-            raise TeleFMGError(
-                ErrorCode.BAD_ARGUMENT,
-                f"--dead-cells selftest: no self-test of {port} yet; run telefmg selftest --port {port}",
-            )
-        return [int(c) for c in last.get("distrusted_cells", [])]
-    try:
-        cells = [int(c) for c in text.split(",") if c.strip()]
-    except ValueError:
-        cells = [-1]
-    if any(not 0 <= c < n for c in cells):
-        raise TeleFMGError(
-            ErrorCode.BAD_ARGUMENT,
-            f"--dead-cells {text!r}: give channels 0..{n - 1} separated by commas, or 'selftest'",
-        )
-    return cells

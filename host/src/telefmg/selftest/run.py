@@ -9,8 +9,9 @@ import numpy as np
 
 from telefmg.driver import Band, Frames
 
+from .findings import Guided, Passive, Report
 from .timeline import Step, guided_seconds, guided_steps
-from .verdicts import Guided, Passive, Report, judge
+from .verdicts import judge
 
 __all__ = ["run_selftest", "SELFTEST_RATE_HZ"]
 

@@ -10,7 +10,7 @@ import time
 from pathlib import Path
 from typing import Any, TextIO
 
-from .verdicts import Report
+from .findings import Report
 
 __all__ = ["remember", "last_result", "warn_if_failed", "store_path"]
 
