@@ -46,8 +46,17 @@ ONE_WORKER = {
 }
 
 
+SLOW = {
+    line.strip()
+    for line in (REPO / "tests" / "slow.txt").read_text().splitlines()
+    if line.strip() and not line.startswith("#")
+}
+
+
 def pytest_collection_modifyitems(config, items):
     for item in items:
+        if item.nodeid in SLOW:  # measured over 8 s: make test-slow's tier (tests/slow.txt)
+            item.add_marker(pytest.mark.slow)
         rel = Path(str(item.fspath)).relative_to(REPO / "tests").as_posix()
         if rel in REALTIME:
             item.add_marker(pytest.mark.xdist_group("realtime"))

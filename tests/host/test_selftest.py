@@ -45,7 +45,7 @@ def test_every_kind_of_fault_is_named_at_its_sensor_and_pin():
     stuck = next(f for f in r.findings if f.kind == "stuck_bank")
     assert "gate pin 3" in stuck.where
     verdicts = {s["channel"]: s["verdict"] for s in r.sensors}
-    assert verdicts[20] == "noisy" and verdicts[12] == "short, stuck_pair"  # bank 0 reads its pair too
+    assert verdicts[20] == "noisy" and verdicts[12] == "stuck_pair, short"  # bank 0 reads its pair too
     assert verdicts[0] == "stuck_pair" and verdicts[14] == "ok"
 
 

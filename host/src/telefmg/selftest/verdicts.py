@@ -3,7 +3,8 @@ stream, so the emulator's benchmark and a hardware lab's CI read the same rules.
 
 The rules and why their numbers hold (12-bit counts, 3.3 V, 4.7 kOhm pull-downs):
 - shorted: its bank alone reads >= 4070 with the hand relaxed. A sound FSR-400 stays above 250 Ohm
-  (data sheet, 10 kg), at most 3,900 counts; a bridged one reads the rail.
+  (data sheet, 10 kg), at most 3,900 counts; a bridged one reads the rail. With a bank stuck on, the
+  other bank's channel reads its pair in parallel: a short or a drop-out there is the pair's.
 - stuck bank: with every bank off an input reads its pull-down, 0 V; a bank whose MOSFET stays on
   makes >= 3 inputs read what that bank's sensor reads alone (or pressing its cells lights their pair).
 - noisy: 32 single samples of a settled input span <= 8 counts on a sound Teensy 4.1 ADC; > 24, or a
@@ -114,10 +115,7 @@ def judge(passive: Passive, guided: Guided | None, sensors: list[tuple[int, int]
                 Finding("adc_bit", [], "the Teensy's ADC", f"bit {bit} is set in no sample", FIX["adc_bit"])
             )
 
-    # --- shorts, then a bank that stays on, then leaks
-    for c in range(n):
-        if passive.level[c] >= SHORT_COUNTS:
-            add("short", [c], f"reads {passive.level[c]} counts with its bank alone, hand relaxed")
+    # --- a bank that stays on, then shorts and leaks
     pair = {(b, i): c for c, (b, i) in enumerate(sensors)}
     explained: set[int] = set()
     stuck: int | None = None
@@ -163,6 +161,16 @@ def judge(passive: Passive, guided: Guided | None, sensors: list[tuple[int, int]
         for c, (b, _) in enumerate(sensors):
             if b == 1 - stuck:
                 per[c].append("stuck_pair")
+
+    def echo(c: int) -> int | None:
+        """With a bank stuck on, the other bank's channel also reads its pair: the pair's channel."""
+        b, i = sensors[c]
+        return pair.get((stuck, i)) if stuck is not None and b == 1 - stuck else None
+
+    for c in range(n):
+        e = echo(c)
+        if passive.level[c] >= SHORT_COUNTS and not (e is not None and passive.level[e] >= SHORT_COUNTS):
+            add("short", [c], f"reads {passive.level[c]} counts with its bank alone, hand relaxed")
     for i in range(len(passive.off)):
         if passive.off[i] >= OFF_LEAK_COUNTS and i not in explained:
             chans = [c for c, (_, inp) in enumerate(sensors) if inp == i]
@@ -171,7 +179,8 @@ def judge(passive: Passive, guided: Guided | None, sensors: list[tuple[int, int]
     # --- noise
     relax = guided.window(guided.steps[0]) if guided is not None else None
     for c in range(n):
-        if "short" in per[c]:
+        e = echo(c)
+        if "short" in per[c] or (e is not None and "short" in per[e]):
             continue
         p2p = int(passive.hi[c] - passive.lo[c])
         step = _robust_step(relax[:, c]) if relax is not None else 0.0
@@ -183,9 +192,10 @@ def judge(passive: Passive, guided: Guided | None, sensors: list[tuple[int, int]
     if guided is None:
         _sensor_rows(rep, per, n, sensors)
         return rep
-    # --- drop-outs over the whole guided stream
-    for c in range(n):
-        if "short" in per[c]:
+    # --- drop-outs over the whole guided stream (the stuck bank's own first: the other bank echoes them)
+    for c in sorted(range(n), key=lambda c: echo(c) is not None):
+        e = echo(c)
+        if "short" in per[c] or (e is not None and "intermittent" in per[e]):
             continue
         drops = _dropouts(guided.raw[:, c])
         if drops >= DROP_MIN_EVENTS:
@@ -208,8 +218,9 @@ def judge(passive: Passive, guided: Guided | None, sensors: list[tuple[int, int]
                 done |= {a, b}
                 add("swap", [a, b], f"pressing cell {a} shows at channel {b} and pressing {b} at {a}")
         for k in range(n):
-            if k in done or per[k] and set(per[k]) & {"short", "intermittent"}:
-                continue
+            e = echo(k)
+            if k in done or set(per[k]) & {"short", "intermittent"} or (e is not None and "short" in per[e]):
+                continue  # a channel at the rail (its own short, or its pair's through a stuck bank) cannot rise
             if press[k, k] < RESPONSE_COUNTS:  # the cells beside it share a press, never its whole
                 add("open", [k], f"its press raised it {press[k, k]:.0f} counts ({RESPONSE_COUNTS} expected at least)")
     else:
