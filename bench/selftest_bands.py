@@ -1,6 +1,7 @@
 """The self-test against emulated bands: faulty ones (1-3 random faults each, seeded) and healthy ones
 (users, seeds, severities of the tissue's non-idealities), each through `telefmg selftest --press`'s
-own code on `sim://?scenario=selftest&hw=...` (virtual time as fast as possible)."""
+own code on `sim://?scenario=selftest&hw=...` (virtual time as fast as possible).
+`python bench/selftest_bands.py N_FAULTY N_HEALTHY SEED [-v]` draws another set (make bench: 200 100 44)."""
 
 from __future__ import annotations
 
@@ -53,8 +54,8 @@ def cases(n_faulty: int, n_healthy: int, seed: int = 44) -> list[tuple[int, str,
     return out
 
 
-def measure(n_faulty: int = 200, n_healthy: int = 100, jobs: int = 2) -> dict[str, float]:
-    runs = cases(n_faulty, n_healthy)
+def measure(n_faulty: int = 200, n_healthy: int = 100, jobs: int = 2, seed: int = 44) -> dict[str, float]:
+    runs = cases(n_faulty, n_healthy, seed)
     with Pool(jobs) as pool:
         results = pool.map(_band, runs, chunksize=4)
     for r in results:
@@ -79,6 +80,7 @@ def measure(n_faulty: int = 200, n_healthy: int = 100, jobs: int = 2) -> dict[st
 
 
 if __name__ == "__main__":
-    nf, nh = (int(a) for a in sys.argv[1:3]) if len(sys.argv) > 2 else (200, 100)
-    for k, v in measure(nf, nh).items():
+    args = [a for a in sys.argv[1:] if a != "-v"]
+    nf, nh, seed = (int(a) for a in args[:3]) if len(args) > 2 else (200, 100, 44)
+    for k, v in measure(nf, nh, seed=seed).items():
         print(f"{k}: {v:.6g}")

@@ -4,7 +4,9 @@ stream, so the emulator's benchmark and a hardware lab's CI read the same rules.
 The rules and why their numbers hold (12-bit counts, 3.3 V, 4.7 kOhm pull-downs):
 - shorted: its bank alone reads >= 4070 with the hand relaxed. A sound FSR-400 stays above 250 Ohm
   (data sheet, 10 kg), at most 3,900 counts; a bridged one reads the rail. With a bank stuck on, the
-  other bank's channel reads its pair in parallel: a short or a drop-out there is the pair's.
+  other bank's channel reads its pair in parallel: a short or a drop-out there is the pair's, and its
+  own part is its reading less the pair's (the pair read alone on its bank), which the drop-outs and
+  the presses then read.
 - stuck bank: with every bank off an input reads its pull-down, 0 V; a bank whose MOSFET stays on
   makes >= 3 inputs read what that bank's sensor reads alone (or pressing its cells lights their pair).
 - noisy: 32 single samples of a settled input span <= 8 counts on a sound Teensy 4.1 ADC; > 24, or a
@@ -14,7 +16,8 @@ The rules and why their numbers hold (12-bit counts, 3.3 V, 4.7 kOhm pull-downs)
   on, the pair-mate in parallel keeps the drop off the floor).
 - dead or open: its own press raises it < 40 counts and it is not half of a swap; without
   the presses a cell that stays <= 20 counts relaxed, closed and open is only "quiet".
-- swapped: pressing A shows at B and pressing B shows at A, each > 2x what it shows at its own place.
+- swapped: pressing A shows at B and pressing B shows at A, each > 2x what it shows at its own place
+  and > 4x the band's typical rise during that press.
 """
 
 from __future__ import annotations
@@ -192,6 +195,14 @@ def judge(passive: Passive, guided: Guided | None, sensors: list[tuple[int, int]
     if guided is None:
         _sensor_rows(rep, per, n, sensors)
         return rep
+    if stuck is not None:  # the other bank's channels read their pair too: take the pair's reading away
+        own = guided.raw.astype(float).copy()
+        for c in range(n):
+            e = echo(c)
+            if e is not None:
+                own[:, c] = np.maximum(own[:, c] - guided.raw[:, e], 0.0)
+        guided = Guided(guided.t, own, guided.steps)
+        press = _press_matrix(guided)
     # --- drop-outs over the whole guided stream (the stuck bank's own first: the other bank echoes them)
     for c in sorted(range(n), key=lambda c: echo(c) is not None):
         e = echo(c)
@@ -203,18 +214,20 @@ def judge(passive: Passive, guided: Guided | None, sensors: list[tuple[int, int]
 
     # --- presses: swaps and dead cells; without them, quiet cells
     if press is not None:
-        shows_at = {}
+        # a press shows at c when c rose more than twice the pressed cell's own channel (a neighbour
+        # shares a press, never its whole) and clearly above the rest of the band
+        shows = np.zeros((n, n), bool)
         for k in range(n):
-            row = press[k].copy()
-            row[k] = -np.inf
-            best = int(np.argmax(row))
-            spread = float(np.median(np.abs(press[k][np.isfinite(row)])))
-            clear = max(SWAP_RATIO * max(press[k, k], 0.0), RESPONSE_COUNTS, 4 * spread)
-            if press[k, best] >= clear:
-                shows_at[k] = best
+            others = np.delete(press[k], k)
+            clear = max(SWAP_RATIO * max(press[k, k], 0.0), RESPONSE_COUNTS, 4 * float(np.median(np.abs(others))))
+            shows[k] = press[k] >= clear
+            shows[k, k] = False
+        mutual = [
+            (press[a, b] + press[b, a], a, b) for a in range(n) for b in range(a + 1, n) if shows[a, b] and shows[b, a]
+        ]
         done: set[int] = set()
-        for a, b in shows_at.items():
-            if shows_at.get(b) == a and a not in done:
+        for _, a, b in sorted(mutual, reverse=True):  # the strongest pairs first, a channel in one swap at most
+            if a not in done and b not in done:
                 done |= {a, b}
                 add("swap", [a, b], f"pressing cell {a} shows at channel {b} and pressing {b} at {a}")
         for k in range(n):
