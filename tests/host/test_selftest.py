@@ -131,3 +131,24 @@ def test_the_probe_places_are_the_firmware_pin_map():
     gates = re.search(r"kBankGate\[\d+\]\s*=\s*\{([^}]*)\}", text).group(1)
     assert tuple(v.strip() for v in inputs.split(",")) == BAND_ANALOG_PINS
     assert tuple(int(v) for v in gates.split(",")) == BANK_GATE_PINS
+
+
+def test_the_view_shows_the_last_self_test_of_its_port(tmp_path, monkeypatch):
+    from telefmg_view.snapshot import SelftestWatch
+
+    from telefmg.selftest.store import remember
+
+    monkeypatch.setenv("XDG_STATE_HOME", str(tmp_path))
+    port = f"{GUIDED}&hw=open:5"
+    watch = SelftestWatch(port)
+    assert watch.get() is None  # never tested: nothing drawn
+    remember(port, selftest("open:5"))
+    watch.REREAD_S = 0.0
+    shown = watch.get()
+    assert shown["passed"] is False and shown["distrusted"] == [5] and "open" in shown["findings"][0]
+
+
+def test_a_sensor_its_shorted_pair_holds_at_the_rail_is_said_to_be_untested():
+    r = selftest("stuck_bank:0,short:2,noisy:16")
+    notes = [(f.kind, f.channels, f.fails) for f in r.findings if f.kind == "untested"]
+    assert notes == [("untested", [16], False)]

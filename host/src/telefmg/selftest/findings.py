@@ -38,6 +38,8 @@ FIX = {
     f"({HARDWARE_DOC} check 2)",
     "rail": "the ADC reads its own reference low: the Teensy's 3.3 V is loaded down (check 1) or the board is damaged",
     "adc_bit": "an ADC bit never changes: a damaged Teensy, or an input pin shorted to a neighbour",
+    "untested": "nothing about this sensor can be read while its pair is shorted and its bank stuck on: "
+    "fix those two and run the self-test again",
     "quiet": "no reading relaxed, closed or open: press it (telefmg selftest --press) to tell a dead sensor "
     "from one that does not touch the skin",
 }
@@ -92,7 +94,8 @@ class Guided:
 
 @dataclass
 class Finding:
-    kind: str  # open, short, swap, noisy, intermittent, stuck_pair, stuck_bank, leak, rail, adc_bit, quiet
+    # open, short, swap, noisy, intermittent, stuck_pair, stuck_bank, leak, rail, adc_bit; notes: quiet, untested
+    kind: str
     channels: list[int]
     where: str
     evidence: str

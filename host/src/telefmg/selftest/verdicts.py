@@ -183,7 +183,10 @@ def judge(passive: Passive, guided: Guided | None, sensors: list[tuple[int, int]
     relax = guided.window(guided.steps[0]) if guided is not None else None
     for c in range(n):
         e = echo(c)
-        if "short" in per[c] or (e is not None and "short" in per[e]):
+        if e is not None and "short" in per[e]:  # its pair, shorted and always on, holds it at the rail
+            add("untested", [c], f"held at the rail by channel {e} (shorted, on the bank stuck on)", fails=False)
+            continue
+        if "short" in per[c]:
             continue
         p2p = int(passive.hi[c] - passive.lo[c])
         step = _robust_step(relax[:, c]) if relax is not None else 0.0
