@@ -587,6 +587,43 @@ def bench_ros() -> None:
         report(f"{kind}_publish_p99_ms", worst, "ms (the worse of 40 and 200 Hz)")
 
 
+def bench_replay() -> None:
+    """`telefmg sim --replay` of a 40 Hz session, streamed at 40 Hz in real time: the emulator process's
+    CPU (user + system over wall time, % of one core)."""
+    from hil_sim.dataset import generate_dataset
+
+    with tempfile.TemporaryDirectory() as tmp:
+        rec = generate_dataset(tmp, "train", 1, 1.0, force=True)
+        for name, extra in (("replay_cpu_percent", ["--replay", str(rec), "--loop"]), ("sim_40hz_cpu_percent", [])):
+            cpu, n = _sim_cpu_at_40hz(extra)
+            report(
+                name, cpu, f"% of one core (the emulator {'replaying' if extra else 'with its forearm'}; {n} frames)"
+            )
+
+
+def _sim_cpu_at_40hz(extra: list[str]) -> tuple[float, int]:
+    """`telefmg sim --no-glove EXTRA` streamed at 40 Hz for 10 s: its process's CPU and the frames read."""
+    import telefmg
+
+    p = subprocess.Popen(
+        [str(Path(sys.executable).with_name("telefmg")), "sim", "--no-glove", *extra], stdout=subprocess.PIPE, text=True
+    )
+    try:
+        port = p.stdout.readline().strip().split(": ", 1)[1]
+        with telefmg.open(port) as band:
+            band.start(40)
+            band.read(40, timeout=5)
+            c0, t0 = _cpu_seconds(p.pid), time.perf_counter()
+            n = 0
+            while time.perf_counter() - t0 < 10.0:
+                n += len(band.read(40, timeout=2))
+            cpu = (_cpu_seconds(p.pid) - c0) / (time.perf_counter() - t0) * 100
+    finally:
+        p.terminate()
+        p.wait()
+    return cpu, n
+
+
 def bench_selftest() -> None:
     """`telefmg selftest --press` on 200 emulated bands with 1-3 random faults and 100 healthy ones."""
     from bench.selftest_bands import measure
@@ -614,6 +651,7 @@ def main() -> int:
         bench_latency,
         bench_ros,
         bench_selftest,
+        bench_replay,
     ]
     for b in benches:
         if only and b.__name__.replace("bench_", "") not in only:

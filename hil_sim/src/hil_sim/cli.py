@@ -91,6 +91,17 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
         help="native: core built for this PC; qemu: the Cortex-M7 image under qemu-system-arm",
     )
     p.add_argument("--no-glove", action="store_true", help="the band only")
+    p.add_argument(
+        "--replay",
+        default="",
+        metavar="FILE.h5",
+        help="play a recording's counts through the firmware core instead of the virtual arm (docs/RECORDING.md)",
+    )
+    p.add_argument("--session", default="", help="with --replay: which session (default: the first)")
+    p.add_argument(
+        "--speed", type=number(above=0, hi=100, what="a speed"), default=1.0, help="with --replay: its clock, x"
+    )
+    p.add_argument("--loop", action="store_true", help="with --replay: start again at its end")
     _severity(p)
     p.add_argument("--fault-log", default=None, metavar="FILE", help="write the injected-fault log (JSON) on exit")
     p.set_defaults(func=run_sim)
@@ -161,6 +172,10 @@ def run_sim(args: argparse.Namespace) -> int:
             glove=not args.no_glove,
             severity=args.severity,
             effects=dict(args.effect or ()),
+            replay=args.replay,
+            replay_session=args.session,
+            speed=args.speed,
+            loop=args.loop,
         )
         sim = Simulator(cfg)
     for name in sim.devices:
@@ -168,11 +183,16 @@ def run_sim(args: argparse.Namespace) -> int:
     done = threading.Event()
     signal.signal(signal.SIGTERM, lambda *_: done.set())
     sim.start()
+    said_end = False
     try:
         while not done.wait(0.2):
             if sim.error is not None:
                 print(f"telefmg: emulator stopped: {sim.error}", file=sys.stderr)
                 return 1
+            ended = getattr(sim.scenario, "ended", None)
+            if ended is not None and not said_end and ended(getattr(sim, "t_s", 0.0)):
+                said_end = True  # the band holds the last frame; --loop repeats the recording
+                print(f"replay: {args.replay} ended; the band holds its last frame (--loop repeats it)", flush=True)
     except KeyboardInterrupt:
         pass
     finally:

@@ -70,6 +70,7 @@ def run_session(
     scenario: str = "protocol",
     severity: float | None = None,
     effects: dict[str, float] | None = None,
+    replay: str = "",
 ) -> tuple[Frames, Frames, np.ndarray, dict[int, Any]]:
     """One session in fast mode; returns (band Frames, glove Frames, true angles at band frames, baselines).
     effects: strengths set by name over the severity's (realism.EFFECTS), e.g. a drift switched off."""
@@ -82,6 +83,7 @@ def run_session(
         link="memory",
         severity=severity,
         effects=dict(effects or {}),
+        replay=replay,
     )
     sim = Simulator(cfg)
     links = {name: _memory(d.endpoint) for name, d in sim.devices.items()}
@@ -89,7 +91,7 @@ def run_session(
         link.inbox.append(encode_frame(MsgType.START, {"rate_hz": rate_hz, "oversampling": 4}))
     t0 = time.time()
     hosts = {"band": _HostSide(BAND_CHANNELS, BAND_GRID, t0), "glove": _HostSide(GLOVE_CHANNELS, GLOVE_GRID, t0)}
-    end = sim.scenario.duration_s
+    end = min(sim.scenario.duration_s, minutes * 60.0) if replay else sim.scenario.duration_s
     t, step, captured = 0.0, 0.5, False
     while t < end:
         t = min(t + step, end)

@@ -13,6 +13,7 @@ from .glove import Glove
 from .hand_state import Motion
 from .hardware import HardwareFaults, HardwareState
 from .native import NativeDevice
+from .replay import ReplayPhysics
 
 __all__ = ["VirtualDevice", "BT_TX_SPACE"]
 
@@ -28,7 +29,7 @@ class VirtualDevice:
     def __init__(
         self,
         kind: int,
-        physics: Forearm | Glove,
+        physics: Forearm | Glove | ReplayPhysics,
         scenario: Motion,
         endpoint: Endpoint,
         faults: FaultConfig,

@@ -14,9 +14,11 @@ from .endpoints import Endpoint, MemoryEndpoint, PtyEndpoint, TcpEndpoint
 from .faults import FaultConfig
 from .forearm import Forearm, SessionFit
 from .glove import Glove
+from .hand_state import Motion
 from .hardware import HardwareFaults
 from .native import BAND, GLOVE
 from .realism import Realism
+from .replay import ReplayMotion, ReplayPhysics, load_replay
 from .scenarios import make_scenario
 from .users import get_user
 
@@ -41,6 +43,10 @@ class SimConfig:
     severity: float | None = None  # strength of the non-idealities (realism.py); None: the calibrated one
     effects: dict[str, float] = field(default_factory=dict)  # effect strengths set by name over the severity's
     hw: str = ""  # a hand-built band's wiring faults (hardware.py), e.g. "open:5,stuck_bank:1"
+    replay: str = ""  # a recording (.h5) whose counts drive the devices instead of the forearm (replay.py)
+    replay_session: str = ""  # which of its sessions (default: the first)
+    speed: float = 1.0  # the replay's clock against the emulator's
+    loop: bool = False  # the replay starts again at its end
     model: str = ""  # a model blob (.fmgm) in the band's flash, as `make teensy MODEL=` builds it
 
 
@@ -61,12 +67,24 @@ class Simulator:
         rng = np.random.default_rng(cfg.seed)
         self.realism = Realism.at(cfg.severity, **cfg.effects)
         self.fit = SessionFit.random(rng, self.realism)
-        self.scenario = make_scenario(cfg.scenario, cfg.minutes, cfg.seed, user=user)
+        band_physics: Forearm | ReplayPhysics
+        glove_physics: Glove | ReplayPhysics
+        if cfg.replay:
+            rec_band, rec_glove, angles, _ = load_replay(cfg.replay, cfg.replay_session)
+            self.scenario: Motion = ReplayMotion(rec_band, angles, cfg.speed, cfg.loop)
+            band_physics = ReplayPhysics(rec_band, self.scenario)
+            glove_physics = (
+                Glove(cfg.seed, realism=self.realism) if rec_glove is None else ReplayPhysics(rec_glove, self.scenario)
+            )
+        else:
+            self.scenario = make_scenario(cfg.scenario, cfg.minutes, cfg.seed, user=user)
+            band_physics = Forearm(user, self.fit, cfg.seed, realism=self.realism)
+            glove_physics = Glove(cfg.seed, realism=self.realism)
         self.devices: dict[str, VirtualDevice] = {}
         if cfg.band:
             self.devices["band"] = VirtualDevice(
                 BAND,
-                Forearm(user, self.fit, cfg.seed, realism=self.realism),
+                band_physics,
                 self.scenario,
                 self._endpoint("band", 0),
                 FaultConfig.parse(cfg.faults),
@@ -77,7 +95,7 @@ class Simulator:
         if cfg.glove:
             self.devices["glove"] = VirtualDevice(
                 GLOVE,
-                Glove(cfg.seed, realism=self.realism),
+                glove_physics,
                 self.scenario,
                 self._endpoint("glove", 1),
                 FaultConfig.parse(cfg.glove_faults),

@@ -33,6 +33,10 @@ OPTIONS = {
     "faults": "band link faults, e.g. loss=1,flip=0.5,stall=200@5,disconnect=10:2",
     "glove_faults": "glove link faults, same form",
     "hw": f"a hand-built band's wiring faults: {HARDWARE_HELP}",
+    "replay": "a recording (.h5, docs/RECORDING.md) whose counts drive the band and glove through the firmware core",
+    "session": "with replay: which session of the file (default: the first)",
+    "speed": "with replay: its clock against the emulator's, a number > 0 and <= 100 (default 1)",
+    "loop": "with replay: 1 starts it again at its end, 0 (default) holds its last frame",
     "severity": "strength of the non-idealities, 0 .. 1 (default: the calibrated one)",
     "model": "a model blob (.fmgm, telefmg export --on-device) in the band's flash, run by the band itself",
 }
@@ -58,6 +62,10 @@ class SimUrl:
             c.glove_faults,
             c.severity,
             c.hw,
+            c.replay,
+            c.replay_session,
+            c.speed,
+            c.loop,
             c.model,
             self.firmware,
         )
@@ -103,6 +111,7 @@ def parse_sim_url(url: str) -> SimUrl:
         ("device", ("band", "glove")),
         ("firmware", ("native", "qemu")),
         ("realtime", ("0", "1", "true", "false")),
+        ("loop", ("0", "1")),
     ):
         if name in opts and opts[name] not in allowed:
             raise _bad(name, opts[name])
@@ -125,7 +134,14 @@ def parse_sim_url(url: str) -> SimUrl:
         severity=_number(opts, "severity", 0.0, 0.0, 1.0) if "severity" in opts else None,
         model=opts.get("model", ""),
         hw=opts.get("hw", ""),
+        replay=opts.get("replay", ""),
+        replay_session=opts.get("session", ""),
+        speed=_number(opts, "speed", 1.0, 1e-3, 100.0),
+        loop=opts.get("loop", "0") == "1",
     )
+    for name in ("session", "speed", "loop"):
+        if name in opts and not cfg.replay:
+            raise TeleFMGError(ErrorCode.BAD_ARGUMENT, f"sim:// option {name} goes with replay=FILE.h5")
     sim = SimUrl(cfg, opts.get("device", "band"), opts.get("firmware", "native"))
     if sim.firmware == "qemu":
         for name, why in (
@@ -134,6 +150,7 @@ def parse_sim_url(url: str) -> SimUrl:
             ("glove_faults", "the QEMU image is the band"),
             ("realtime", "QEMU runs in real time"),
             ("model", "upload it with telefmg upload-model (the QEMU image takes uploads)"),
+            ("replay", "a replay runs on the native core"),
         ):
             if (
                 name in opts

@@ -1,0 +1,135 @@
+"""A recording played back through the firmware core (`sim://?replay=FILE.h5`): its raw counts drive the
+virtual ADC, so baseline capture, framing, link faults, START/STOP, the band's own model and every host
+command run on the recorded signals.
+
+Each scan reads the frame recorded at that moment of the session, counted from the band's first
+streamed scan (`speed` scales the clock): the recorded counts as exact divider voltages, settled, so a
+stream at the recording's rate re-records the same counts bit for bit. Before the first scan the
+first frame is held. The glove replays its own recorded counts on the recording's host clock. A
+session whose frames have gaps (sequence numbers that jump) says where; the frames on either side are
+held through them. At the end: `loop=1` starts again, otherwise the last frame is held and `ended`
+says so (telefmg sim prints it).
+"""
+
+from __future__ import annotations
+
+import sys
+from dataclasses import dataclass
+from pathlib import Path
+from typing import cast
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from telefmg.errors import ErrorCode, TeleFMGError
+from telefmg.protocol import ADC_MAX, BAND_CHANNELS, GLOVE_CHANNELS
+
+from .forearm import VREF
+from .hand_state import HandState
+
+__all__ = ["Recorded", "ReplayMotion", "ReplayPhysics", "load_replay"]
+
+SETTLED_TAU_US = 0.01  # a replayed count is the settled voltage, whatever the scan's settle time
+
+
+@dataclass(frozen=True)
+class Recorded:
+    t_s: np.ndarray  # (N,) s from the session's first band frame
+    raw: np.ndarray  # (N, n) counts
+    seq: np.ndarray
+
+
+def _bad(path: str, why: str) -> TeleFMGError:
+    return TeleFMGError(ErrorCode.BAD_FILE, f"sim:// replay {path}: {why}")
+
+
+def load_replay(path: str, session: str = "") -> tuple[Recorded, Recorded | None, np.ndarray | None, float]:
+    """(band, glove or None, label angles at band frames or None, rate Hz) of one session."""
+    from telefmg.recording.reader import list_sessions, load_session, open_recording
+
+    p = Path(path).expanduser()
+    if not p.is_file():
+        raise _bad(path, "no such file (a TeleFMG recording, docs/RECORDING.md)")
+    with open_recording(p) as f:
+        names = list_sessions(f)
+        name = session or (names[0] if names else "")
+        if name not in names:
+            raise _bad(path, f"no session {name!r}; it holds {', '.join(names) or 'none'}")
+        s = load_session(f, name)
+        glove = None
+        g = f[name]
+        if "glove" in g and "raw" in g["glove"] and len(g["glove/raw"]) and g["glove/raw"].shape[1] == GLOVE_CHANNELS:
+            glove = (g["glove/raw"][()], g["glove/t_host"][()], g["glove/seq"][()])
+    raw = np.asarray(s["raw"])
+    if raw.ndim != 2 or raw.shape[1] != BAND_CHANNELS or not len(raw):
+        raise _bad(
+            path,
+            f"{name} holds {raw.shape[1] if raw.ndim == 2 else '?'} band channels; the emulator's firmware core "
+            f"replays the band's {BAND_CHANNELS} (4 x 7)",
+        )
+    t0 = float(s["t_host"][0])
+    t_dev = np.asarray(s["t_device_us"], np.int64)
+    # the band on its own clock (its scans' exact times); the glove on the host's, from the band's first frame
+    band = Recorded((t_dev - t_dev[0]) / 1e6, raw.astype(np.uint16), np.asarray(s["seq"], np.int64))
+    glove_rec = None
+    if glove is not None:
+        glove_rec = Recorded(np.asarray(glove[1], float) - t0, glove[0].astype(np.uint16), np.asarray(glove[2]))
+    gaps = np.flatnonzero(np.diff(band.seq) > 1)
+    if len(gaps):
+        where = ", ".join(f"seq {band.seq[i]}..{band.seq[i + 1]}" for i in gaps[:5])
+        print(f"replay: {name} has {len(gaps)} gap(s) in its frames ({where}); held through", file=sys.stderr)
+    angles = s.get("true_angles", s.get("angles"))
+    return band, glove_rec, None if angles is None else np.asarray(angles, float), float(s["rate_hz"])
+
+
+class ReplayMotion:
+    """The session's clock (and its labels as the virtual hand), started at the band's first scan."""
+
+    def __init__(self, band: Recorded, angles: np.ndarray | None, speed: float = 1.0, loop: bool = False) -> None:
+        self.band, self.angles, self.speed, self.loop = band, angles, speed, loop
+        self.length_s = float(band.t_s[-1]) + (float(np.median(np.diff(band.t_s))) if len(band.t_s) > 1 else 0.025)
+        self.started_at: float | None = None
+        self.segments = [(0.0, self.duration_s, "replay")]
+
+    @property
+    def duration_s(self) -> float:
+        return 1e9 if self.loop else self.length_s / self.speed + 3600.0  # the port stays open after the end
+
+    def begin(self, t_s: float) -> None:
+        if self.started_at is None:
+            self.started_at = t_s
+
+    def session_time(self, t: np.ndarray) -> np.ndarray:
+        rel = np.maximum((t - (self.started_at if self.started_at is not None else np.inf)) * self.speed, 0.0)
+        rel = np.where(np.isfinite(rel), rel, 0.0)
+        return np.mod(rel, self.length_s) if self.loop else rel
+
+    def ended(self, t_s: float) -> bool:
+        return not self.loop and self.started_at is not None and (t_s - self.started_at) * self.speed >= self.length_s
+
+    def segment_at(self, t: float) -> str:
+        return "replay ended" if self.ended(t) else "replay"
+
+    def sample(self, t: ArrayLike) -> HandState:
+        t = np.asarray(t, dtype=float)
+        k = frame_at(self.band.t_s, self.session_time(t))
+        a = self.angles[np.minimum(k, len(self.angles) - 1)] if self.angles is not None else np.zeros((len(t), 10))
+        z = np.zeros(len(t))
+        return HandState(t, a, np.zeros((len(t), 2)), z, z)
+
+
+def frame_at(times: np.ndarray, at: np.ndarray) -> np.ndarray:
+    """Index of the frame recorded at or just before each session time (sample and hold)."""
+    return cast(np.ndarray, np.clip(np.searchsorted(times, at + 1e-9, side="right") - 1, 0, len(times) - 1))
+
+
+class ReplayPhysics:
+    """A device's recorded counts as the divider voltages its scans read."""
+
+    def __init__(self, rec: Recorded, motion: ReplayMotion) -> None:
+        self.rec, self.motion = rec, motion
+
+    def sensor_volts(self, h: HandState) -> tuple[np.ndarray, np.ndarray]:
+        k = frame_at(self.rec.t_s, self.motion.session_time(np.asarray(h.t, float)))
+        volts = self.rec.raw[k].astype(np.float64) * (VREF / ADC_MAX)
+        return volts, np.full(volts.shape, SETTLED_TAU_US)

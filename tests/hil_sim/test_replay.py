@@ -1,0 +1,54 @@
+"""A recording replayed through the firmware core (sim://?replay=): re-recorded, it is the recording,
+and every host command runs on it."""
+
+import numpy as np
+import pytest
+
+import telefmg
+from hil_sim.dataset import generate_dataset, run_session
+from telefmg.errors import TeleFMGError
+from telefmg.recording.reader import list_sessions, load_session, open_recording
+
+pytestmark = pytest.mark.emulator
+
+
+@pytest.fixture(scope="module")
+def recording(tmp_path_factory):
+    out = tmp_path_factory.mktemp("replay")
+    return generate_dataset(out, "user2", 1, 10.0, force=True)  # a 10-minute 40 Hz session, band and glove
+
+
+def test_a_replayed_session_re_records_bit_for_bit(recording):
+    with open_recording(recording) as f:
+        name = list_sessions(f)[0]
+        original = load_session(f, name)
+        glove_raw = f[name]["glove/raw"][()]
+    n = len(original["raw"])
+    assert n == 24000
+    band, glove, _, _ = run_session("train", 0, n / 40 / 60, replay=str(recording))
+    assert len(band.raw) >= n and np.array_equal(band.raw[:n], original["raw"])
+    m = len(glove_raw)
+    assert len(glove.raw) >= m and np.array_equal(glove.raw[:m], glove_raw)
+
+
+def test_host_commands_run_on_a_replay_and_it_loops(recording):
+    url = f"sim://?replay={recording}&realtime=0&speed=20&loop=1"
+    with telefmg.open(url) as band:
+        band.start(40)
+        base = band.capture_baseline(40, 4000)  # the recording's own motion: a wide spread allowed
+        assert base.valid
+        frames = band.read(2000, timeout=30)
+        assert len(frames) == 2000 and band.stats.crc_errors == 0
+
+
+@pytest.mark.parametrize(
+    "query, why",
+    [
+        ("replay=/nonexistent.h5", "no such file"),
+        ("speed=2", "goes with replay"),
+        ("loop=1", "goes with replay"),
+    ],
+)
+def test_a_bad_replay_is_one_line_naming_the_fix(query, why):
+    with pytest.raises(TeleFMGError, match=why):
+        telefmg.open(f"sim://?{query}")
