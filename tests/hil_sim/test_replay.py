@@ -14,11 +14,12 @@ pytestmark = pytest.mark.emulator
 
 @pytest.fixture(scope="module")
 def recording(tmp_path_factory):
-    out = tmp_path_factory.mktemp("replay")
-    return generate_dataset(out, "user2", 1, 10.0, force=True)  # a 10-minute 40 Hz session, band and glove
+    return generate_dataset(tmp_path_factory.mktemp("replay"), "user2", 1, 1.0, force=True)
 
 
-def test_a_replayed_session_re_records_bit_for_bit(recording):
+@pytest.mark.slow
+def test_a_replayed_session_re_records_bit_for_bit(tmp_path):
+    recording = generate_dataset(tmp_path, "user2", 1, 10.0, force=True)  # 10 minutes at 40 Hz, band and glove
     with open_recording(recording) as f:
         name = list_sessions(f)[0]
         original = load_session(f, name)
