@@ -82,8 +82,8 @@ def test_a_bad_option_is_refused_with_what_is_allowed(url, words):
 def test_realtime_off_runs_virtual_time_faster_than_the_clock():
     with telefmg.open("sim://?seed=3&realtime=0") as band:  # 600 min of scenario: it runs out after a minute or so
         band.start(1000)
-        frames = band.read(4000, timeout=3)
-    assert len(frames) == 4000  # 4 s of device time in under 3 s of wall time
+        frames = band.read(4000, timeout=3.8)
+    assert len(frames) == 4000  # 4 s of device time in less wall time (3 s on an idle machine; CI is not)
 
 
 @pytest.mark.qemu

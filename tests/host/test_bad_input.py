@@ -197,7 +197,9 @@ def test_bad_input_is_one_clear_line(name, files, closing_port):
     argv, words = CASES[name]
     subs = {k: str(v) for k, v in files.items()} | {"closing": closing_port, "unused": str(_unused_port())}
     argv = [a.format(**subs) for a in argv]
-    r = subprocess.run(CLI + argv, capture_output=True, text=True, timeout=10)
+    r = subprocess.run(
+        CLI + argv, capture_output=True, text=True, timeout=60
+    )  # a hang guard: torch's import alone takes seconds on a loaded machine
     lines = r.stderr.strip().splitlines()
     assert r.returncode != 0, r.stderr
     assert len(lines) == 1, r.stderr
