@@ -74,6 +74,10 @@ class PtyEndpoint:
     def fileno(self) -> int:
         return self.master
 
+    def fds(self) -> list[int]:
+        """What a host's bytes wake: the pty's master side."""
+        return [self.master] if self.master >= 0 else []
+
     def wait(self, timeout: float) -> None:
         if self.master >= 0:
             select.select([self.master], [], [], timeout)
@@ -145,9 +149,11 @@ class TcpEndpoint:
         self.close()
         self._srv.close()
 
+    def fds(self) -> list[socket.socket]:
+        return [self._srv] + ([self._conn] if self._conn else [])
+
     def wait(self, timeout: float) -> None:
-        fds = [self._srv] + ([self._conn] if self._conn else [])
-        select.select(fds, [], [], timeout)
+        select.select(self.fds(), [], [], timeout)
 
 
 class MemoryEndpoint:
@@ -171,6 +177,9 @@ class MemoryEndpoint:
 
     def close(self) -> None:
         self.connected = False
+
+    def fds(self) -> list[int]:
+        return []
 
     def wait(self, timeout: float) -> None:
         pass

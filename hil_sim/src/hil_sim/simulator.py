@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import select
 import threading
 import time
 from dataclasses import dataclass, field
@@ -25,6 +26,8 @@ from .users import get_user
 __all__ = ["SimConfig", "Simulator"]
 
 REALTIME_SLICE_S = 0.002  # the longest step virtual time takes in real-time mode (a frame at 500 Hz)
+IDLE_MIN_S, IDLE_MAX_S = 0.0005, 0.02  # the real-time loop's sleeps: the fine cadence, and the longest
+NO_FAULTS = FaultConfig()
 
 
 @dataclass
@@ -148,11 +151,28 @@ class Simulator:
             # A loaded host can hold this thread back for tens of ms: catching up in one step would
             # hand the link a burst no real band makes (a Bluetooth UART drains as the frames come,
             # so its buffer would overflow and drop frames the band never drops).
-            t = self.t_s
+            t, held = self.t_s, 0
             while t < now:
                 t = min(t + REALTIME_SLICE_S, now)
-                self.step(t)
-            self._stop.wait(0.0005)
+                held = self.step(t)
+            self._idle(self._idle_s(held, now))
+
+    def _idle_s(self, held: int, now: float) -> float:
+        """How long the real-time loop may sleep: until the next scan of any streaming device (a host's
+        bytes wake it sooner), at most IDLE_MAX_S; the fine cadence while a link holds bytes back, a
+        link fault is scheduled or a Bluetooth UART paces the bytes out."""
+        if held or any(d.faults_cfg != NO_FAULTS or d.offline_until is not None for d in self.devices.values()):
+            return IDLE_MIN_S
+        ticks = [d.dev.next_tick_ns / 1e9 - now for d in self.devices.values() if d.dev.period_us]
+        return min(max(min(ticks, default=IDLE_MAX_S), IDLE_MIN_S), IDLE_MAX_S)
+
+    def _idle(self, seconds: float) -> None:
+        fds = [f for d in self.devices.values() for f in d.endpoint.fds()]
+        start = time.monotonic()
+        if fds and seconds > IDLE_MIN_S:
+            select.select(fds, [], [], seconds)
+        if time.monotonic() - start < IDLE_MIN_S:  # a host's bytes (or a closed pty) woke it at once
+            self._stop.wait(IDLE_MIN_S)
 
     def run_fast(self, duration_s: float, step_s: float = 0.05) -> None:
         """As fast as possible, never dropping: virtual time waits while a link is backed up. Until a
