@@ -152,3 +152,37 @@ def test_a_sensor_its_shorted_pair_holds_at_the_rail_is_said_to_be_untested():
     r = selftest("stuck_bank:0,short:2,noisy:16")
     notes = [(f.kind, f.channels, f.fails) for f in r.findings if f.kind == "untested"]
     assert notes == [("untested", [16], False)]
+
+
+def test_a_stuck_adc_bit_is_found_from_diag_alone():
+    from telefmg.selftest import Passive, judge
+
+    levels = np.linspace(300, 3000, 28).astype(int) + np.arange(28) * 7 % 13  # as irregular as real counts
+
+    def passive(stuck_high: int = 0, stuck_low: int = 0xFFFF) -> Passive:
+        lv = (levels | stuck_high) & stuck_low
+        bits_and, bits_or = 0xFFFF, 0
+        for v in lv:
+            bits_and &= int(v)
+            bits_or |= int(v)
+        return Passive.of(
+            dict(
+                off=[0] * 14,
+                level=lv,
+                lo=lv,
+                hi=lv,
+                settle_us=[20] * 14,
+                rail=4095,
+                bits_and=bits_and,
+                bits_or=bits_or,
+                elapsed_us=70000,
+                reads=32,
+            )
+        )
+
+    sensors = [(ch // 14, (ch // 7 % 2) * 7 + ch % 7) for ch in range(28)]
+    assert judge(passive(), None, sensors).passed
+    high = judge(passive(stuck_high=1 << 4), None, sensors)
+    assert [(f.kind, f.evidence) for f in high.findings] == [("adc_bit", "bit 4 is set in every sample")]
+    low = judge(passive(stuck_low=~(1 << 7) & 0xFFFF), None, sensors)
+    assert [(f.kind, f.evidence) for f in low.findings] == [("adc_bit", "bit 7 is set in no sample")]

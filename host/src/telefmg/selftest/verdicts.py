@@ -106,14 +106,17 @@ def judge(passive: Passive, guided: Guided | None, sensors: list[tuple[int, int]
         rep.findings.append(
             Finding("rail", [], "the Teensy's ADC", f"reference reads {passive.rail} of {ADC_MAX}", FIX["rail"])
         )
-    top = int(passive.hi.max()) if len(passive.hi) else 0
+    # samples that span two periods of a bit must show it both set and clear, unless it is stuck
+    span = int(passive.hi.max()) - int(passive.lo.min()) if len(passive.hi) else 0
     for bit in range(12):
         b = 1 << bit
-        if (passive.bits_and & b) and int(passive.lo.min()) < b:
+        if span < 2 * b:
+            continue
+        if passive.bits_and & b:
             rep.findings.append(
                 Finding("adc_bit", [], "the Teensy's ADC", f"bit {bit} is set in every sample", FIX["adc_bit"])
             )
-        elif not (passive.bits_or & b) and top >= 2 * b:
+        elif not (passive.bits_or & b):
             rep.findings.append(
                 Finding("adc_bit", [], "the Teensy's ADC", f"bit {bit} is set in no sample", FIX["adc_bit"])
             )
