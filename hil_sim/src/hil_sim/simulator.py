@@ -152,17 +152,19 @@ class Simulator:
             # hand the link a burst no real band makes (a Bluetooth UART drains as the frames come,
             # so its buffer would overflow and drop frames the band never drops).
             t, held = self.t_s, 0
-            while t < now:
-                t = min(t + REALTIME_SLICE_S, now)
+            fine = self._fine()
+            while t < now:  # a plain link takes up to IDLE_MAX_S of frames at once (1.5 KB at 1 kHz)
+                t = min(t + (REALTIME_SLICE_S if fine else IDLE_MAX_S), now)
                 held = self.step(t)
-            self._idle(self._idle_s(held, now))
+            self._idle(IDLE_MIN_S if fine or held else self._idle_s(now))
 
-    def _idle_s(self, held: int, now: float) -> float:
+    def _fine(self) -> bool:
+        """The fine cadence: while a link fault is scheduled or a Bluetooth UART paces the bytes out."""
+        return any(d.faults_cfg != NO_FAULTS or d.offline_until is not None for d in self.devices.values())
+
+    def _idle_s(self, now: float) -> float:
         """How long the real-time loop may sleep: until the next scan of any streaming device (a host's
-        bytes wake it sooner), at most IDLE_MAX_S; the fine cadence while a link holds bytes back, a
-        link fault is scheduled or a Bluetooth UART paces the bytes out."""
-        if held or any(d.faults_cfg != NO_FAULTS or d.offline_until is not None for d in self.devices.values()):
-            return IDLE_MIN_S
+        bytes wake it sooner), at most IDLE_MAX_S."""
         ticks = [d.dev.next_tick_ns / 1e9 - now for d in self.devices.values() if d.dev.period_us]
         return min(max(min(ticks, default=IDLE_MAX_S), IDLE_MIN_S), IDLE_MAX_S)
 
