@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from telefmg.errors import ErrorCode, TeleFMGError
+from telefmg.protocol import FrameSplitter, FrameStatus, MsgType
 
 from .endpoints import Endpoint
 from .faults import BT_BYTES_PER_S, FaultConfig, FaultInjector
@@ -44,7 +45,7 @@ class VirtualDevice:
         self.injector = FaultInjector(faults, seed + kind)
         self.tx_capacity = tx_capacity
         self.hardware = HardwareState(hardware or HardwareFaults(), seed)
-        self._rx_tail = b""  # host bytes after the last frame delimiter (a DIAG may be split)
+        self._rx_frames = FrameSplitter()  # the host's frames while stopped (a DIAG may come in pieces)
         self.dev = self._boot(b"")
         self._cache_t = np.zeros(0)
         self._cache_v = self._cache_tau = np.zeros((0, self.dev.n_channels))
@@ -118,19 +119,8 @@ class VirtualDevice:
         """Whether these host bytes finish a RUN_DIAG frame. A stopped band's inputs are otherwise
         never read, so only then is the virtual arm brought to this instant (no other command moves
         the physics' random streams)."""
-        from telefmg.protocol import MsgType
-        from telefmg.protocol.framing import FramingError, unframe
-
-        *frames, self._rx_tail = (self._rx_tail + rx).split(b"\x00")
-        self._rx_tail = self._rx_tail[-512:]
-        for f in frames:
-            try:
-                payload = unframe(f) if f else b""
-            except FramingError:
-                continue
-            if payload[:1] == bytes([MsgType.RUN_DIAG]):
-                return True
-        return False
+        frames = list(self._rx_frames.feed(rx))  # every frame taken, so the splitter stays in step
+        return any(status == FrameStatus.FRAME and p[:1] == bytes([MsgType.RUN_DIAG]) for status, p in frames)
 
     def _sensors_now(self) -> None:
         t = self.t_s
