@@ -45,7 +45,7 @@ def _bad(path: str, why: str) -> TeleFMGError:
 
 def load_replay(path: str, session: str = "") -> tuple[Recorded, Recorded | None, np.ndarray | None, float]:
     """(band, glove or None, label angles at band frames or None, rate Hz) of one session."""
-    from telefmg.recording.reader import list_sessions, load_session, open_recording
+    from telefmg.recording.reader import list_sessions, load_session, load_stream, open_recording
 
     p = Path(path).expanduser()
     if not p.is_file():
@@ -56,10 +56,7 @@ def load_replay(path: str, session: str = "") -> tuple[Recorded, Recorded | None
         if name not in names:
             raise _bad(path, f"no session {name!r}; it holds {', '.join(names) or 'none'}")
         s = load_session(f, name)
-        glove = None
-        g = f[name]
-        if "glove" in g and "raw" in g["glove"] and len(g["glove/raw"]) and g["glove/raw"].shape[1] == GLOVE_CHANNELS:
-            glove = (g["glove/raw"][()], g["glove/t_host"][()], g["glove/seq"][()])
+        glove = load_stream(f, name, "glove")
     raw = np.asarray(s["raw"])
     if raw.ndim != 2 or raw.shape[1] != BAND_CHANNELS or not len(raw):
         raise _bad(
@@ -72,8 +69,8 @@ def load_replay(path: str, session: str = "") -> tuple[Recorded, Recorded | None
     # the band on its own clock (its scans' exact times); the glove on the host's, from the band's first frame
     band = Recorded((t_dev - t_dev[0]) / 1e6, raw.astype(np.uint16), np.asarray(s["seq"], np.int64))
     glove_rec = None
-    if glove is not None:
-        glove_rec = Recorded(np.asarray(glove[1], float) - t0, glove[0].astype(np.uint16), np.asarray(glove[2]))
+    if glove is not None and len(glove["raw"]) and glove["raw"].shape[1] == GLOVE_CHANNELS:
+        glove_rec = Recorded(glove["t_host"].astype(float) - t0, glove["raw"].astype(np.uint16), glove["seq"])
     gaps = np.flatnonzero(np.diff(band.seq) > 1)
     if len(gaps):
         where = ", ".join(f"seq {band.seq[i]}..{band.seq[i + 1]}" for i in gaps[:5])

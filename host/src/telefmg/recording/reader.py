@@ -16,7 +16,7 @@ from telefmg.errors import ErrorCode, TeleFMGError
 
 from .writer import FORMAT, FORMAT_VERSION, attr_text, checked_path, h5py_module
 
-__all__ = ["open_recording", "list_sessions", "load_session", "session_summary"]
+__all__ = ["open_recording", "list_sessions", "load_session", "load_stream", "session_summary"]
 
 HDF5_SIGNATURE = b"\x89HDF\r\n\x1a\n"
 STREAM_FIELDS = {"seq": 1, "t_device_us": 1, "t_host": 1, "flags": 1, "baseline_id": 1, "raw": 2, "calibrated": 2}
@@ -126,6 +126,13 @@ def _stream(g: Any, stream: str) -> dict[str, np.ndarray]:
     if len(set(lengths.values())) > 1:
         raise _bad(g.file.filename, f"{where} datasets differ in length: {lengths}")
     return out
+
+
+def load_stream(f: Any, name: str, stream: str) -> dict[str, np.ndarray] | None:
+    """One stream of a session (band or glove: seq, t_device_us, t_host, flags, baseline_id, raw,
+    calibrated), checked as load_session checks the band's; None when the session has no such stream."""
+    with _damage_reported(f):
+        return _stream(f[name], stream) if stream in f[name] else None
 
 
 def load_session(f: Any, name: str) -> dict[str, Any]:
