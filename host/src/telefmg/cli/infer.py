@@ -15,7 +15,6 @@ import sys
 
 from telefmg.driver.info import RELAXED_FRAMES, RELAXED_MAX_SPREAD
 from telefmg.errors import ErrorCode, TeleFMGError
-from telefmg.selftest.store import last_result
 
 from .args import BASELINE_FRAMES, COUNT, RATE_HZ, SECONDS, SPREAD
 
@@ -180,6 +179,8 @@ def cmd_infer(args: argparse.Namespace) -> int:
 def parse_dead_cells(text: str, port: str, n: int = 28) -> list[int]:
     """'3,17' -> [3, 17]; 'selftest' -> the cells the last self-test of `port` distrusted."""
     if text.strip() == "selftest":
+        from telefmg.selftest.store import last_result  # read only when asked: not at every command's start
+
         last = last_result(port)
         if last is None:
             raise TeleFMGError(

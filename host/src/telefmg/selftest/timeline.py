@@ -7,6 +7,8 @@ from dataclasses import dataclass
 
 from telefmg.protocol import BAND_CHANNELS, BAND_GRID_COLS
 
+from .wiring import STRAPS
+
 __all__ = ["Step", "guided_steps", "guided_seconds", "RELAX_S", "PRESS_EVERY_S", "BASELINE_WINDOW"]
 
 RELAX_S = 2.0
@@ -31,7 +33,7 @@ class Step:
 
 def _cell_name(ch: int) -> str:
     row, col = divmod(ch, BAND_GRID_COLS)
-    return f"{'upper' if row < 2 else 'lower'} strap, row {row}, column {col}"
+    return f"{STRAPS[row // 2]} strap, row {row}, column {col}"
 
 
 def guided_steps(press: bool) -> list[Step]:
