@@ -178,9 +178,10 @@ def bench_decode() -> None:
     report("decode_frames_per_s", best, "frames/s (batch of 500,000)")
 
 
-def _sim_process():
+def _sim_process(*extra: str):
+    """`telefmg sim --no-glove` in its own process (seed 2 unless extra says otherwise): (process, port)."""
     p = subprocess.Popen(
-        [str(Path(sys.executable).with_name("telefmg")), "sim", "--no-glove", "--seed", "2"],
+        [str(Path(sys.executable).with_name("telefmg")), "sim", "--no-glove", "--seed", "2", *extra],
         stdout=subprocess.PIPE,
         text=True,
     )
@@ -605,11 +606,8 @@ def _sim_cpu_at_40hz(extra: list[str]) -> tuple[float, int]:
     """`telefmg sim --no-glove EXTRA` streamed at 40 Hz for 10 s: its process's CPU and the frames read."""
     import telefmg
 
-    p = subprocess.Popen(
-        [str(Path(sys.executable).with_name("telefmg")), "sim", "--no-glove", *extra], stdout=subprocess.PIPE, text=True
-    )
+    p, port = _sim_process(*extra)
     try:
-        port = p.stdout.readline().strip().split(": ", 1)[1]
         with telefmg.open(port) as band:
             band.start(40)
             band.read(40, timeout=5)
