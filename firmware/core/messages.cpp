@@ -4,6 +4,13 @@ namespace tf::msg {
 
 using wire::MsgType;
 
+namespace {
+// A channel-indexed u16 array of n entries, never past the struct's kMaxChannels.
+void put_u16s(ByteWriter& w, const uint16_t* values, uint8_t n) {
+  for (uint8_t i = 0; i < n && i < kMaxChannels; ++i) w.u16(values[i]);
+}
+}  // namespace
+
 DecodeError decode_command(const uint8_t* payload, size_t len, Command& out) {
   if (len == 0) return DecodeError::kBadLength;
   ByteReader r(payload + 1, len - 1);
@@ -61,7 +68,7 @@ void encode(const Data& m, ByteWriter& w) {
   w.u16(m.baseline_id);
   w.u16(m.dropped);
   w.u8(m.n);
-  for (uint8_t i = 0; i < m.n && i < kMaxChannels; ++i) w.u16(m.raw[i]);
+  put_u16s(w, m.raw, m.n);
 }
 
 void encode(const Info& m, ByteWriter& w) {
@@ -100,8 +107,8 @@ void encode(const Baseline& m, ByteWriter& w) {
   w.u16(m.frames);
   w.u8(m.valid);
   w.u8(m.n);
-  for (uint8_t i = 0; i < m.n && i < kMaxChannels; ++i) w.u16(m.mean[i]);
-  for (uint8_t i = 0; i < m.n && i < kMaxChannels; ++i) w.u16(m.spread[i]);
+  put_u16s(w, m.mean, m.n);
+  put_u16s(w, m.spread, m.n);
 }
 
 void encode(const Ack& m, ByteWriter& w) {
@@ -148,11 +155,11 @@ void encode(const Diag& m, ByteWriter& w) {
   w.u16(m.bits_and);
   w.u16(m.bits_or);
   w.u32(m.elapsed_us);
-  for (uint8_t i = 0; i < m.n_inputs && i < kMaxChannels; ++i) w.u16(m.off[i]);
-  for (uint8_t i = 0; i < m.n && i < kMaxChannels; ++i) w.u16(m.level[i]);
-  for (uint8_t i = 0; i < m.n && i < kMaxChannels; ++i) w.u16(m.lo[i]);
-  for (uint8_t i = 0; i < m.n && i < kMaxChannels; ++i) w.u16(m.hi[i]);
-  for (uint8_t i = 0; i < m.n_inputs && i < kMaxChannels; ++i) w.u16(m.settle_us[i]);
+  put_u16s(w, m.off, m.n_inputs);
+  put_u16s(w, m.level, m.n);
+  put_u16s(w, m.lo, m.n);
+  put_u16s(w, m.hi, m.n);
+  put_u16s(w, m.settle_us, m.n_inputs);
 }
 
 }  // namespace tf::msg

@@ -1,38 +1,9 @@
 #include <doctest/doctest.h>
 
 #include "../core/device.hpp"
-#include "fake_hal.hpp"
+#include "device_rig.hpp"
 
 using tf::wire::MsgType;
-using Payload = std::vector<uint8_t>;
-
-namespace {
-uint32_t u32_at(const Payload& p, size_t i) {
-  return p[i] | p[i + 1] << 8 | p[i + 2] << 16 | static_cast<uint32_t>(p[i + 3]) << 24;
-}
-uint16_t u16_at(const Payload& p, size_t i) { return static_cast<uint16_t>(p[i] | p[i + 1] << 8); }
-
-struct Rig {
-  FakeHal hal;
-  tf::Device dev{tf::band_board(), hal, {1, 0, 0}};
-  Rig() {
-    dev.begin();
-    hal.take_frames();
-  }
-  std::vector<Payload> send(Payload cmd) {
-    const auto f = command_frame(std::move(cmd));
-    dev.on_rx(f.data(), f.size());
-    return hal.take_frames();
-  }
-  uint32_t slots = 0;
-  std::vector<Payload> tick(uint32_t n = 1) {
-    slots += n;
-    hal.now = hal.period_us * slots;  // timer fires on the period grid, whatever the scan took
-    dev.on_scan_ticks(n);
-    return hal.take_frames();
-  }
-};
-}  // namespace
 
 TEST_CASE("PING is acked with its token; GET_INFO describes the band") {
   Rig r;

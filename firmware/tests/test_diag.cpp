@@ -2,35 +2,14 @@
 
 #include "../core/device.hpp"
 #include "../core/diag.hpp"
-#include "fake_hal.hpp"
+#include "device_rig.hpp"
 
 using tf::wire::MsgType;
-using Payload = std::vector<uint8_t>;
-
-namespace {
-uint16_t u16_at(const Payload& p, size_t i) { return static_cast<uint16_t>(p[i] | p[i + 1] << 8); }
-
 // DIAG body offsets: header 13 bytes, off[inputs], level[n], lo[n], hi[n], settle[inputs].
 constexpr size_t kHeader = 1 + 13;
 
-struct DiagRig {
-  FakeHal hal;
-  tf::Device dev{tf::band_board(), hal, {1, 0, 0}};
-  DiagRig() {
-    hal.banked = true;
-    dev.begin();
-    hal.take_frames();
-  }
-  std::vector<Payload> send(Payload cmd) {
-    const auto f = command_frame(std::move(cmd));
-    dev.on_rx(f.data(), f.size());
-    return hal.take_frames();
-  }
-};
-}  // namespace
-
 TEST_CASE("DIAG reads every input with the banks off, every channel with its bank alone, in one reply") {
-  DiagRig r;
+  Rig r{true};
   for (uint8_t in = 0; in < 14; ++in) {
     r.hal.adc[0][in] = static_cast<uint16_t>(100 + in);
     r.hal.adc[1][in] = static_cast<uint16_t>(2000 + in);
@@ -67,7 +46,7 @@ TEST_CASE("DIAG reads every input with the banks off, every channel with its ban
 }
 
 TEST_CASE("DIAG's bits: a bit that no sample sets, or every sample sets, shows in the AND and OR") {
-  DiagRig r;
+  Rig r{true};
   for (uint8_t in = 0; in < 14; ++in) {
     r.hal.adc[0][in] = static_cast<uint16_t>((300 + 37 * in) | 0x400);  // bit 10 stuck high
     r.hal.adc[1][in] = static_cast<uint16_t>((900 + 53 * in) | 0x400);
@@ -80,7 +59,7 @@ TEST_CASE("DIAG's bits: a bit that no sample sets, or every sample sets, shows i
 }
 
 TEST_CASE("DIAG is refused while streaming and for an out-of-range read count") {
-  DiagRig r;
+  Rig r{true};
   auto f = r.send({static_cast<uint8_t>(MsgType::kRunDiag), 65});
   REQUIRE(f.size() == 1);
   CHECK(f[0][0] == static_cast<uint8_t>(MsgType::kNak));
