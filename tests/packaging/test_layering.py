@@ -194,7 +194,8 @@ ROOMS = {
     "inference": {"base", "protocol", "driver", "hand", "inference"},
     "facade": {"base", "protocol", "driver"},  # telefmg itself: telefmg.open, Band, Frames ...
     "selftest": {"base", "protocol", "driver", "selftest"},
-    "cli": {"base", "protocol", "driver", "hand", "recording", "inference", "selftest", "facade", "cli"},
+    "importing": {"base", "recording", "importing"},
+    "cli": {"base", "protocol", "driver", "hand", "recording", "inference", "selftest", "importing", "facade", "cli"},
 }
 
 

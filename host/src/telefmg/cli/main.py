@@ -20,6 +20,7 @@ DRIVER_COMMANDS = (
     "telefmg.cli.infer",
     "telefmg.cli.on_device",
     "telefmg.cli.selftest",
+    "telefmg.cli.importing",
 )
 PLUGIN_GROUP = "telefmg.cli"  # other packages add subcommands through this entry point group
 OPTIONAL = {

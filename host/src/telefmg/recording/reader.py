@@ -137,7 +137,7 @@ def load_stream(f: Any, name: str, stream: str) -> dict[str, np.ndarray] | None:
 
 def load_session(f: Any, name: str) -> dict[str, Any]:
     """Arrays of one session: band raw/calibrated/t_host/t_device_us/seq/flags/baseline_id, labels
-    (N, 10) where present, metadata."""
+    (N, 10) where present (an imported session: values (N, K), label_names, label_units, grid), metadata."""
     with _damage_reported(f):
         return _load_session(f, name)
 
@@ -154,7 +154,9 @@ def _load_session(f: Any, name: str) -> dict[str, Any]:
         raise _bad(f.filename, f"{name} has no numeric rate_hz") from None
     band = _stream(g, "band")
     out.update({k: band[k] for k in _BAND_KEYS})
-    if "labels" in g:
+    if "labels" in g and "values" in g["labels"]:
+        _imported_labels(f, g, out)
+    elif "labels" in g:
         lab = g["labels"].get("angles")
         if lab is None or lab.ndim != 2 or lab.shape[1] != 10:
             raise _bad(f.filename, f"{name}/labels/angles is missing or not (N, 10)")
@@ -165,6 +167,27 @@ def _load_session(f: Any, name: str) -> dict[str, Any]:
         if "true_angles" in g["labels"]:
             out["true_angles"] = g["labels/true_angles"][:n]
     return out
+
+
+def _imported_labels(f: Any, g: Any, out: dict[str, Any]) -> None:
+    """An imported session's labels (N, K) under their names and units, and its grid (v2)."""
+    lab, name = g["labels/values"], g.name
+    names, units = _json_attr(g, "joint_names", "[]"), _json_attr(g, "label_units", "[]")
+    if not isinstance(lab, h5py_module().Dataset) or lab.ndim != 2 or lab.dtype.kind != "f":
+        raise _bad(f.filename, f"{name}/labels/values is not a 2-D float dataset")
+    if not (isinstance(names, list) and isinstance(units, list) and len(names) == len(units) == lab.shape[1]):
+        raise _bad(f.filename, f"{name}: joint_names and label_units do not name the {lab.shape[1]} labels")
+    grid = out["band_info"].get("grid")
+    width = out["raw"].shape[1]
+    if not (isinstance(grid, list) and len(grid) == 2 and all(isinstance(v, int) and v > 0 for v in grid)):
+        raise _bad(f.filename, f"{name}: band_info has no grid [rows, cols]")
+    if grid[0] * grid[1] != width:
+        raise _bad(f.filename, f"{name}: its {grid[0]}x{grid[1]} grid is not the band's {width} channels")
+    n = min(len(lab), len(out["raw"]))
+    for k in _BAND_KEYS:
+        out[k] = out[k][:n]
+    out.update(values=lab[:n], label_names=[str(v) for v in names], label_units=[str(v) for v in units])
+    out["grid"] = (int(grid[0]), int(grid[1]))
 
 
 def session_summary(f: Any, name: str) -> dict[str, Any]:
@@ -194,7 +217,12 @@ def _session_summary(f: Any, name: str) -> dict[str, Any]:
         seq = band["seq"]
         s["sequence_span"] = int(seq[-1] - seq[0] + 1)
         s["missing_frames"] = int(seq[-1] - seq[0] + 1 - n)
-    if "labels" in g:
+    if "values" in session:  # imported
+        s["labelled_frames"] = int(np.isfinite(session["values"]).all(1).sum())
+        s["labels"] = dict(zip(session["label_names"], session["label_units"]))
+        s["grid"] = list(session["grid"])
+        s["imported_from"] = session["band_info"].get("source", "")
+    elif "labels" in g:
         lab = session["angles"]
         s["labelled_frames"] = int(np.isfinite(lab).all(1).sum())
         s["glove_frames"] = len(_stream(g, "glove")["seq"])

@@ -15,9 +15,22 @@ from telefmg.driver.frames import Frames
 from telefmg.errors import ErrorCode, TeleFMGError
 from telefmg.hand.joints import JOINT_NAMES
 
-__all__ = ["RecordingWriter", "FORMAT", "FORMAT_VERSION", "h5py_module", "checked_path", "inline_text", "attr_text"]
+__all__ = [
+    "RecordingWriter",
+    "FORMAT",
+    "FORMAT_VERSION",
+    "RECORDED_FORMAT_VERSION",
+    "IMPORT_FORMAT_VERSION",
+    "h5py_module",
+    "checked_path",
+    "inline_text",
+    "attr_text",
+]
 
-FORMAT, FORMAT_VERSION = "telefmg-recording", 1
+# v1: the band's and glove's sessions; v2 adds imported sessions (any grid, labels with names and
+# units: docs/RECORDING.md). A recorder still writes v1, so older readers keep reading its files.
+FORMAT, FORMAT_VERSION = "telefmg-recording", 2
+RECORDED_FORMAT_VERSION, IMPORT_FORMAT_VERSION = 1, 2
 _STREAM_FIELDS = {
     "seq": np.int64,
     "t_device_us": np.int64,
@@ -96,7 +109,9 @@ class RecordingWriter:
         if mode == "a" and attr_text(self.f.attrs.get("format")) != FORMAT:
             self.f.close()
             raise TeleFMGError(ErrorCode.BAD_FILE, f"{path} is not a TeleFMG recording; refusing to append")
-        self.f.attrs.update({"format": inline_text(FORMAT), "format_version": FORMAT_VERSION})
+        had = self.f.attrs.get("format_version", 0) if mode == "a" else 0
+        version = max(RECORDED_FORMAT_VERSION, int(had) if isinstance(had, (int, np.integer)) else 0)
+        self.f.attrs.update({"format": inline_text(FORMAT), "format_version": version})
         idx = len([k for k in self.f if k.startswith("session_")])
         g = self.f.create_group(f"session_{idx:03d}")
         g.attrs.update(
