@@ -8,6 +8,7 @@ from pathlib import Path
 
 from .classical import CLASSICAL, CLASSICAL_NAMES, fit_predict
 from .evaluate import markdown_table1, markdown_table2, prediction_errors, stats_tests, table1, table2
+from .metric import error_unit
 from .trained import TrainedModel
 
 __all__ = ["run_benchmark"]
@@ -47,10 +48,12 @@ def run_benchmark(args, train, test, norm, tcfg) -> str:
         timings[NAMES[kind]] = {"train_s": time.perf_counter() - t0, "epochs": len(model.meta["history"])}
         model.save(ckpt)
         errors[NAMES[kind]] = model.errors(test)
-    t1 = table1(errors)
-    tests = stats_tests(errors)
-    t2 = table2(errors["TCN"]) if "TCN" in errors else {}
+    unit = error_unit(train + test)
+    t1 = table1(errors, unit)
+    tests = stats_tests(errors, unit=unit)
+    t2 = table2(errors["TCN"], list(test[0].label_names) or None) if "TCN" in errors else {}
     result = {
+        "unit": unit,
         "table1": t1,
         "table2": t2,
         "tests": tests,
@@ -63,9 +66,9 @@ def run_benchmark(args, train, test, norm, tcfg) -> str:
     (out / "benchmark.json").write_text(json.dumps(result, indent=1))
     md = (
         f"Train sessions: {len(train)} ({result['train_frames']} frames); held-out: {len(test)} "
-        f"({result['test_frames']} frames)\n\n## Table I\n\n{markdown_table1(t1, tests)}\n"
+        f"({result['test_frames']} frames)\n\n## Table I\n\n{markdown_table1(t1, tests, unit)}\n"
     )
     if t2:
-        md += f"\n## Table II (TCN)\n\n{markdown_table2(t2)}\n"
+        md += f"\n## Table II (TCN)\n\n{markdown_table2(t2, unit)}\n"
     (out / "benchmark.md").write_text(md)
     return md

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import hashlib
 from dataclasses import dataclass
 from pathlib import Path
@@ -31,14 +32,20 @@ class Session:
     y: np.ndarray  # (T, outputs) joint angles, deg
     rate_hz: float = 40.0
     t_s: np.ndarray | None = None  # (T,) device time of each frame, s, where known
+    # an imported session's own labels (docs/RECORDING.md): their names and units; () for joint angles
+    label_names: tuple[str, ...] = ()
+    label_units: tuple[str, ...] = ()
 
     def __len__(self) -> int:
         return len(self.x)
 
 
 def load_recordings(paths, label: str = "angles", grid=(4, 7)) -> list[Session]:
-    """Every session of every file; `label` = 'angles' (glove) or 'true_angles' (emulator truth)."""
+    """Every session of every file; `label` = 'angles' (glove) or 'true_angles' (emulator truth). An
+    imported session (`telefmg import`) brings its own grid and labels, read whatever `label` says."""
     from telefmg.recording.reader import list_sessions, load_session, open_recording
+
+    from .metric import converted
 
     out = []
     for p in paths:
@@ -46,25 +53,33 @@ def load_recordings(paths, label: str = "angles", grid=(4, 7)) -> list[Session]:
         try:
             for name in list_sessions(f):
                 s = load_session(f, name)  # the schema is read in one place: telefmg.recording.writer
-                if label not in s:
+                imported = "values" in s
+                key = "values" if imported else label
+                if key not in s:
                     continue
-                x, y = s["calibrated"], s[label]
+                x, y = s["calibrated"], s[key]
                 ok = np.isfinite(y).all(1) & np.isfinite(x).all(1)
-                # frames before the session's baseline are raw counts, not calibrated: skip them
+                # frames before the session's baseline are raw counts, not calibrated: skip them (an
+                # imported session's frames are as its import made them, baseline or not)
                 applied = (s["flags"] & 0x04) != 0
-                keep = ok & applied
+                keep = ok & (applied | imported)
                 if keep.sum() < 100:
                     continue
                 first = int(np.argmax(keep))
                 x, y = x[first:], y[first:]
+                units = tuple(s.get("label_units", ()))
+                if imported:  # errors read in deg and cm (metric.py)
+                    y, units = converted(np.asarray(y), units)
                 out.append(
                     Session(
                         f"{Path(p).stem}/{name}",
                         s["user"].get("name", ""),
-                        x.reshape(len(x), *grid).astype(np.float32),
+                        x.reshape(len(x), *s.get("grid", grid)).astype(np.float32),
                         y.astype(np.float32),
                         s["rate_hz"] or 40.0,
                         np.asarray(s["t_device_us"][first:], np.float64) / 1e6,
+                        tuple(s.get("label_names", ())),
+                        units,
                     )
                 )
         finally:
@@ -85,9 +100,11 @@ def split_sessions(sessions: list[Session], n_test: int) -> tuple[list[Session],
 
 
 def cut_session(s: Session, share: float) -> tuple[Session, Session]:
-    """The session's first `share` of frames and the rest, each under the session's name."""
+    """The session's first `share` of frames and the rest, each under the session's name (no clock)."""
+
     k = int(len(s) * share)
-    return Session(s.name, s.user, s.x[:k], s.y[:k], s.rate_hz), Session(s.name, s.user, s.x[k:], s.y[k:], s.rate_hz)
+    head = dataclasses.replace(s, x=s.x[:k], y=s.y[:k], t_s=None)
+    return head, dataclasses.replace(s, x=s.x[k:], y=s.y[k:], t_s=None)
 
 
 @dataclass

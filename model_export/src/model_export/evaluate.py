@@ -8,6 +8,7 @@ import numpy as np
 from telefmg.hand.joints import FINGERS
 
 from .data import Session
+from .metric import key
 
 __all__ = ["prediction_errors", "table1", "table2", "stats_tests", "markdown_table1", "markdown_table2"]
 
@@ -20,16 +21,18 @@ def prediction_errors(preds: list[np.ndarray], sessions: list[Session]) -> np.nd
     return np.concatenate([np.abs(p - s.y)[WARMUP:] for p, s in zip(preds, sessions, strict=True)])
 
 
-def table1(errors: dict[str, np.ndarray]) -> dict:
+def table1(errors: dict[str, np.ndarray], unit: str = "deg") -> dict:
+    u = key(unit)
     return {
-        name: {"mean_deg": float(e.mean()), "std_deg": float(e.mean(1).std()), "frames": int(len(e))}
+        name: {f"mean_{u}": float(e.mean()), f"std_{u}": float(e.mean(1).std()), "frames": int(len(e))}
         for name, e in errors.items()
     }
 
 
 def table2(err: np.ndarray, joint_names=None) -> dict:
+    """Per finger and joint for the glove's 10 angles; per named output for any other label set."""
     n = err.shape[1]
-    if n == 10:
+    if n == 10 and not joint_names:
         return {
             f: {
                 "mcp": {"mean_deg": float(err[:, i].mean()), "std_deg": float(err[:, i].std())},
@@ -41,7 +44,7 @@ def table2(err: np.ndarray, joint_names=None) -> dict:
     return {names[i]: {"value": {"mean": float(err[:, i].mean()), "std": float(err[:, i].std())}} for i in range(n)}
 
 
-def stats_tests(errors: dict[str, np.ndarray], max_samples: int = 5000, seed: int = 0) -> dict:
+def stats_tests(errors: dict[str, np.ndarray], max_samples: int = 5000, seed: int = 0, unit: str = "deg") -> dict:
     """One-way ANOVA and Tukey HSD on per-frame mean errors (subsampled: frames are autocorrelated)."""
     from scipy import stats
 
@@ -62,35 +65,36 @@ def stats_tests(errors: dict[str, np.ndarray], max_samples: int = 5000, seed: in
                     {
                         "a": names[i],
                         "b": names[j],
-                        "diff_deg": float(groups[i].mean() - groups[j].mean()),
+                        f"diff_{key(unit)}": float(groups[i].mean() - groups[j].mean()),
                         "p": float(tk.pvalue[i, j]),
                     }
                 )
     return out
 
 
-def markdown_table1(t1: dict, tests: dict | None = None) -> str:
-    lines = ["| model | mean error (deg) | std (deg) |", "|---|---|---|"]
-    for name, r in sorted(t1.items(), key=lambda kv: kv[1]["mean_deg"]):
-        lines.append(f"| {name} | {r['mean_deg']:.2f} | {r['std_deg']:.2f} |")
+def markdown_table1(t1: dict, tests: dict | None = None, unit: str = "deg") -> str:
+    u, shown = key(unit), unit or "each label's unit"
+    lines = [f"| model | mean error ({shown}) | std ({shown}) |", "|---|---|---|"]
+    for name, r in sorted(t1.items(), key=lambda kv: kv[1][f"mean_{u}"]):
+        lines.append(f"| {name} | {r[f'mean_{u}']:.2f} | {r[f'std_{u}']:.2f} |")
     if tests:
         a = tests["anova"]
         lines.append("")
         lines.append(f"One-way ANOVA: F = {a['F']:.1f}, p = {a['p']:.2g}. Tukey HSD (p < 0.05 marked *):")
         lines.append("")
-        lines.append("| a | b | a - b (deg) | p |")
+        lines.append(f"| a | b | a - b ({shown}) | p |")
         lines.append("|---|---|---|---|")
         for r in tests["tukey"]:
             lines.append(
-                f"| {r['a']} | {r['b']} | {r['diff_deg']:+.2f} | {r['p']:.2g}{' *' if r['p'] < 0.05 else ''} |"
+                f"| {r['a']} | {r['b']} | {r[f'diff_{u}']:+.2f} | {r['p']:.2g}{' *' if r['p'] < 0.05 else ''} |"
             )
     return "\n".join(lines)
 
 
-def markdown_table2(t2: dict) -> str:
+def markdown_table2(t2: dict, unit: str = "deg") -> str:
     first = next(iter(t2.values()))
     if "mcp" not in first:
-        lines = ["| output | mean | std |", "|---|---|---|"]
+        lines = [f"| output | mean error ({unit or 'its unit'}) | std |", "|---|---|---|"]
         for name, r in t2.items():
             lines.append(f"| {name} | {r['value']['mean']:.3f} | {r['value']['std']:.3f} |")
         return "\n".join(lines)

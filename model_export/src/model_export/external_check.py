@@ -1,4 +1,5 @@
-"""Honest check on real third-party data: neural models beside the mean, ridge, a random forest and
+"""Honest check on real third-party data (a folder of FlexGrid CSVs or any `telefmg import` recording,
+external.py): neural models beside the mean, ridge, a random forest and
 gradient boosting, on exactly the same splits:
 - within session, pooled: one model over every session's first 70 %, tested on the last 30 %;
 - within session, per session: one model per session on the same cut;
@@ -16,7 +17,8 @@ import numpy as np
 
 from .classical import CLASSICAL, fit_predict
 from .data import Session, cut_session
-from .external import INPUT_NORMS, Skipped, load_flexgrid_dir
+from .external import INPUT_NORMS, Skipped, load_external
+from .metric import r2_score
 from .registry import build_model
 from .trained import TrainedModel
 from .tuned import fit_predict_tuned
@@ -28,12 +30,6 @@ PER_FOLD_NEURAL = ("tcn", "fcnn", "fcnn_tuned")  # the per-session and leave-one
 # trained across donnings to read a new one (conditioning.py, alignment.py): on the splits with several
 # training sessions, not within one session
 ACROSS_DONNINGS = ("fcnn+film", "fcnn+coral", "tcn+coral")
-
-
-def r2_score(y: np.ndarray, p: np.ndarray) -> float:
-    """R^2 averaged over the label columns."""
-    ss = ((y - y.mean(0)) ** 2).sum(0)
-    return float(np.mean(1 - ((y - p) ** 2).sum(0) / np.maximum(ss, 1e-9)))
 
 
 def _neural(kind: str, train: list[Session], test: list[Session], tcfg, progress: bool) -> list[np.ndarray]:
@@ -100,7 +96,7 @@ def _compare_input_norms(directory: str, splits: dict, tcfg, progress: bool) -> 
             within = [r for r in splits["within session, pooled"] if r["model"] in COMPARED]
             loso = [r for r in splits["leave one session out"] if r["model"] in COMPARED]
         else:
-            sessions = load_flexgrid_dir(directory, input_norm=norm)
+            sessions = load_external(directory, input_norm=norm)
             cuts = [cut_session(s, 0.7) for s in sessions]
             folds = [(sessions[:i] + sessions[i + 1 :], s) for i, s in enumerate(sessions)]
             within = _pooled(COMPARED, [a for a, _ in cuts], [b for _, b in cuts], tcfg, progress)
@@ -154,7 +150,7 @@ def flexgrid_loso_r2(result: dict) -> float:
 
 def run_external_check(directory: str, out: str, tcfg, progress: bool = False) -> str:
     skipped: list[Skipped] = []
-    sessions = load_flexgrid_dir(directory, skipped)
+    sessions = load_external(directory, skipped)
     cuts = [cut_session(s, 0.7) for s in sessions]
     kinds, fold_kinds = (*CLASSICAL, *NEURAL, *ACROSS_DONNINGS), (*CLASSICAL, *PER_FOLD_NEURAL)
     result: dict = {
@@ -184,7 +180,7 @@ def run_external_check(directory: str, out: str, tcfg, progress: bool = False) -
     Path(out).mkdir(parents=True, exist_ok=True)
     (Path(out) / "external_check.json").write_text(json.dumps(result, indent=1))
     lines = [
-        f"OpenMuscle FlexGrid: {result['sessions']} sessions, {result['frames']} frames, grid "
+        f"{Path(directory).name}: {result['sessions']} sessions, {result['frames']} frames, grid "
         f"{result['grid'][0]}x{result['grid'][1]}, {result['labels']} labels (z-scored per session); "
         f"skipped: " + (", ".join(f"{s.name} ({s.reason})" for s in skipped) or "none"),
         "",

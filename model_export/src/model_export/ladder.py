@@ -1,7 +1,8 @@
 """The generalisation ladder: every model's error on harder and harder splits of the same recordings,
 so that what a new donning costs, and what adaptation wins back, is measured rather than assumed.
 
-Rows (each score is the mean absolute error in degrees, mean and s.d. over the scored donnings):
+Rows (each score is the mean absolute error in the labels' unit, metric.py: degrees for joint angles;
+mean and s.d. over the scored donnings):
 - `random`: a random 30 % of the training donnings' frames held out (their inputs seen, their labels
   not): neighbouring frames are near-copies, so this is the optimistic figure papers often report;
 - `temporal`: the last 30 % of each training donning, trained on the first 70 %;
@@ -30,6 +31,7 @@ from .data import Session
 from .donning import standardise_sessions
 from .evaluate import WARMUP, stats_tests
 from .ladder_kinds import ADAPTED, PLAIN, display
+from .metric import error_unit, key
 from .trained import TrainedModel
 
 __all__ = ["run_ladder", "ROWS", "PLAIN", "ADAPTED", "FIGURES"]
@@ -94,6 +96,7 @@ class Ladder:
         self.errors: dict[str, dict[str, list[np.ndarray]]] = {r: {} for r in ROWS}
         self.timings: dict[str, float] = {}
         self.models_dir: Path | None = None
+        self.unit = error_unit([*train, *val, *test, *new_users])
 
     def _fit(self, kind: str, train: list[Session]):
         """A fitted model: a TrainedModel, or for a classical model its predictor (classical.fit), fitted
@@ -141,7 +144,7 @@ class Ladder:
             self.val_errors[kind] = float(np.mean([e.mean() for e in val_err])) if val_err else float("nan")
             self.timings[kind] = time.perf_counter() - t0
             summary = ", ".join(f"{r} {self.mean(r, kind):.2f}" for r in ROWS if kind in self.errors[r])
-            self.log(f"ladder: {kind}: {summary} deg ({self.timings[kind]:.0f} s)")
+            self.log(f"ladder: {kind}: {summary} {self.unit or 'label units'} ({self.timings[kind]:.0f} s)")
 
     def oracle(self, kind: str) -> float:
         """The plain `kind` trained also on each test donning's labelled first 70 %: its error on the
@@ -159,10 +162,10 @@ class Ladder:
         return float(np.std([e.mean() for e in self.errors[row][kind]]))
 
 
-def _tukey(errs: dict[str, list[np.ndarray]]) -> dict:
+def _tukey(errs: dict[str, list[np.ndarray]], unit: str) -> dict:
     if len(errs) < 2:
         return {}
-    return stats_tests({k: np.concatenate(v) for k, v in errs.items()})
+    return stats_tests({k: np.concatenate(v) for k, v in errs.items()}, unit=unit)
 
 
 def run_ladder(
@@ -186,16 +189,20 @@ def run_ladder(
     adapted = [k for k in kinds if "+" in k]
     best_plain = min(plain, key=lambda k: lad.mean("new_donning", k))
     oracle = lad.oracle(best_plain)
-    log(f"ladder: oracle ({best_plain} also trained on the test donnings' first 70 %): {oracle:.2f} deg")
+    u = key(lad.unit)
+    log(f"ladder: oracle ({best_plain} also trained on the test donnings' first 70 %): {oracle:.2f} {lad.unit}")
     result: dict = {
+        "unit": lad.unit,
         "rows": {
-            row: {k: {"mean_deg": lad.mean(row, k), "sd_deg": lad.sd(row, k), "donnings": len(v)} for k, v in e.items()}
+            row: {
+                k: {f"mean_{u}": lad.mean(row, k), f"sd_{u}": lad.sd(row, k), "donnings": len(v)} for k, v in e.items()
+            }
             for row, e in lad.errors.items()
         },
-        "tests": {row: _tukey(e) for row, e in lad.errors.items() if row in ROWS},
-        "validation_deg": lad.val_errors,
+        "tests": {row: _tukey(e, lad.unit) for row, e in lad.errors.items() if row in ROWS},
+        f"validation_{u}": lad.val_errors,
         "best_plain": best_plain,
-        "oracle_deg": oracle,
+        f"oracle_{u}": oracle,
         "timings_s": lad.timings,
         "donnings": {"train": len(train), "validation": len(val), "test": len(test), "new_users": len(new_users)},
         "train_config": tcfg.as_dict(),
@@ -223,21 +230,24 @@ def run_ladder(
 
 
 def markdown(result: dict) -> str:
-    rows = result["rows"]
+    rows, unit = result["rows"], result.get("unit", "deg")
+    u = key(unit)
     kinds = list(dict.fromkeys(k for r in ROWS for k in rows.get(r, {})))
     head = "| model | " + " | ".join(ROWS) + " |"
     lines = [head, "|---" * (len(ROWS) + 1) + "|"]
     for k in kinds:
         cells = [
-            f"{rows[r][k]['mean_deg']:.2f} ± {rows[r][k]['sd_deg']:.2f}" if k in rows.get(r, {}) else "-" for r in ROWS
+            f"{rows[r][k][f'mean_{u}']:.2f} ± {rows[r][k][f'sd_{u}']:.2f}" if k in rows.get(r, {}) else "-"
+            for r in ROWS
         ]
         lines.append(f"| {display(k)} | " + " | ".join(cells) + " |")
     b = result["best_plain"]
-    lines.append(f"| oracle ({display(b)} + test donnings' first 70 %) | - | - | {result['oracle_deg']:.2f} | - |")
-    lines += ["", "Mean absolute error (deg), mean ± s.d. over the scored donnings (the last 30 % of each)."]
+    lines.append(f"| oracle ({display(b)} + test donnings' first 70 %) | - | - | {result[f'oracle_{u}']:.2f} | - |")
+    shown = unit or "each label's own unit"
+    lines += ["", f"Mean absolute error ({shown}), mean ± s.d. over the scored donnings (the last 30 % of each)."]
     for row in ROWS:
         tk = result["tests"].get(row, {}).get("tukey", [])
-        best = min(rows[row], key=lambda k: rows[row][k]["mean_deg"]) if rows.get(row) else None
+        best = min(rows[row], key=lambda k: rows[row][k][f"mean_{u}"]) if rows.get(row) else None
         if best is None:
             continue
         ties = [t["b"] if t["a"] == best else t["a"] for t in tk if best in (t["a"], t["b"]) and t["p"] >= 0.05]

@@ -134,6 +134,8 @@ class TrainedModel:
             sessions=[s.name for s in train],
             history=history,
         )
+        if train[0].label_names:  # an imported label set: its names and units go with the model
+            self.meta.update(label_names=list(train[0].label_names), label_units=list(train[0].label_units))
 
     def predict(self, x: np.ndarray, rate_hz: float | None = None) -> np.ndarray:
         """Raw (T, rows, cols) frames of one donning -> (T, outputs) angles in degrees, causal except
@@ -182,6 +184,8 @@ class TrainedModel:
         from .export import export_onnx
 
         extra = dict(notes or {})
+        if "label_names" in self.meta:
+            extra.update(joint_names=self.meta["label_names"], joint_units=self.meta["label_units"])
         if self.calibration is not None:
             extra["calibration"] = self.calibration
         if self.adaptation is not None:  # the host standardises each donning's frames before the graph

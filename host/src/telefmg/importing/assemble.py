@@ -19,10 +19,12 @@ from .presets import Preset
 from .spec import TIME_UNITS, ImportSpec, grid_of, select_columns
 from .table import TABLE_SUFFIXES, Table, bad_import, read_table
 
-__all__ = ["ImportedSession", "Finding", "Imported", "import_tables", "table_files", "MIN_ROWS"]
+__all__ = ["ImportedSession", "Finding", "Imported", "import_tables", "table_files", "quiet_baseline", "MIN_ROWS"]
 
 MIN_ROWS = 50
-BLANK_CELLS, BLANK_SHARE = 4, 0.5  # under 4 non-zero cells in half the frames: a blank grid
+# a grid of 16 cells or more with under 4 non-zero cells in half its frames is blank (a smaller band's
+# silent sensors are named one by one as dead channels)
+BLANK_GRID, BLANK_CELLS, BLANK_SHARE = 16, 4, 0.5
 RATE_RUN, RATE_RATIO = 16, 1.5  # frames a rate is read over; rates this far apart are two
 UNIT_RATIO = 10.0  # a label ten times bigger in one file than in another changed units
 
@@ -73,6 +75,15 @@ def table_files(paths: list[Path]) -> list[Path]:
             out += found
         else:
             out.append(p)
+    return out
+
+
+def quiet_baseline(flat: np.ndarray) -> np.ndarray:
+    """A session's relaxed reading without a capture: the median of its quietest 10 % of frames (those
+    that change least from the frame before), per channel."""
+    activity = np.abs(np.diff(flat, axis=0, prepend=flat[:1])).sum(1)
+    quiet = activity <= np.quantile(activity, 0.1)
+    out: np.ndarray = np.median(flat[quiet], axis=0)
     return out
 
 
@@ -186,18 +197,21 @@ def _check_rate(path: Path, rows: np.ndarray, t: np.ndarray) -> None:
         return
     with np.errstate(divide="ignore"):
         rate = np.median(np.lib.stride_tricks.sliding_window_view(1.0 / np.maximum(dt, 1e-12), RATE_RUN), 1)
-    main = float(np.median(rate))
+    bins = np.round(np.log(rate) / np.log(1.1))  # 10 % wide
+    values, counts = np.unique(bins, return_counts=True)
+    main = float(np.median(rate[bins == values[np.argmax(counts)]]))  # the commonest rate
     off = (rate > RATE_RATIO * main) | (rate < main / RATE_RATIO)
     if off.sum() < 0.25 * len(rate):
         return
     other = float(np.median(rate[off]))
     if np.mean(np.abs(rate[off] / other - 1) < 0.2) < 0.8:
         return
-    at = int(np.argmax(off))
+    at = int(np.argmax(off != off[0]))  # where the first rate gives way to the second
+    first, second = (other, main) if off[0] else (main, other)
     raise bad_import(
         path,
-        int(rows[at]),
-        f"two rates in one session: {main:.3g} Hz and {other:.3g} Hz (from about here)",
+        int(rows[min(at + RATE_RUN // 2, len(rows) - 1)]),
+        f"two rates in one session: {first:.3g} Hz, then {second:.3g} Hz from about here",
         "split the file where the rate changes (or mark sessions with --session-by column:NAME)",
     )
 
@@ -256,7 +270,6 @@ class _Builder:
             if float(y.std(0).max()) < self.preset.still_share * kind.unit_range:
                 self.skip(tb.path, name, f"labels never move (sd {y.std(0).max():.3g} in {kind.unit})")
                 return None
-            return None
         for k, c in enumerate(labels):
             if float(np.ptp(y[:, k])) == 0.0:
                 raise bad_import(
@@ -266,7 +279,7 @@ class _Builder:
                     "leave it out of --labels, or check the labeller",
                 )
         live = (flat != 0).sum(1)
-        if float(np.mean(live < BLANK_CELLS)) > BLANK_SHARE:
+        if flat.shape[1] >= BLANK_GRID and float(np.mean(live < BLANK_CELLS)) > BLANK_SHARE:
             self.skip(tb.path, name, f"blank grid (under {BLANK_CELLS} non-zero cells in most frames)")
             return None
         if grid[0] > 1 and float(np.median(live)) <= grid[1]:
@@ -286,9 +299,7 @@ class _Builder:
         x = flat.reshape(len(flat), *grid)
         calibrated = flat
         if spec.baseline == "quiet":
-            activity = np.abs(np.diff(flat, axis=0, prepend=flat[:1])).sum(1)
-            quiet = activity <= np.quantile(activity, 0.1)
-            baseline = np.median(x[quiet], axis=0).reshape(-1)
+            baseline = quiet_baseline(flat)
             calibrated = (x - baseline.reshape(grid)).reshape(len(flat), -1)
         units = spec.units_for(len(labels))
         if spec.label_scale == "zscore":

@@ -56,8 +56,14 @@ def register(sub) -> None:
         "70 %%; the unsupervised adaptations, one chosen on the validation donnings. Writes ladder.json and "
         "ladder.md; --results merges the figures into a JSON. Real data: `telefmg external-check`.",
     )
-    p.add_argument("--data", required=True, help="one user's recording (HDF5), one session a donning")
+    p.add_argument("--data", required=True, help="a recording (HDF5, or from `telefmg import`), one session a donning")
     p.add_argument("--new-users", nargs="*", default=[], help="other users' recordings, scored only")
+    p.add_argument(
+        "--train-user",
+        default=None,
+        help="when --data holds several users (an import's): the one trained on (default the first); "
+        "the others are scored as new users",
+    )
     donnings = whole(1, 1000, "a donning count")
     p.add_argument("--val-donnings", type=donnings, default=2, help="donnings for early stopping and the choice")
     p.add_argument("--test-donnings", type=donnings, default=5, help="the last N donnings held out")
@@ -78,7 +84,8 @@ def register(sub) -> None:
     p.set_defaults(func=cmd_ladder)
 
     p = sub.add_parser(
-        "external-check", help="the models on external FlexGrid CSVs beside the mean, ridge and tree ensembles"
+        "external-check",
+        help="the models on external data (FlexGrid CSVs, any import) beside the mean, ridge and trees",
     )
     p.add_argument(
         "--data",
@@ -86,7 +93,7 @@ def register(sub) -> None:
         action=OldSpelling,
         old=("--dir",),
         required=True,
-        help="a folder of OpenMuscle FlexGrid CSVs",
+        help="a folder of OpenMuscle FlexGrid CSVs, or a recording from `telefmg import` (any grid and labels)",
     )
     p.add_argument("--out", required=True, help="directory for the JSON and the table")
     p.add_argument("--results", default=None, help="merge flexgrid_loso_r2 into this JSON (e.g. bench/results.json)")
@@ -95,17 +102,26 @@ def register(sub) -> None:
 
 
 def cmd_evaluate(args) -> int:
+    import numpy as np
+
     from ..data import load_recordings, split_sessions
-    from ..evaluate import markdown_table2, table2
+    from ..evaluate import WARMUP, markdown_table2, prediction_errors, table2
+    from ..metric import error_unit, key, r2_first, r2_score
     from ..trained import TrainedModel
 
     model = TrainedModel.load(args.model)
     sessions = load_recordings(args.data, label=args.label)
     test = sessions if args.all_sessions else split_sessions(sessions, args.test_sessions)[1]
-    err = model.errors(test)
-    t2 = table2(err)
-    out = {"mean_deg": float(err.mean()), "std_deg": float(err.mean(1).std()), "table2": t2}
-    print(json.dumps(out) if args.json else f"mean error {out['mean_deg']:.2f} deg\n\n{markdown_table2(t2)}")
+    preds = [model.predict(s.x, s.rate_hz) for s in test]
+    err = prediction_errors(preds, test)
+    unit, u = error_unit(test), key(error_unit(test))
+    r2 = r2_score(np.concatenate([s.y[WARMUP:] for s in test]), np.concatenate([p[WARMUP:] for p in preds]))
+    t2 = table2(err, list(test[0].label_names) or None)
+    out = {"unit": unit, f"mean_{u}": float(err.mean()), f"std_{u}": float(err.mean(1).std()), "r2": r2, "table2": t2}
+    shown = unit or "each label's unit"
+    mae = f"mean error {out[f'mean_{u}']:.2f} {shown}"
+    line = f"R^2 {r2:.3f} ({mae})" if r2_first(unit) else f"{mae} (R^2 {r2:.3f})"
+    print(json.dumps(out) if args.json else f"{line}\n\n{markdown_table2(t2, unit)}")
     return 0
 
 
@@ -177,6 +193,16 @@ def cmd_ladder(args) -> int:
     kinds = tuple(k for k in args.archs.split(",") if k)
     _check_ladder_kinds(kinds)
     sessions = load_recordings([args.data], label=args.label)
+    users = list(dict.fromkeys(s.user for s in sessions))
+    if args.train_user is not None and args.train_user not in users:
+        raise TeleFMGError(
+            ErrorCode.BAD_ARGUMENT, f"--train-user {args.train_user!r}: {args.data} holds {', '.join(users)}"
+        )
+    trained_on = args.train_user or users[0]
+    others = [s for s in sessions if s.user != trained_on]  # an import's other users: the new-user row
+    sessions = [s for s in sessions if s.user == trained_on]
+    if others:
+        print(f"ladder: trains on user {trained_on}; scores {len(others)} sessions of the other users", file=sys.stderr)
     n_test, n_val = args.test_donnings, args.val_donnings
     if len(sessions) < n_test + n_val + 2:
         raise TeleFMGError(
@@ -185,7 +211,7 @@ def cmd_ladder(args) -> int:
             f"--val-donnings {n_val} and --test-donnings {n_test}: record more sessions or hold out fewer",
         )
     train, val, test = sessions[: -n_test - n_val], sessions[-n_test - n_val : -n_test], sessions[-n_test:]
-    new_users = load_recordings(args.new_users, label=args.label) if args.new_users else []
+    new_users = others + (load_recordings(args.new_users, label=args.label) if args.new_users else [])
     res = run_ladder(
         train,
         val,
