@@ -21,9 +21,9 @@ def _signals(rng, n: int, k: int, rate: float) -> np.ndarray:
     return np.sin(2 * np.pi * f[None] * t[:, None] + rng.uniform(0, 6, k)[None])
 
 
-def _mix(rng, latent: np.ndarray, n_sensors: int, base: float, gain: float, noise: float) -> np.ndarray:
-    w = rng.uniform(0, 1, (latent.shape[1], n_sensors))
-    return base + gain * (latent @ w) + rng.normal(0, noise, (len(latent), n_sensors))
+def _mix(rng, latent: np.ndarray, w: np.ndarray, base: float, gain: float, noise: float) -> np.ndarray:
+    """Sensors as one person's fixed mix of the motions (w: motions x sensors), plus noise."""
+    return base + gain * (latent @ w) + rng.normal(0, noise, (len(latent), w.shape[1]))
 
 
 def write_csv(path: Path, header: list[str], rows) -> Path:
@@ -43,9 +43,10 @@ def grid60(root: Path, users=("p1", "p2"), trials=4, n=240, seed=0) -> dict:
     for user in users:
         rows = []
         t_ms = 0.0
+        w = rng.uniform(0, 1, (5, 60))
         for trial in range(trials):
             latent = _signals(rng, n, 5, 9.0)
-            x = np.round(_mix(rng, latent, 60, 800, 300, 8)).astype(int)
+            x = np.round(_mix(rng, latent, w, 800, 300, 8)).astype(int)
             y = np.round(np.clip(2.5 + 2.5 * latent, 0, None), 3)
             for i in range(n):
                 rows.append([f"{t_ms:.1f}", trial, *x[i], *y[i]])
@@ -61,9 +62,10 @@ def shoulder32(root: Path, users=("u1", "u2"), sessions=4, n=400, seed=1) -> dic
     labels = [f"{j}_{a}" for j in ("elbow", "wrist") for a in "xyz"]
     wrote = {}
     for user in users:
+        w = rng.uniform(0, 1, (3, 32))
         for k in range(sessions):
             latent = _signals(rng, n, 3, 80.0)
-            x = np.round(_mix(rng, latent, 32, 1500, 400, 10)).astype(int)
+            x = np.round(_mix(rng, latent, w, 1500, 400, 10)).astype(int)
             y = np.round(np.concatenate([0.25 + 0.1 * latent, 0.5 + 0.2 * latent], 1), 4)
             t = 100.0 + np.arange(n) / 80.0 + rng.normal(0, 0.0005, n)  # a little jitter, one rate
             rows = [[f"{t[i]:.5f}", *x[i], *y[i]] for i in range(n)]
@@ -76,9 +78,10 @@ def band12(root: Path, sessions=4, n=500, seed=2) -> dict:
     rng = np.random.default_rng(seed)
     root.mkdir(parents=True, exist_ok=True)
     wrote = {}
+    w = rng.uniform(0, 1, (4, 12))
     for k in range(sessions):
         latent = _signals(rng, n, 4, 25.0)
-        x = _mix(rng, latent, 12, 0.8, 0.3, 0.01).astype(np.float32)  # volts
+        x = _mix(rng, latent, w, 0.8, 0.3, 0.01).astype(np.float32)  # volts
         y = (0.5 * latent).astype(np.float32)
         np.savez(root / f"rec{k}.npz", fmg=x, labels=y)
         wrote[("lab", f"rec{k}")] = (x, y)

@@ -11,8 +11,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-
 from import_shapes import band12, grid60, shoulder32, write_csv
+
 from telefmg.recording.reader import list_sessions, load_session, open_recording
 
 REPO = Path(__file__).resolve().parents[2]

@@ -44,5 +44,5 @@ def r2_score(y: np.ndarray, p: np.ndarray) -> float:
 
 
 def key(unit: str) -> str:
-    """A result key's suffix for the unit: mean_deg, mean_cm, mean_z (mixed units: mean_mixed)."""
-    return re.sub(r"\W+", "_", unit).strip("_") or "mixed"
+    """A result key's suffix for the unit: mean_deg, mean_cm, mean_z (no one unit: mean_label_units)."""
+    return re.sub(r"\W+", "_", unit).strip("_") or "label_units"
