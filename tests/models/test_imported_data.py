@@ -10,7 +10,6 @@ import sys
 from pathlib import Path
 
 import pytest
-
 from import_shapes import band12, grid60, shoulder32
 
 
@@ -23,7 +22,8 @@ def _imported(tmp_path: Path, shape: str) -> Path:
     if shape == "grid60":
         grid60(src, users=("p1", "p2"), trials=5, n=200)
         args = ["--sensors", "cell0..cell59", "--grid", "6x10", "--labels", "press_*", "--label-units", "N",
-                "--time", "time_ms", "--time-unit", "ms", "--session-by", "column:trial", "--user-by", "file"]  # fmt: skip
+                "--time", "time_ms", "--time-unit", "ms", "--session-by", "column:trial",
+                "--user-by", "file"]  # fmt: skip
     elif shape == "shoulder32":
         shoulder32(src, users=("u1", "u2"), sessions=5, n=300)
         args = ["--sensors", "fsr1..fsr32", "--labels", "elbow_*,wrist_*", "--label-units", "m", "--time", "t"]
