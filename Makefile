@@ -11,7 +11,7 @@ CXXFLAGS_COMMON := -std=c++17 $(WARN_FLAGS) -fno-exceptions -fno-rtti
 SAN := -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all
 
 PHONY_EXTRA := version view-assets ros demo-banner fuzz-host lint format teensy teensy-core-check system-deps-test system-deps-demo
-.PHONY: $(PHONY_EXTRA) help setup test test-slow test-firmware test-python native firmware-check bench fuzz demo model qemu-test flash clean vectors table3 calibrate-sim new-users ladder
+.PHONY: $(PHONY_EXTRA) help setup test test-slow test-libemg test-firmware test-python native firmware-check bench fuzz demo model qemu-test flash clean vectors table3 calibrate-sim new-users ladder
 
 help:  ## list targets
 	@grep -hE '^[a-z0-9-]+:.*## ' $(MAKEFILE_LIST) | sed 's/:.*## /\t/'
@@ -63,14 +63,28 @@ test-firmware: $(BUILD)/firmware_tests  ## C++ core tests under ASan/UBSan
 # timelines share one worker, one after another (tests/conftest.py); one intra-op thread per worker
 # so the workers do not fight over the cores.
 TEST_WORKERS ?= 3
-PYTEST := OMP_NUM_THREADS=1 $(VENV)/bin/pytest -q tests --ignore=tests/qemu -n $(TEST_WORKERS) --dist loadgroup
+PYTEST := OMP_NUM_THREADS=1 $(VENV)/bin/pytest -q tests --ignore=tests/qemu --ignore=tests/with_libemg -n $(TEST_WORKERS) --dist loadgroup
 test-python: setup native  ## pytest without the slow tier: codec, emulator, driver, models, teleop, packaging
 	$(PYTEST) -m "not slow" --durations=10
 
 # The slow tier: tests measured over 8 s (tests/slow.txt, tools/slow_tests.py) and those marked slow:
 # real-time end to end runs, the browser, the wheels, training. CI runs it after make test.
-test-slow: setup native qemu-images  ## pytest's slow tier: the end-to-end runs, browser, wheels, training
+test-slow: setup native qemu-images  ## pytest's slow tier: the end-to-end runs, browser, wheels, training, LibEMG
 	$(PYTEST) -m slow --durations=15
+	@$(MAKE) --no-print-directory test-libemg
+
+# LibEMG pins numpy<2 and brings its own stack (opencv, numba, pygame ...): it gets a venv of its own
+# with the driver and the emulator beside it (about 3 minutes to build on a fresh machine).
+LIBEMG_VENV := .venv-libemg
+$(LIBEMG_VENV)/.done: host/pyproject.toml hil_sim/pyproject.toml
+	@echo "setting up $(LIBEMG_VENV): LibEMG from PyPI, the driver and the emulator (about 3 minutes)"
+	@$(PY) -m venv $(LIBEMG_VENV)
+	@$(LIBEMG_VENV)/bin/python -m pip install -q --upgrade pip $(PIP_QUIET)
+	@$(LIBEMG_VENV)/bin/python -m pip install -q -e 'host[record,libemg]' -e hil_sim pytest pytest-timeout $(PIP_QUIET)
+	@touch $@
+
+test-libemg: $(LIBEMG_VENV)/.done native  ## LibEMG from PyPI reads the band (streamer) and a recording (offline)
+	OMP_NUM_THREADS=1 $(LIBEMG_VENV)/bin/pytest -q tests/with_libemg --durations=5
 
 PY_PKGS := host:telefmg hil_sim:hil_sim model_export:model_export teleop:teleop view:telefmg_view
 PY_SRC := host/src/telefmg hil_sim/src/hil_sim model_export/src/model_export teleop/src/teleop view/src/telefmg_view
