@@ -17,16 +17,26 @@ import telefmg  # noqa: E402
 from telefmg.recording.libemg import offline_data_handler, telefmg_streamer  # noqa: E402
 
 FRAMES = 2000
-URL = "sim://?realtime=0"  # the emulator as fast as it goes: the same frames on every run
 
 
-def test_libemg_frames_equal_the_drivers(tmp_path):
-    with telefmg.open(URL) as band:
+@pytest.fixture(scope="module")
+def recording(tmp_path_factory):
+    from hil_sim.dataset import generate_dataset
+
+    # two 1-minute sessions, band and glove
+    return generate_dataset(tmp_path_factory.mktemp("libemg"), "train", 2, 1.0, force=True)
+
+
+def test_libemg_frames_equal_the_drivers(recording):
+    # a replay runs from the band's first streamed scan, so every reader gets the same frames (the
+    # emulator's own forearm moves on its own clock, which START meets wherever it arrives)
+    url = f"sim://?replay={recording}&realtime=0"
+    with telefmg.open(url) as band:
         band.start(40)
         driver = band.read(FRAMES, timeout=120)
     assert len(driver) == FRAMES
     items = [["emg", (FRAMES, 28), np.double], ["emg_count", (1, 1), np.int32]]
-    streamer, items = telefmg_streamer(URL, items, rate_hz=40, baseline=False, max_frames=FRAMES)
+    streamer, items = telefmg_streamer(url, items, rate_hz=40, baseline=False, max_frames=FRAMES)
     try:
         odh = libemg.data_handler.OnlineDataHandler(items)
         deadline = time.monotonic() + 120
@@ -41,14 +51,8 @@ def test_libemg_frames_equal_the_drivers(tmp_path):
     assert differences == 0  # libemg_frames_equal: 0 differences over 2,000 frames
 
 
-def _recording(tmp_path):
-    from hil_sim.dataset import generate_dataset
-
-    return generate_dataset(tmp_path, "train", 2, 1.0, force=True)  # two 1-minute sessions, band and glove
-
-
-def test_a_libemg_regressor_fitted_on_a_recording_runs_online_on_sim(tmp_path):
-    odh = offline_data_handler(_recording(tmp_path))
+def test_a_libemg_regressor_fitted_on_a_recording_runs_online_on_sim(recording):
+    odh = offline_data_handler(recording)
     assert len(odh.data) == 2 and odh.data[0].shape[1] == 28 and odh.labels[0].shape[1] == 10
     windows, meta = odh.parse_windows(20, 5, metadata_operations={"labels": "last_sample"})
     fe = libemg.feature_extractor.FeatureExtractor()
@@ -83,3 +87,8 @@ def test_a_libemg_regressor_fitted_on_a_recording_runs_online_on_sim(tmp_path):
     angles = [np.array(m.strip().rsplit(" ", 1)[0].strip("[]").split(), float) for m in got]
     assert all(a.shape == (10,) and np.isfinite(a).all() for a in angles)
     assert np.ptp(np.array(angles), axis=0).max() > 0  # they follow the live frames
+
+
+def test_a_band_that_cannot_stream_is_an_error_in_the_caller_not_a_silent_process():
+    with pytest.raises(telefmg.TeleFMGError, match="the LibEMG streamer stopped: .*nonexistent"):
+        telefmg_streamer("/dev/nonexistent-band")

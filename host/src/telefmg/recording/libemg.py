@@ -30,6 +30,7 @@ BUFFER_FRAMES = 1000  # frames LibEMG keeps: 25 s at the band's 40 Hz (its Myo s
 # do not survive a fork
 _CONTEXT = mp.get_context("spawn")
 READY_S = 60.0  # the band's handshake (and, for sim://, the emulator's start) before the streamer gives up
+LOCK_S, STOP_S = 1.0, 10.0
 
 
 def libemg_module() -> Any:
@@ -57,6 +58,7 @@ class TeleFMGStreamer(_CONTEXT.Process):  # type: ignore[name-defined,misc]
         self.port, self.items, self.rate_hz = port, shared_memory_items, rate_hz
         self.baseline, self.max_frames, self.ready = baseline, max_frames, ready
         self.signal = _CONTEXT.Event()
+        self.lock_lost = False
 
     def run(self) -> None:
         from libemg.shared_memory_manager import SharedMemoryManager
@@ -83,6 +85,7 @@ class TeleFMGStreamer(_CONTEXT.Process):  # type: ignore[name-defined,misc]
             why = str(e) or type(e).__name__
             self.ready.send(why)
             print(f"telefmg streamer: stopped: {why}", file=sys.stderr, flush=True)
+            self.signal.wait()  # the memory stays until stop(): readers see the count stop, not vanish
         finally:
             smm.cleanup()
 
@@ -94,16 +97,35 @@ class TeleFMGStreamer(_CONTEXT.Process):  # type: ignore[name-defined,misc]
                 continue
             values = frames.calibrated.astype(np.float64)[: left if left is not None else None]
             newest_first, n = values[::-1], len(values)
-            smm.modify_variable(tag, lambda x, new=newest_first: np.vstack((new, x))[: x.shape[0], :])
-            smm.modify_variable(f"{tag}_count", lambda x, n=n: x + n)
+            if not self._modify(smm, tag, lambda x, new=newest_first: np.vstack((new, x))[: x.shape[0], :]):
+                continue
+            self._modify(smm, f"{tag}_count", lambda x, n=n: x + n)
             if left is not None:
                 left -= n
                 if left <= 0:
                     self.signal.wait()
 
+    def _modify(self, smm: Any, tag: str, fn: Any) -> bool:
+        """LibEMG's modify_variable, but giving up on a lock a reader took to its grave: LibEMG stops
+        its online models with terminate(), which can leave the lock taken for good."""
+        var = smm.variables[tag]
+        if not var["lock"].acquire(timeout=LOCK_S):
+            if not self.lock_lost:
+                print(f"telefmg streamer: {tag}'s lock is held (a reader killed while reading?)", file=sys.stderr)
+            self.lock_lost = True
+            return False
+        try:
+            var["data"][:] = fn(var["data"])
+        finally:
+            var["lock"].release()
+        return True
+
     def stop(self) -> None:
         self.signal.set()
-        self.join()
+        self.join(STOP_S)
+        if self.is_alive():  # blocked where it cannot see the signal: end it as LibEMG ends its own
+            self.terminate()
+            self.join()
 
 
 def telefmg_streamer(
@@ -130,10 +152,11 @@ def telefmg_streamer(
     streamer.start()
     if not receive.poll(READY_S):
         streamer.terminate()
+        streamer.join()
         raise TeleFMGError(ErrorCode.TIMEOUT, f"the band at {port} did not start streaming within {READY_S:.0f} s")
     failed = receive.recv()
     if failed:
-        streamer.join(5)
+        streamer.stop()
         raise TeleFMGError(ErrorCode.STREAM_FAILED, f"the LibEMG streamer stopped: {failed}")
     return streamer, items
 
