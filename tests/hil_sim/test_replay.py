@@ -53,3 +53,38 @@ def test_host_commands_run_on_a_replay_and_it_loops(recording):
 def test_a_bad_replay_is_one_line_naming_the_fix(query, why):
     with pytest.raises(TeleFMGError, match=why):
         telefmg.open(f"sim://?{query}")
+
+
+def _with_gaps(recording, out, cut):
+    """The recording's band stream with the frames at `cut` (a bool mask) taken out: gaps in its seq."""
+    from types import SimpleNamespace
+
+    from telefmg.recording.writer import RecordingWriter
+
+    with open_recording(recording) as f:
+        s = load_session(f, list_sessions(f)[0])
+    keep = ~cut
+    fields = ("seq", "t_device_us", "t_host", "flags", "baseline_id", "raw", "calibrated")
+    frames = type("Kept", (SimpleNamespace,), {"__len__": lambda self: int(keep.sum())})(
+        **{k: np.asarray(s[k])[keep] for k in fields}
+    )
+    with RecordingWriter(out, force=True, rate_hz=s["rate_hz"]) as w:
+        w.write_frames("band", frames)
+    return s, keep
+
+
+def test_a_recordings_gaps_are_replayed_as_drops_where_they_were(recording, tmp_path, capfd):
+    cut = np.zeros(2400, bool)
+    cut[200:210] = cut[500:503] = True
+    original, keep = _with_gaps(recording, tmp_path / "gappy.h5", cut)
+    with telefmg.open(f"sim://?replay={tmp_path / 'gappy.h5'}&realtime=0") as band:
+        band.start(40)
+        got = band.read(700, timeout=60)
+        gaps_seen = band.stats.sequence_gaps
+    assert (
+        "has 2 gap(s) in its frames (seq 199..210, seq 499..503); replayed as dropped frames" in capfd.readouterr().err
+    )
+    want_seq = (original["seq"] - original["seq"][0])[keep][:700]
+    assert np.array_equal(got.seq - got.seq[0], want_seq)  # the same frames missing, in the same places
+    assert np.array_equal(got.raw, np.asarray(original["raw"])[keep][:700])  # and the rest as recorded
+    assert gaps_seen == 2

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 
 from telefmg.errors import ErrorCode, TeleFMGError
@@ -38,8 +40,10 @@ class VirtualDevice:
         tx_capacity: int = 4096,
         flash_model: bytes = b"",
         hardware: HardwareFaults | None = None,
+        link_filter: Callable[[bytes, float], bytes] | None = None,
     ) -> None:
         self.kind, self.physics, self.scenario, self.endpoint = kind, physics, scenario, endpoint
+        self.link_filter = link_filter  # what the device's bytes go through first (a replay's gaps)
         self.flash_model = flash_model  # a model blob "in flash": survives a power cycle, like the firmware
         self.faults_cfg = faults
         self.injector = FaultInjector(faults, seed + kind)
@@ -171,11 +175,11 @@ class VirtualDevice:
             self._budget += dt * BT_BYTES_PER_S
             room = int(self._budget) - len(self._held)
             if room > 0:
-                self._held += self.injector.process(self.dev.take_tx(room), t_s)
+                self._held += self.injector.process(self._out(self.dev.take_tx(room), t_s), t_s)
             limit = min(len(self._held), int(self._budget))
         else:
             if len(self._held) < 65536:
-                self._held += self.injector.process(self.dev.take_tx(), t_s)
+                self._held += self.injector.process(self._out(self.dev.take_tx(), t_s), t_s)
             limit = len(self._held)
         n = self.endpoint.write(bytes(self._held[:limit])) if limit else 0
         del self._held[:n]
@@ -184,6 +188,9 @@ class VirtualDevice:
             if not self._held and self.dev.tx_pending() == 0:  # idle: no credit beyond the UART's FIFO
                 self._budget = min(self._budget, BT_UART_FIFO_BYTES)
         return len(self._held)
+
+    def _out(self, data: bytes, t_s: float) -> bytes:
+        return self.link_filter(data, t_s) if self.link_filter is not None else data
 
     def _unplug(self, t_s: float, for_s: float) -> None:
         storage = self.dev.storage()

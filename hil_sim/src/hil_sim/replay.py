@@ -6,8 +6,9 @@ Each scan reads the frame recorded at that moment of the session, counted from t
 streamed scan (`speed` scales the clock): the recorded counts as exact divider voltages, settled, so a
 stream at the recording's rate re-records the same counts bit for bit. Before the first scan the
 first frame is held. The glove replays its own recorded counts on the recording's host clock. A
-session whose frames have gaps (sequence numbers that jump) says where; the frames on either side are
-held through them. At the end: `loop=1` starts again, otherwise the last frame is held and `ended`
+session whose frames have gaps (sequence numbers that jump) says where, and the band's DATA frames
+scanned inside a gap are dropped on the link (GapDropper), so the host sees the recording's gaps
+again, where they were (the counts on either side are held through them). At the end: `loop=1` starts again, otherwise the last frame is held and `ended`
 says so (telefmg sim prints it).
 """
 
@@ -22,12 +23,13 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from telefmg.errors import ErrorCode, TeleFMGError
-from telefmg.protocol import ADC_MAX, BAND_CHANNELS, GLOVE_CHANNELS
+from telefmg.protocol import ADC_MAX, BAND_CHANNELS, GLOVE_CHANNELS, MsgType
+from telefmg.protocol.framing import FrameStatus, classify
 
 from .forearm import VREF
 from .hand_state import HandState
 
-__all__ = ["Recorded", "ReplayMotion", "ReplayPhysics", "load_replay"]
+__all__ = ["Recorded", "ReplayMotion", "ReplayPhysics", "GapDropper", "load_replay"]
 
 SETTLED_TAU_US = 0.01  # a replayed count is the settled voltage, whatever the scan's settle time
 
@@ -74,7 +76,10 @@ def load_replay(path: str, session: str = "") -> tuple[Recorded, Recorded | None
     gaps = np.flatnonzero(np.diff(band.seq) > 1)
     if len(gaps):
         where = ", ".join(f"seq {band.seq[i]}..{band.seq[i + 1]}" for i in gaps[:5])
-        print(f"replay: {name} has {len(gaps)} gap(s) in its frames ({where}); held through", file=sys.stderr)
+        print(
+            f"replay: {name} has {len(gaps)} gap(s) in its frames ({where}); replayed as dropped frames",
+            file=sys.stderr,
+        )
     angles = s.get("true_angles", s.get("angles"))
     return band, glove_rec, None if angles is None else np.asarray(angles, float), float(s["rate_hz"])
 
@@ -130,3 +135,45 @@ class ReplayPhysics:
         k = frame_at(self.rec.t_s, self.motion.session_time(np.asarray(h.t, float)))
         volts = self.rec.raw[k].astype(np.float64) * (VREF / ADC_MAX)
         return volts, np.full(volts.shape, SETTLED_TAU_US)
+
+
+class GapDropper:
+    """The band's bytes with the DATA frames scanned inside the recording's gaps taken out: a frame's
+    scan time (its t_us, on the emulator's clock) as session time, dropped where the recording has no
+    frame between two that it has (more than half a recorded period from each)."""
+
+    WRAP_US = 1 << 32
+
+    def __init__(self, band: Recorded, motion: ReplayMotion) -> None:
+        self.motion = motion
+        dt = np.diff(band.t_s)
+        half = 0.5 * float(np.median(dt)) if len(dt) else 0.0
+        at = np.flatnonzero(np.diff(band.seq) > 1)
+        self.windows = np.stack([band.t_s[at] + half, band.t_s[at + 1] - half], 1) if len(at) else np.zeros((0, 2))
+        self._partial = bytearray()
+        self.dropped = 0
+
+    def __bool__(self) -> bool:
+        return len(self.windows) > 0
+
+    def _in_gap(self, t_us: int, now_s: float) -> bool:
+        wraps = round((now_s * 1e6 - t_us) / self.WRAP_US)  # t_us wraps every 71.6 min: the nearest turn
+        session = float(self.motion.session_time(np.array([(t_us + wraps * self.WRAP_US) / 1e6]))[0])
+        return bool(((self.windows[:, 0] < session) & (session < self.windows[:, 1])).any())
+
+    def process(self, data: bytes, now_s: float) -> bytes:
+        """Whole frames only (a partial one waits for its delimiter), DATA in a gap left out."""
+        self._partial += data
+        end = self._partial.rfind(0)
+        if end < 0:
+            return b""
+        chunk, self._partial = bytes(self._partial[: end + 1]), self._partial[end + 1 :]
+        out = bytearray()
+        for block in chunk.split(b"\x00")[:-1]:
+            status, payload = classify(block)
+            if status is FrameStatus.FRAME and payload[:1] == bytes([MsgType.DATA]) and len(payload) >= 9:
+                if self._in_gap(int.from_bytes(payload[5:9], "little"), now_s):
+                    self.dropped += 1
+                    continue
+            out += block + b"\x00"
+        return bytes(out)

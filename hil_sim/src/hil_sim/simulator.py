@@ -19,7 +19,7 @@ from .hand_state import Motion
 from .hardware import HardwareFaults
 from .native import BAND, GLOVE
 from .realism import Realism
-from .replay import ReplayMotion, ReplayPhysics, load_replay
+from .replay import GapDropper, ReplayMotion, ReplayPhysics, load_replay
 from .scenarios import make_scenario
 from .users import get_user
 
@@ -72,10 +72,12 @@ class Simulator:
         self.fit = SessionFit.random(rng, self.realism)
         band_physics: Forearm | ReplayPhysics
         glove_physics: Glove | ReplayPhysics
+        gaps: GapDropper | None = None
         if cfg.replay:
             rec_band, rec_glove, angles, _ = load_replay(cfg.replay, cfg.replay_session)
             self.scenario: Motion = ReplayMotion(rec_band, angles, cfg.speed, cfg.loop)
             band_physics = ReplayPhysics(rec_band, self.scenario)
+            gaps = GapDropper(rec_band, self.scenario) or None
             glove_physics = (
                 Glove(cfg.seed, realism=self.realism) if rec_glove is None else ReplayPhysics(rec_glove, self.scenario)
             )
@@ -94,6 +96,7 @@ class Simulator:
                 cfg.seed,
                 flash_model=_read_model(cfg.model),
                 hardware=HardwareFaults.parse(cfg.hw),
+                link_filter=gaps.process if gaps is not None else None,
             )
         if cfg.glove:
             self.devices["glove"] = VirtualDevice(
