@@ -8,8 +8,8 @@ stream at the recording's rate re-records the same counts bit for bit. Before th
 first frame is held. The glove replays its own recorded counts on the recording's host clock. A
 session whose frames have gaps (sequence numbers that jump) says where, and the band's DATA frames
 scanned inside a gap are dropped on the link (GapDropper), so the host sees the recording's gaps
-again, where they were (the counts on either side are held through them). At the end: `loop=1` starts again, otherwise the last frame is held and `ended`
-says so (telefmg sim prints it).
+again, where they were (the counts on either side are held through them). At the end: `loop=1`
+starts again, otherwise the last frame is held and `ended` says so (telefmg sim prints it).
 """
 
 from __future__ import annotations
