@@ -244,3 +244,19 @@ def test_the_flexgrid_preset_gives_the_earlier_importers_sessions_bit_for_bit(tm
     for norm, digest in before.items():
         assert data_hash(load_flexgrid_dir(REPO / "datasets/flexgrid", input_norm=norm)) == digest
         assert data_hash(load_external(out, input_norm=norm)) == digest  # and through the written recording
+
+
+def test_sessions_by_folder_join_the_folders_files_in_order(tmp_path):
+    d = tmp_path / "in"
+    for k, folder in enumerate(("day1", "day2")):
+        _csv(d / folder / "a.csv", _good_rows(120, seed=2 * k))
+        _csv(d / folder / "b.csv", _good_rows(80, start=3.0, seed=2 * k + 1))
+    out = tmp_path / "o.h5"
+    r = telefmg("import", str(d), "--out", str(out), *ARGS, "--session-by", "folder", "--user-by", "name:me")
+    assert r.returncode == 0, r.stderr
+    got = imported(out)
+    assert set(got) == {("me", "day1"), ("me", "day2")}
+    s = got[("me", "day2")]
+    assert s["raw"].shape == (200, 3) and (np.diff(s["t_host"]) > 0).all()  # b.csv's rows after a.csv's
+    expect = np.array([r[1:4] for r in _good_rows(120, seed=2) + _good_rows(80, start=3.0, seed=3)], np.float32)
+    np.testing.assert_array_equal(s["raw"], expect)

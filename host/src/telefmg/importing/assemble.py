@@ -295,16 +295,6 @@ class _Builder:
                 tb.path,
                 f"{len(dead)} sensor(s) read one value all session: {', '.join(dead)} (kept, marked dead)",
             )
-        baseline = None
-        x = flat.reshape(len(flat), *grid)
-        calibrated = flat
-        if spec.baseline == "quiet":
-            baseline = quiet_baseline(flat)
-            calibrated = (x - baseline.reshape(grid)).reshape(len(flat), -1)
-        units = spec.units_for(len(labels))
-        if spec.label_scale == "zscore":
-            y = (y - y.mean(0)) / (y.std(0) + 1e-6)
-            units = ["z"] * len(labels)
         notes = [f"labels: {kind.unit}" if kind else ""]
         return ImportedSession(
             name,
@@ -313,17 +303,29 @@ class _Builder:
             rows,
             t - t[0],
             flat,
-            calibrated.astype(np.float32),
-            baseline,
+            flat,
+            None,
             grid,
             sensors,
             y.astype(np.float32),
             labels,
-            units,
+            spec.units_for(len(labels)),
             rate if rate > 0 else 0.0,
             dead,
             [n for n in notes if n],
         )
+
+    def finish(self, s: ImportedSession) -> ImportedSession:
+        """What is done to a whole session's values: its quiet baseline taken off, its labels z-scored."""
+        if self.spec.baseline == "quiet":
+            s.baseline = quiet_baseline(s.raw)
+            x = s.raw.reshape(len(s.raw), *s.grid)
+            s.calibrated = (x - s.baseline.reshape(s.grid)).reshape(len(s.raw), -1).astype(np.float32)
+        if self.spec.label_scale == "zscore":
+            y = s.labels
+            s.labels = ((y - y.mean(0)) / (y.std(0) + 1e-6)).astype(np.float32)
+            s.label_units = ["z"] * len(s.label_names)
+        return s
 
     def skip(self, path: Path, name: str, reason: str) -> None:
         self.note("skipped", path, f"session {name} skipped: {reason}")
@@ -400,11 +402,11 @@ def import_tables(paths: list[Path], spec: ImportSpec, preset: Preset | None = N
         piece, ordered, grid, labels = parts[0]
         if len(parts) > 1:  # --session-by folder: the folder's files one after another
             built = [build.session(p, o, g, lab) for p, o, g, lab in parts]
-            sessions += _joined([s for s in built if s is not None])
+            sessions += [build.finish(s) for s in _joined([s for s in built if s is not None])]
             continue
         s = build.session(piece, ordered, grid, labels)
         if s is not None:
-            sessions.append(s)
+            sessions.append(build.finish(s))
     build.unit_changes()
     return Imported(sessions, build.findings)
 
@@ -417,7 +419,8 @@ def _joined(parts: list[ImportedSession]) -> list[ImportedSession]:
     first.source = ", ".join(p.source for p in parts)
     first.rows = np.concatenate([p.rows for p in parts])
     first.t_s = np.concatenate([p.t_s + o for p, o in zip(parts, offsets)])
-    for attr in ("raw", "calibrated", "labels"):
+    for attr in ("raw", "labels"):
         setattr(first, attr, np.concatenate([getattr(p, attr) for p in parts]))
+    first.calibrated = first.raw
     first.dead = sorted(set.intersection(*(set(p.dead) for p in parts)))
     return [first]
