@@ -97,6 +97,8 @@ def cmd_import(args: argparse.Namespace) -> int:
     from telefmg.importing import import_tables, write_imported
 
     inputs = [Path(p) for p in args.inputs]
+    if Path(args.out).exists() and not args.force:  # before the reading, not after it
+        raise TeleFMGError(ErrorCode.FILE_EXISTS, f"{args.out} exists; give another --out or --force to overwrite")
     spec, chosen = _spec(args, inputs)
     result = import_tables(inputs, spec, chosen)
     out = write_imported(args.out, result.sessions, result.findings, force=args.force, preset=args.preset or "")
