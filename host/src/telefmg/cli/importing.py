@@ -81,7 +81,7 @@ def _spec(args: argparse.Namespace, inputs: list[Path]) -> tuple[ImportSpec, Pre
     if args.rate is not None:
         spec = spec.with_overrides(time="")
     elif not spec.time:  # a time column by its usual name, else the rate must be given
-        from telefmg.importing.assemble import table_files
+        from telefmg.importing.pieces import table_files
 
         columns = read_table(table_files(inputs)[0]).columns
         found = next((c for c in ("timestamp", "time", "t") if c in columns), "")

@@ -15,17 +15,17 @@ from pathlib import Path
 
 import numpy as np
 
+from .pieces import Piece, check_rate, clock, pieces, rate_of, split_resets, table_files
 from .presets import Preset
-from .spec import TIME_UNITS, ImportSpec, grid_of, select_columns
-from .table import TABLE_SUFFIXES, Table, bad_import, read_table
+from .spec import ImportSpec, grid_of, select_columns
+from .table import bad_import, read_table
 
-__all__ = ["ImportedSession", "Finding", "Imported", "import_tables", "table_files", "quiet_baseline", "MIN_ROWS"]
+__all__ = ["ImportedSession", "Finding", "Imported", "import_tables", "quiet_baseline", "MIN_ROWS"]
 
 MIN_ROWS = 50
 # a grid of 16 cells or more with under 4 non-zero cells in half its frames is blank (a smaller band's
 # silent sensors are named one by one as dead channels)
 BLANK_GRID, BLANK_CELLS, BLANK_SHARE = 16, 4, 0.5
-RATE_RUN, RATE_RATIO = 16, 1.5  # frames a rate is read over; rates this far apart are two
 UNIT_RATIO = 10.0  # a label ten times bigger in one file than in another changed units
 
 
@@ -62,22 +62,6 @@ class Imported:
     findings: list[Finding]
 
 
-def table_files(paths: list[Path]) -> list[Path]:
-    """The files to read: each file given, and every table file under each folder given (sorted)."""
-    out: list[Path] = []
-    for p in paths:
-        if p.is_dir():
-            found = sorted(f for f in p.rglob("*") if f.suffix.lower() in TABLE_SUFFIXES and f.is_file())
-            if not found:
-                raise bad_import(
-                    p, None, f"no {', '.join(TABLE_SUFFIXES)} files in this folder", "give the data's folder"
-                )
-            out += found
-        else:
-            out.append(p)
-    return out
-
-
 def quiet_baseline(flat: np.ndarray) -> np.ndarray:
     """A session's relaxed reading without a capture: the median of its quietest 10 % of frames (those
     that change least from the frame before), per channel."""
@@ -97,130 +81,6 @@ def _rows_named(rows: np.ndarray) -> str:
     return shown + (f" and {len(rows) - 5} more" if len(rows) > 5 else "")
 
 
-@dataclass
-class _Piece:
-    """Rows of one table that belong to one session."""
-
-    table: Table
-    index: np.ndarray
-    name: str
-    user: str
-
-
-def _by(table: Table, how: str, what: str) -> list[tuple[str, np.ndarray]]:
-    kind, _, arg = how.partition(":")
-    every = np.arange(len(table.values))
-    if kind == "file":
-        return [(table.path.stem, every)]
-    if kind == "folder":
-        return [(table.path.parent.name or table.path.stem, every)]
-    if kind == "name":
-        return [(arg, every)]
-    if arg not in table.columns:
-        raise bad_import(table.path, 1, f"no column {arg!r} marks the {what}", f"fix --{what}-by column:NAME")
-    values = table.values[:, table.columns.index(arg)]
-    if arg in table.text:  # text values (names) are fine for a marker: group by the cells' text
-        return _by_text(table, arg, what)
-    out = []
-    for v in dict.fromkeys(values[np.isfinite(values)].tolist()):
-        out.append((f"{arg}={v:g}", every[values == v]))
-    if np.isnan(values).any():
-        row = int(table.rows[np.argmax(np.isnan(values))])
-        raise bad_import(table.path, row, f"the {what} column {arg!r} is empty here", "fill it in every row")
-    return out
-
-
-def _by_text(table: Table, column: str, what: str) -> list[tuple[str, np.ndarray]]:
-    import csv
-
-    with table.path.open(newline="", encoding="utf-8-sig") as f:
-        reader = csv.reader(f)
-        header = [h.strip() for h in next(reader)]
-        k = header.index(column)
-        cells = {
-            line: row[k].strip() for line, row in enumerate(reader, start=2) if row and any(c.strip() for c in row)
-        }
-    names = [cells[int(r)] for r in table.rows]
-    if "" in names:
-        row = int(table.rows[names.index("")])
-        raise bad_import(table.path, row, f"the {what} column {column!r} is empty here", "fill it in every row")
-    every = np.arange(len(names))
-    arr = np.array(names)
-    return [(n, every[arr == n]) for n in dict.fromkeys(names)]
-
-
-def _pieces(table: Table, spec: ImportSpec) -> list[_Piece]:
-    sessions = _by(table, spec.session_by, "session")
-    users = _by(table, spec.user_by, "user")
-    user_of = np.empty(len(table.values), object)
-    for name, idx in users:
-        user_of[idx] = name
-    out = []
-    for name, idx in sessions:
-        names = set(user_of[idx].tolist())
-        if len(names) > 1:
-            raise bad_import(
-                table.path,
-                int(table.rows[idx[0]]),
-                f"session {name} holds rows of users {sorted(names)}",
-                "mark sessions so that each belongs to one user",
-            )
-        out.append(_Piece(table, idx, name, str(user_of[idx[0]])))
-    return out
-
-
-def _clock(table: Table, spec: ImportSpec, index: np.ndarray) -> np.ndarray:
-    if not spec.time:
-        return index.astype(np.float64) / spec.rate_hz
-    if spec.time not in table.columns:
-        raise bad_import(
-            table.path, 1, f"no time column {spec.time!r}", "give --time COLUMN, or --rate HZ for evenly spaced rows"
-        )
-    t: np.ndarray = table.column(spec.time)[index] * TIME_UNITS[spec.time_unit]
-    if np.isnan(t).any():
-        row = int(table.rows[index[np.argmax(np.isnan(t))]])
-        raise bad_import(table.path, row, f"no time in column {spec.time!r}", "fill it in, or drop the row")
-    return t
-
-
-def _split_resets(t: np.ndarray) -> list[np.ndarray]:
-    """Positions of each run of a clock that never goes backwards."""
-    cuts = np.flatnonzero(np.diff(t) < 0) + 1
-    return np.split(np.arange(len(t)), cuts)
-
-
-def _check_rate(path: Path, rows: np.ndarray, t: np.ndarray) -> None:
-    """Refuse a session that holds two steady rates: a quarter of its frames or more, in runs, away from
-    the session's own rate by RATE_RATIO and steady among themselves (a start-up burst is neither)."""
-    dt = np.diff(t)
-    if len(dt) < 4 * RATE_RUN:
-        return
-    with np.errstate(divide="ignore"):
-        rate = np.median(np.lib.stride_tricks.sliding_window_view(1.0 / np.maximum(dt, 1e-12), RATE_RUN), 1)
-    bins = np.round(np.log(rate) / np.log(1.1))  # 10 % wide
-    values, counts = np.unique(bins, return_counts=True)
-    main = float(np.median(rate[bins == values[np.argmax(counts)]]))  # the commonest rate
-    off = (rate > RATE_RATIO * main) | (rate < main / RATE_RATIO)
-    if off.sum() < 0.25 * len(rate):
-        return
-    other = float(np.median(rate[off]))
-    if np.mean(np.abs(rate[off] / other - 1) < 0.2) < 0.8:
-        return
-    at = int(np.argmax(off != off[0]))  # where the first rate gives way to the second
-    first, second = (other, main) if off[0] else (main, other)
-    raise bad_import(
-        path,
-        int(rows[min(at + RATE_RUN // 2, len(rows) - 1)]),
-        f"two rates in one session: {first:.3g} Hz, then {second:.3g} Hz from about here",
-        "split the file where the rate changes (or mark sessions with --session-by column:NAME)",
-    )
-
-
-def _rate(t: np.ndarray) -> float:
-    dt = np.diff(t)
-    return float(1.0 / np.median(dt[dt > 0])) if (dt > 0).any() else 0.0
-
-
 class _Builder:
     def __init__(self, spec: ImportSpec, preset: Preset | None) -> None:
         self.spec, self.preset = spec, preset
@@ -232,7 +92,7 @@ class _Builder:
         self.findings.append(Finding(kind, str(path), message))
 
     def session(
-        self, piece: _Piece, sensors: list[str], grid: tuple[int, int], labels: list[str]
+        self, piece: Piece, sensors: list[str], grid: tuple[int, int], labels: list[str]
     ) -> ImportedSession | None:
         tb, spec = piece.table, self.spec
         index = piece.index
@@ -254,9 +114,9 @@ class _Builder:
             )
         keep = ~(no_x | no_y)
         if spec.time:  # on every frame of the session, as the device's clock ran
-            _check_rate(tb.path, tb.rows[index], _clock(tb, spec, index))
+            check_rate(tb.path, tb.rows[index], clock(tb, spec, index))
         index, rows = index[keep], tb.rows[index[keep]]
-        t = _clock(tb, spec, index) if len(index) else np.zeros(0)
+        t = clock(tb, spec, index) if len(index) else np.zeros(0)
         flat = x_all[keep].astype(np.float32)
         y = y_all[keep].astype(np.float32)
         name = piece.name
@@ -285,7 +145,7 @@ class _Builder:
         if grid[0] > 1 and float(np.median(live)) <= grid[1]:
             self.skip(tb.path, name, f"only one row of the {grid[0]}x{grid[1]} grid live")
             return None
-        rate = _rate(t) if spec.time else spec.rate_hz  # of the frames kept, as the models see them
+        rate = rate_of(t) if spec.time else spec.rate_hz  # of the frames kept, as the models see them
         for k, c in enumerate(labels):
             self.sizes.setdefault(c, {})[str(tb.path)] = float(np.percentile(np.abs(y_all[keep][:, k]), 99))
         dead = [s for k, s in enumerate(sensors) if float(np.ptp(flat[:, k])) == 0.0]
@@ -358,7 +218,7 @@ def import_tables(paths: list[Path], spec: ImportSpec, preset: Preset | None = N
     spec = spec.checked()
     build = _Builder(spec, preset)
     digests: dict[str, Path] = {}
-    grouped: dict[str, list[tuple[_Piece, list[str], tuple[int, int], list[str]]]] = {}
+    grouped: dict[str, list[tuple[Piece, list[str], tuple[int, int], list[str]]]] = {}
     shape: tuple[tuple[int, int], list[str]] | None = None
     for path in table_files(paths):
         table = read_table(path)
@@ -384,9 +244,9 @@ def import_tables(paths: list[Path], spec: ImportSpec, preset: Preset | None = N
                 "import files of one shape together",
             )
         shape = (grid, labels)
-        for piece in _pieces(table, spec):
-            for part, run in enumerate(_split_resets(_clock(table, spec, piece.index))):
-                sub = _Piece(
+        for piece in pieces(table, spec):
+            for part, run in enumerate(split_resets(clock(table, spec, piece.index))):
+                sub = Piece(
                     table, piece.index[run], piece.name if part == 0 else f"{piece.name}#{part + 1}", piece.user
                 )
                 if part:
