@@ -17,7 +17,7 @@ def telefmg(*args: str, timeout: float = 600) -> subprocess.CompletedProcess:
     return subprocess.run([sys.executable, "-m", "telefmg.cli", *args], capture_output=True, text=True, timeout=timeout)
 
 
-def _imported(tmp_path: Path, shape: str) -> Path:
+def _imported(tmp_path: Path, shape: str, sessions: int = 5, n: int = 300) -> Path:
     src, out = tmp_path / shape, tmp_path / f"{shape}.h5"
     if shape == "grid60":
         grid60(src, users=("p1", "p2"), trials=5, n=200)
@@ -28,7 +28,7 @@ def _imported(tmp_path: Path, shape: str) -> Path:
         shoulder32(src, users=("u1", "u2"), sessions=5, n=300)
         args = ["--sensors", "fsr1..fsr32", "--labels", "elbow_*,wrist_*", "--label-units", "m", "--time", "t"]
     else:
-        band12(src, sessions=5, n=300)
+        band12(src, sessions=sessions, n=n)
         args = ["--sensors", "0:12", "--labels", "labels*", "--rate", "25"]
     r = telefmg("import", str(src), "--out", str(out), *args)
     assert r.returncode == 0, r.stderr
@@ -120,11 +120,11 @@ def test_labels_without_a_unit_are_scored_by_r2_first(tmp_path):
 @pytest.mark.slow
 @pytest.mark.timeout(1200)  # every model on every split, as on the FlexGrid data: minutes on 2 cores
 def test_external_check_runs_on_an_import(tmp_path):
-    data = _imported(tmp_path, "band12")
+    data = _imported(tmp_path, "band12", sessions=4, n=150)  # the fewest the splits take: every model, every fold
     r = telefmg("external-check", "--data", str(data), "--out", str(tmp_path / "ext"), "--epochs", "1",
                 "--max-steps", "1", "--no-progress")  # fmt: skip
     assert r.returncode == 0, r.stderr
     res = json.loads((tmp_path / "ext" / "external_check.json").read_text())
-    assert res["sessions"] == 5 and res["grid"] == [1, 12] and res["labels"] == 4
+    assert res["sessions"] == 4 and res["grid"] == [1, 12] and res["labels"] == 4
     rf = next(x for x in res["splits"]["within session, pooled"] if x["model"] == "ridge")
     assert rf["r2"] > 0.5  # the sensors carry the labels
