@@ -25,9 +25,8 @@ from telefmg.errors import ErrorCode, TeleFMGError
 __all__ = ["telefmg_streamer", "offline_data_handler", "TeleFMGStreamer", "BUFFER_FRAMES", "libemg_module"]
 
 BUFFER_FRAMES = 1000  # frames LibEMG keeps: 25 s at the band's 40 Hz (its Myo streamer keeps 5 s)
-# the streamer starts clean (spawn, not fork): a forked copy of a process that has run the emulator
-# before streams other frames than a fresh one (seen in tests/libemg), and serial ports and threads
-# do not survive a fork
+# the streamer starts clean (spawn, not fork): the caller's serial ports, reader threads and locks
+# do not survive a fork, and LibEMG's own processes fork from the caller beside it
 _CONTEXT = mp.get_context("spawn")
 READY_S = 60.0  # the band's handshake (and, for sim://, the emulator's start) before the streamer gives up
 LOCK_S, STOP_S = 1.0, 10.0
