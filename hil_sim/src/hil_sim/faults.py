@@ -21,7 +21,7 @@ from telefmg.errors import ErrorCode, TeleFMGError
 from telefmg.protocol import MsgType
 from telefmg.protocol.framing import FrameStatus, classify
 
-__all__ = ["FaultConfig", "FaultInjector", "FaultLog", "BT_BYTES_PER_S"]
+__all__ = ["FaultConfig", "FaultInjector", "FaultLog", "WholeBlocks", "BT_BYTES_PER_S"]
 
 
 def _number(text: str) -> float:
@@ -116,23 +116,34 @@ class FaultLog:
         return {k: v for k, v in self.__dict__.items() if k not in ("events", "damaged_seqs")}
 
 
+class WholeBlocks:
+    """A device's byte stream cut at its frame delimiters: the encoded blocks that are complete (empty
+    ones too, so every delimiter is kept), the rest waiting for its delimiter."""
+
+    def __init__(self) -> None:
+        self._partial = bytearray()
+
+    def feed(self, data: bytes) -> list[bytes]:
+        self._partial += data
+        end = self._partial.rfind(0)
+        if end < 0:
+            return []
+        chunk, self._partial = bytes(self._partial[: end + 1]), self._partial[end + 1 :]
+        return chunk.split(b"\x00")[:-1]
+
+
 class FaultInjector:
     def __init__(self, cfg: FaultConfig, seed: int = 0) -> None:
         self.cfg, self.log = cfg, FaultLog()
         self._rng = np.random.default_rng(seed + 104729)
-        self._partial = bytearray()
+        self._blocks = WholeBlocks()
 
     def process(self, data: bytes, t_s: float) -> bytes:
         """Damages whole frames of data (kept on frame boundaries) as configured."""
         if not self.cfg.corrupts:
             return data
-        self._partial += data
-        end = self._partial.rfind(0)
-        if end < 0:
-            return b""
-        chunk, self._partial = bytes(self._partial[: end + 1]), self._partial[end + 1 :]
         out = bytearray()
-        for block in chunk.split(b"\x00")[:-1]:
+        for block in self._blocks.feed(data):
             out += self._damage(bytearray(block), t_s)
             out.append(0)
         return bytes(out)

@@ -26,6 +26,7 @@ from telefmg.errors import ErrorCode, TeleFMGError
 from telefmg.protocol import ADC_MAX, BAND_CHANNELS, GLOVE_CHANNELS, MsgType
 from telefmg.protocol.framing import FrameStatus, classify
 
+from .faults import WholeBlocks
 from .forearm import VREF
 from .hand_state import HandState
 
@@ -150,7 +151,7 @@ class GapDropper:
         half = 0.5 * float(np.median(dt)) if len(dt) else 0.0
         at = np.flatnonzero(np.diff(band.seq) > 1)
         self.windows = np.stack([band.t_s[at] + half, band.t_s[at + 1] - half], 1) if len(at) else np.zeros((0, 2))
-        self._partial = bytearray()
+        self._blocks = WholeBlocks()
         self.dropped = 0
 
     def __bool__(self) -> bool:
@@ -163,13 +164,8 @@ class GapDropper:
 
     def process(self, data: bytes, now_s: float) -> bytes:
         """Whole frames only (a partial one waits for its delimiter), DATA in a gap left out."""
-        self._partial += data
-        end = self._partial.rfind(0)
-        if end < 0:
-            return b""
-        chunk, self._partial = bytes(self._partial[: end + 1]), self._partial[end + 1 :]
         out = bytearray()
-        for block in chunk.split(b"\x00")[:-1]:
+        for block in self._blocks.feed(data):
             status, payload = classify(block)
             if status is FrameStatus.FRAME and payload[:1] == bytes([MsgType.DATA]) and len(payload) >= 9:
                 if self._in_gap(int.from_bytes(payload[5:9], "little"), now_s):
