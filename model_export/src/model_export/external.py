@@ -62,7 +62,7 @@ def load_flexgrid_dir(
     if skipped is not None:
         for f in result.findings:
             if f.kind == "skipped":
-                skipped.append(Skipped(Path(f.file).stem, f.message.partition(" skipped: ")[2]))
+                skipped.append(Skipped(Path(f.file).stem, f.reason))
     if not result.sessions:
         raise TeleFMGError(ErrorCode.BAD_FILE, f"no usable sessions in {directory}")
     return [_from_import(s, input_norm) for s in result.sessions]
@@ -75,7 +75,7 @@ def load_flexgrid_csv(path: str | Path, input_norm: str = "baseline") -> Session
     result = import_tables([Path(path)], fg.spec, fg)
     if result.sessions:
         return _from_import(result.sessions[0], input_norm)
-    reason = next((f.message.partition(" skipped: ")[2] for f in result.findings if f.kind == "skipped"), "unusable")
+    reason = next((f.reason for f in result.findings if f.kind == "skipped"), "unusable")
     return Skipped(Path(path).stem, reason)
 
 

@@ -54,6 +54,7 @@ class Finding:
     kind: str  # unlabelled_rows, missing_values, duplicate_file, clock_reset, dead_channel, units_change, skipped
     file: str
     message: str
+    reason: str = ""  # a skipped session's reason alone
 
 
 @dataclass
@@ -88,8 +89,8 @@ class _Builder:
         self.sizes: dict[str, dict[str, float]] = {}  # label -> file -> its size before scaling
         self.kinds: dict[str, str] = {}  # file -> the preset's label kind
 
-    def note(self, kind: str, path: Path | str, message: str) -> None:
-        self.findings.append(Finding(kind, str(path), message))
+    def note(self, kind: str, path: Path | str, message: str, reason: str = "") -> None:
+        self.findings.append(Finding(kind, str(path), message, reason))
 
     def session(
         self, piece: Piece, sensors: list[str], grid: tuple[int, int], labels: list[str]
@@ -188,7 +189,7 @@ class _Builder:
         return s
 
     def skip(self, path: Path, name: str, reason: str) -> None:
-        self.note("skipped", path, f"session {name} skipped: {reason}")
+        self.note("skipped", path, f"session {name} skipped: {reason}", reason)
 
     def unit_changes(self) -> None:
         for label, per_file in self.sizes.items():

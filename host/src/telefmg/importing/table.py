@@ -9,6 +9,7 @@ import csv
 import hashlib
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -95,13 +96,18 @@ def _numeric(path: Path, name: str, a: np.ndarray) -> np.ndarray:
     return a.astype(np.float64)
 
 
-def _read_npy(path: Path) -> Table:
+def _load(path: Path, saver: str) -> Any:
+    """np.load without pickles, a file it cannot read refused naming the saver to use."""
     try:
-        a = np.load(path, allow_pickle=False)
+        return np.load(path, allow_pickle=False)
     except (ValueError, OSError) as e:
         raise bad_import(
-            path, None, f"not a readable .npy ({e})", "save it with numpy.save, no object arrays"
+            path, None, f"not a readable {path.suffix.lower()} ({e})", f"save it with numpy.{saver}, no object arrays"
         ) from None
+
+
+def _read_npy(path: Path) -> Table:
+    a = _load(path, "save")
     if a.ndim != 2:
         raise bad_import(path, None, f"a {a.ndim}-D array; one frame a row needs 2-D", "reshape to (frames, columns)")
     values = _numeric(path, "array", a)
@@ -109,13 +115,7 @@ def _read_npy(path: Path) -> Table:
 
 
 def _read_npz(path: Path) -> Table:
-    try:
-        z = np.load(path, allow_pickle=False)
-    except (ValueError, OSError) as e:
-        raise bad_import(
-            path, None, f"not a readable .npz ({e})", "save it with numpy.savez, no object arrays"
-        ) from None
-    with z:
+    with _load(path, "savez") as z:
         names, cols = [], []
         length = None
         for key in z.files:
