@@ -11,7 +11,7 @@ import sys
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "host" / "src"))  # the driver, from source
-from telefmg.protocol import MsgType, cobs_encode, crc16, encode, encode_frame, frame  # noqa: E402 (after the sys.path line)
+from telefmg.protocol import MAX_PAYLOAD, MsgType, cobs_encode, crc16, encode, encode_frame, frame  # noqa: E402 (after the sys.path line)
 from telefmg.protocol.vectors import outcomes  # noqa: E402 (after the sys.path line)
 
 HERE = Path(__file__).parent / "vectors"
@@ -247,7 +247,7 @@ def negative():
     crc = crc16(ping) ^ 0x0100  # one bit off in the CRC's high byte
     bad_crc = cobs_encode(ping + bytes((crc & 0xFF, crc >> 8))) + b"\x00"
     truncated = frame(ping)[:-4] + b"\x00"  # last bytes lost on the line
-    oversize = bytes([0xFF] + [0x11] * 254) + b"\x00"
+    oversize = cobs_encode(bytes([0x11] * (MAX_PAYLOAD + 1))) + b"\x00"  # one byte over the limit
     cases = [
         ("bad_crc", bytes(bad_crc), ["bad_crc"]),
         ("truncated", truncated, None),

@@ -6,7 +6,7 @@
 namespace tf {
 namespace {
 constexpr uint32_t kMagic = 0x4C534254;  // "TBSL"
-constexpr uint8_t kImageVersion = 1;
+constexpr uint8_t kImageVersion = 2;     // n slots (1: always 28)
 }  // namespace
 
 void BaselineCapture::begin(uint16_t frames, uint16_t max_spread, uint8_t n_channels) {
@@ -53,36 +53,41 @@ void BaselineCapture::result(msg::Baseline& out) const {
 }
 
 size_t pack_baseline(const msg::Baseline& b, uint8_t* out) {
-  ByteWriter w(out, kBaselineImageSize);
+  const uint8_t n = b.n < wire::kMaxChannels ? b.n : static_cast<uint8_t>(wire::kMaxChannels);
+  ByteWriter w(out, baseline_image_size(n));
   w.u32(kMagic);
   w.u8(kImageVersion);
   w.u16(b.id);
   w.u16(b.frames);
   w.u8(b.valid);
-  w.u8(b.n);
-  for (size_t i = 0; i < wire::kMaxChannels; ++i) w.u16(i < b.n ? b.mean[i] : 0);
-  for (size_t i = 0; i < wire::kMaxChannels; ++i) w.u16(i < b.n ? b.spread[i] : 0);
+  w.u8(n);
+  for (size_t i = 0; i < n; ++i) w.u16(b.mean[i]);
+  for (size_t i = 0; i < n; ++i) w.u16(b.spread[i]);
   w.u16(crc16_ccitt_false(out, w.size()));
   return w.size();
 }
 
-bool unpack_baseline(const uint8_t* in, uint8_t expected_channels, msg::Baseline& out) {
-  const size_t body = kBaselineImageSize - 2;
-  const uint16_t stored = static_cast<uint16_t>(in[body] | (in[body + 1] << 8));
-  if (crc16_ccitt_false(in, body) != stored) return false;
-  ByteReader r(in, body);
-  if (r.u32() != kMagic || r.u8() != kImageVersion) return false;
+bool unpack_baseline(const uint8_t* in, size_t len, uint8_t expected_channels, msg::Baseline& out) {
+  if (len < kBaselineHeaderSize) return false;
+  ByteReader r(in, len);
+  if (r.u32() != kMagic) return false;
+  const uint8_t version = r.u8();
   msg::Baseline b;
   b.id = r.u16();
   b.frames = r.u16();
   b.valid = r.u8();
   b.n = r.u8();
-  if (b.n != expected_channels) return false;
-  for (size_t i = 0; i < wire::kMaxChannels; ++i) {
+  if (b.n != expected_channels || b.n > wire::kMaxChannels) return false;
+  const size_t slots = version == 1 ? kBaselineV1Slots : version == kImageVersion ? b.n : 0;
+  if (slots < b.n || len < baseline_image_size(slots)) return false;
+  const size_t body = baseline_image_size(slots) - 2;
+  const uint16_t stored = static_cast<uint16_t>(in[body] | (in[body + 1] << 8));
+  if (crc16_ccitt_false(in, body) != stored) return false;
+  for (size_t i = 0; i < slots; ++i) {
     const uint16_t v = r.u16();
     if (i < b.n) b.mean[i] = v;
   }
-  for (size_t i = 0; i < wire::kMaxChannels; ++i) {
+  for (size_t i = 0; i < slots; ++i) {
     const uint16_t v = r.u16();
     if (i < b.n) b.spread[i] = v;
   }

@@ -26,9 +26,16 @@ class BaselineCapture {
   uint8_t n_ = 0;
 };
 
-// Flat image for EEPROM: magic, version, the baseline, CRC-16 over everything before it.
-constexpr size_t kBaselineImageSize = 4 + 1 + 2 + 2 + 1 + 1 + 4 * wire::kMaxChannels + 2;
-size_t pack_baseline(const msg::Baseline& b, uint8_t* out);
-bool unpack_baseline(const uint8_t* in, uint8_t expected_channels, msg::Baseline& out);
+// Flat image for EEPROM: magic, version, id, frames, valid, n, mean[n], spread[n], CRC-16 over
+// everything before it. Version 1 (firmware before boards of over 28 channels) always held 28 slots;
+// it is still read, so a stored baseline survives the update (a band's v1 and v2 differ in that byte).
+constexpr size_t kBaselineHeaderSize = 4 + 1 + 2 + 2 + 1 + 1;
+constexpr size_t kBaselineV1Slots = 28;
+constexpr size_t baseline_image_size(size_t n) { return kBaselineHeaderSize + 4 * n + 2; }
+constexpr size_t kBaselineImageSize = baseline_image_size(wire::kMaxChannels);  // the largest image
+constexpr size_t kBaselineV1ImageSize = baseline_image_size(kBaselineV1Slots);
+size_t pack_baseline(const msg::Baseline& b, uint8_t* out);  // writes baseline_image_size(b.n) bytes
+// `len` bytes of storage; false unless they hold an intact image of `expected_channels`.
+bool unpack_baseline(const uint8_t* in, size_t len, uint8_t expected_channels, msg::Baseline& out);
 
 }  // namespace tf

@@ -24,12 +24,17 @@ void Device::begin() {
   hal_.select_bank(wire::kNoBank);
   uint8_t image[kBaselineImageSize];
   msg::Baseline restored;
-  if (hal_.storage_read(image, sizeof(image)) && unpack_baseline(image, board_.n_channels, restored)) {
-    baseline_ = restored;
-    log(wire::LogLevel::kInfo, "baseline restored from storage");
-  } else {
-    log(wire::LogLevel::kInfo, "no stored baseline");
+  // this board's image, else one that firmware before image v2 stored (28 slots)
+  const size_t sizes[] = {baseline_image_size(board_.n_channels), kBaselineV1ImageSize};
+  for (size_t len : sizes) {
+    if (len <= sizeof(image) && hal_.storage_read(image, len) &&
+        unpack_baseline(image, len, board_.n_channels, restored)) {
+      baseline_ = restored;
+      log(wire::LogLevel::kInfo, "baseline restored from storage");
+      return;
+    }
   }
+  log(wire::LogLevel::kInfo, "no stored baseline");
 }
 
 uint16_t Device::max_rate_on_link() const {
@@ -94,8 +99,7 @@ void Device::handle(const msg::Command& c) {
       baseline_.id = id;  // ids only grow, so a host never confuses two baselines
       baseline_.n = board_.n_channels;
       uint8_t image[kBaselineImageSize];
-      pack_baseline(baseline_, image);
-      if (!hal_.storage_write(image, sizeof(image))) {
+      if (!hal_.storage_write(image, pack_baseline(baseline_, image))) {
         nak(static_cast<uint8_t>(c.type), NakCode::kStorageFailed);
         break;
       }
@@ -257,8 +261,7 @@ void Device::finish_capture() {
     b.id = static_cast<uint16_t>(baseline_.id + 1);
     b.valid = 1;
     uint8_t image[kBaselineImageSize];
-    pack_baseline(b, image);
-    if (!hal_.storage_write(image, sizeof(image))) {
+    if (!hal_.storage_write(image, pack_baseline(b, image))) {
       nak(type, NakCode::kStorageFailed);
     } else {
       baseline_ = b;

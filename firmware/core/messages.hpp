@@ -161,4 +161,11 @@ constexpr size_t angles_wire_size(size_t n) {
   return payload + payload / 254 + 1 + 1;
 }
 
+// Payloads (type + body + crc) of the messages that grow with the board, at kMaxChannels.
+constexpr size_t kInfoMaxPayload = 1 + 6 + 4 + 12 + 1 + 3 + 4 * kMaxChannels + 9 + 2;
+constexpr size_t kBaselineMaxPayload = 1 + 6 + 4 * kMaxChannels + 2;
+constexpr size_t kDiagMaxPayload = 1 + 3 + 6 + 4 + 10 * kMaxChannels + 2;
+static_assert(kDiagMaxPayload == wire::kMaxPayload, "the longest message sizes the frame limit");
+static_assert(kInfoMaxPayload <= wire::kMaxPayload && kBaselineMaxPayload <= wire::kMaxPayload);
+
 }  // namespace tf::msg

@@ -7,8 +7,10 @@
 namespace tf::wire {
 
 constexpr uint8_t kProtocolVersion = 3;
-constexpr size_t kMaxChannels = 28;
-constexpr size_t kMaxPayload = 250;                                  // type + body + crc, before COBS
+constexpr size_t kMaxChannels = 64;  // the core's boards: the band's 28, grids up to 8 x 8 (a replay's)
+// type + body + crc, before COBS: a DIAG of kMaxChannels inputs and channels, the longest message
+// (messages.hpp checks); boards of up to 28 channels never send over 250.
+constexpr size_t kMaxPayload = 656;
 constexpr size_t kMaxEncoded = kMaxPayload + kMaxPayload / 254 + 1;  // COBS, without delimiter
 constexpr size_t kMaxLogText = 200;
 

@@ -12,10 +12,10 @@
 struct FakeHal final : tf::Hal {
   uint32_t now = 0;
   uint8_t bank = tf::wire::kNoBank;
-  std::vector<std::string> events;  // "bank:N", "delay:N", "read:input@bank"
-  uint16_t adc[2][14] = {};         // [bank][input]; bank index 0 also serves a bankless board
-  bool banked = false;              // true: reads with every bank off give adc_off (else adc[0])
-  uint16_t adc_off[14] = {};
+  std::vector<std::string> events;               // "bank:N", "delay:N", "read:input@bank"
+  uint16_t adc[2][tf::wire::kMaxChannels] = {};  // [bank][input]; bank index 0 also serves a bankless board
+  bool banked = false;                           // true: reads with every bank off give adc_off (else adc[0])
+  uint16_t adc_off[tf::wire::kMaxChannels] = {};
   uint16_t rail = 4095;
   size_t space = 1 << 20;
   std::vector<uint8_t> tx;

@@ -222,3 +222,68 @@ TEST_CASE("seq counts streamed slots only: STOP, a capture while stopped, START 
   REQUIRE(data.size() == 1);
   CHECK(u32_at(data[0], 1) == first + 1);
 }
+
+// An 8 x 8 grid of direct inputs at 9 Hz: the largest board the core runs (a replayed recording's).
+static tf::BoardConfig grid_8x8() {
+  tf::BoardConfig b = tf::band_board();
+  b.n_channels = 64;
+  b.n_banks = 0;
+  b.grid_rows = b.grid_cols = 8;
+  for (uint8_t ch = 0; ch < 64; ++ch)
+    b.sensors[ch] = {tf::wire::kNoBank, ch, static_cast<uint8_t>(ch / 8), static_cast<uint8_t>(ch % 8)};
+  b.rate_min = b.rate_default = b.rate_max = 9;
+  return b;
+}
+
+TEST_CASE("a 64-channel board streams, stores its baseline, says its shape and answers DIAG, each in one frame") {
+  const tf::BoardConfig board = grid_8x8();
+  FakeHal hal;
+  for (uint8_t in = 0; in < 64; ++in) hal.adc[0][in] = static_cast<uint16_t>(1000 + in);
+  tf::Device dev(board, hal, {1, 0, 0});
+  dev.begin();
+  hal.take_frames();
+  auto send = [&](Payload cmd) {
+    const auto f = command_frame(std::move(cmd));
+    dev.on_rx(f.data(), f.size());
+    return hal.take_frames();
+  };
+  auto info = send({0x02});
+  REQUIRE(info.size() == 1);
+  CHECK(info[0][0] == 0x82);
+  CHECK(info[0][24] == 8);  // grid rows, cols, n
+  CHECK(info[0][25] == 8);
+  CHECK(info[0][26] == 64);
+  CHECK(info[0].size() == tf::msg::kInfoMaxPayload - 2);
+  CHECK(send({0x03, 10, 0, 4})[0][0] == 0x85);  // 10 Hz is outside the board's 9..9
+  REQUIRE(send({0x03, 9, 0, 4})[0][0] == 0x84);
+  CHECK(hal.period_us == 111111);
+  hal.now += 111111;
+  dev.on_scan_ticks(1);
+  auto d = hal.take_frames();
+  REQUIRE(d.size() == 1);
+  CHECK(d[0][14] == 64);
+  CHECK(u16_at(d[0], 15 + 2 * 63) == 1063);
+  send({0x04});
+  REQUIRE(send({0x05, 4, 0, 20, 0})[0][0] == 0x84);
+  std::vector<Payload> f;
+  for (uint32_t i = 1; i <= 4; ++i) {
+    hal.now += 111111;
+    dev.on_scan_ticks(1);
+    f = hal.take_frames();
+  }
+  REQUIRE(f.size() == 1);
+  CHECK(f[0][0] == 0x83);
+  CHECK(f[0].size() == tf::msg::kBaselineMaxPayload - 2);
+  CHECK(hal.storage.size() == tf::kBaselineImageSize);
+  FakeHal hal2;
+  hal2.storage = hal.storage;
+  tf::Device rebooted(board, hal2, {1, 0, 0});
+  rebooted.begin();
+  CHECK(rebooted.baseline().valid == 1);
+  CHECK(rebooted.baseline().mean[63] == 1063);
+  auto diag = send({0x0F, 4});
+  REQUIRE(diag.size() == 1);
+  CHECK(diag[0][0] == 0x89);
+  CHECK(diag[0][1] == 64);  // inputs
+  CHECK(diag[0].size() == tf::wire::kMaxPayload - 2);
+}

@@ -43,9 +43,12 @@ def test_sim_prints_ports_and_streams_1000_frames_at_rate(sim_process):
     assert stats.crc_errors == 0 and stats.sequence_gaps == 0 and stats.frames_lost == 0
     assert (np.diff(frames.seq) == 1).all() and frames.seq[0] == first.seq[0] + 1
     device_rate = (len(frames) - 1) / ((frames.t_device_us[-1] - frames.t_device_us[0]) / 1e6)
-    # by the frames' own arrival times: frames already buffered when the clock started would otherwise be
-    # counted as if they had come after it (a loaded machine reads the first frame late)
-    host_rate = (len(frames) - 1) / (frames.t_arrival[-1] - frames.t_arrival[0])
+    # by the frames' own arrival times, each end taken at its quickest frames: a loaded machine reads any one
+    # frame late (by 80 ms seen in CI), so the first and last arrivals alone misstate the pace
+    device_s = frames.t_device_us / 1e6
+    lag = frames.t_arrival - device_s
+    arrival_span = device_s[-1] - device_s[0] + lag[-200:].min() - lag[:200].min()
+    host_rate = (len(frames) - 1) / arrival_span
     assert abs(device_rate - rate) / rate < 0.01
     assert abs(host_rate - rate) / rate < 0.01
     assert frames.raw.shape == (1200, 28) and frames.raw.std(0).min() > 0  # every sensor is alive

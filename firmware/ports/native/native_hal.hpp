@@ -7,6 +7,7 @@
 
 #include "../../core/board.hpp"
 #include "../../core/hal.hpp"
+#include "../../core/baseline.hpp"
 #include "../../core/ram_storage.hpp"
 
 namespace tf::native {
@@ -79,7 +80,7 @@ class NativeHal final : public Hal {
   size_t tx_len_ = 0;
   size_t tx_capacity_ = 4096;
   LinkInfo link_{wire::LinkKind::kUsb, 1000000};
-  RamStorage<256> storage_;
+  RamStorage<kBaselineImageSize> storage_;
 };
 
 }  // namespace tf::native

@@ -11,11 +11,12 @@ namespace {
 constexpr size_t kModelArea = 1u << 20, kModelArena = tf::kBandModelArenaFloats;
 
 struct SimDevice {
-  explicit SimDevice(const tf::BoardConfig& b) : hal(b), dev(b, hal, tf::kFirmwareVersion) {
+  explicit SimDevice(const tf::BoardConfig& b) : board(b), hal(board), dev(board, hal, tf::kFirmwareVersion) {
     if (b.kind == tf::wire::DeviceKind::kBand) {
       dev.model().attach(reinterpret_cast<uint8_t*>(model_area), sizeof(model_area), arena, kModelArena);
     }
   }
+  const tf::BoardConfig board;  // its own copy: a replayed board lives as long as its device
   tf::native::NativeHal hal;
   tf::Device dev;
   float model_area[kModelArea / sizeof(float)] = {};  // floats, so the blob starts 4-byte aligned
@@ -30,6 +31,37 @@ void* tf_sim_create(int kind) {
   const auto device_kind = static_cast<tf::wire::DeviceKind>(kind);  // hil_sim passes the wire value
   const tf::BoardConfig& board = device_kind == tf::wire::DeviceKind::kGlove ? tf::glove_board() : tf::band_board();
   return new (std::nothrow) SimDevice(board);
+}
+
+// A band of another shape (a replayed recording's device): n channels on a rows x cols grid, each
+// channel's place as 4 bytes (bank or 0xFF, analog input, row, col). nullptr if the shape is not one
+// the core can run: over kMaxChannels, a grid that is not n cells, a place off the grid or its banks,
+// two channels on one cell or on one input and bank, or rates outside 1 <= min <= default <= max <= 1000.
+void* tf_sim_create_band(uint8_t n, uint8_t n_banks, uint8_t rows, uint8_t cols, const uint8_t* places,
+                         uint16_t rate_min, uint16_t rate_max, uint16_t rate_default) {
+  if (n == 0 || n > tf::wire::kMaxChannels || rows * cols != n) return nullptr;
+  if (!(1 <= rate_min && rate_min <= rate_default && rate_default <= rate_max && rate_max <= 1000)) return nullptr;
+  tf::BoardConfig b = tf::band_board();
+  b.n_channels = n;
+  b.n_banks = n_banks;
+  b.grid_rows = rows;
+  b.grid_cols = cols;
+  b.rate_min = rate_min;
+  b.rate_max = rate_max;
+  b.rate_default = rate_default;
+  bool taken[tf::wire::kMaxChannels] = {};
+  for (uint8_t ch = 0; ch < n; ++ch) {
+    const tf::msg::SensorPlace p{places[4 * ch], places[4 * ch + 1], places[4 * ch + 2], places[4 * ch + 3]};
+    const bool bank_ok = n_banks == 0 ? p.bank == tf::wire::kNoBank : p.bank < n_banks;
+    if (!bank_ok || p.input >= tf::wire::kMaxChannels || p.row >= rows || p.col >= cols) return nullptr;
+    if (taken[p.row * cols + p.col]) return nullptr;
+    taken[p.row * cols + p.col] = true;
+    for (uint8_t other = 0; other < ch; ++other) {  // one input reads one sensor at a time
+      if (b.sensors[other].input == p.input && b.sensors[other].bank == p.bank) return nullptr;
+    }
+    b.sensors[ch] = p;
+  }
+  return new (std::nothrow) SimDevice(b);
 }
 
 void tf_sim_destroy(void* h) { delete static_cast<SimDevice*>(h); }

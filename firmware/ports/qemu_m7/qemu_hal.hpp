@@ -2,6 +2,7 @@
 // link, UART1 as the sensor feed (the virtual forearm answers each bank selection with its 14 counts).
 #pragma once
 #include "../../core/hal.hpp"
+#include "../../core/baseline.hpp"
 #include "../../core/ram_storage.hpp"
 #include "cmsdk_uart.hpp"
 
@@ -50,7 +51,7 @@ class QemuHal final : public Hal {
   uint32_t feed_retries_ = 0;
   bool second_header_seen_ = false;
   bool feed_answered_ = false;
-  RamStorage<256> storage_;
+  RamStorage<kBaselineImageSize> storage_;
 };
 
 }  // namespace tf::qemu

@@ -90,7 +90,9 @@ def run_session(
     for link in links.values():
         link.inbox.append(encode_frame(MsgType.START, {"rate_hz": rate_hz, "oversampling": 4}))
     t0 = time.time()
-    hosts = {"band": _HostSide(BAND_CHANNELS, BAND_GRID, t0), "glove": _HostSide(GLOVE_CHANNELS, GLOVE_GRID, t0)}
+    board = sim.devices["band"].board  # a replay's own device, where it is not the 28-sensor band
+    band_shape = (BAND_CHANNELS, BAND_GRID) if board is None else (board.n, (board.rows, board.cols))
+    hosts = {"band": _HostSide(*band_shape, t0), "glove": _HostSide(GLOVE_CHANNELS, GLOVE_GRID, t0)}
     end = min(sim.scenario.duration_s, minutes * 60.0) if replay else sim.scenario.duration_s
     t, step, captured = 0.0, 0.5, False
     while t < end:

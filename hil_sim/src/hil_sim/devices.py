@@ -9,6 +9,7 @@ import numpy as np
 from telefmg.errors import ErrorCode, TeleFMGError
 from telefmg.protocol import FrameSplitter, FrameStatus, MsgType
 
+from .board_shape import BoardShape
 from .endpoints import Endpoint
 from .faults import BT_BYTES_PER_S, FaultConfig, FaultInjector
 from .forearm import Forearm
@@ -41,8 +42,10 @@ class VirtualDevice:
         flash_model: bytes = b"",
         hardware: HardwareFaults | None = None,
         link_filter: Callable[[bytes, float], bytes] | None = None,
+        board: BoardShape | None = None,
     ) -> None:
         self.kind, self.physics, self.scenario, self.endpoint = kind, physics, scenario, endpoint
+        self.board = board  # a band of another shape (a replay's); None: the band's or glove's own
         self.link_filter = link_filter  # what the device's bytes go through first (a replay's gaps)
         self.flash_model = flash_model  # a model blob "in flash": survives a power cycle, like the firmware
         self.faults_cfg = faults
@@ -63,7 +66,7 @@ class VirtualDevice:
         self._noreads_seen: set[int] = set()
 
     def _boot(self, storage: bytes) -> NativeDevice:
-        dev = NativeDevice(self.kind, storage)
+        dev = NativeDevice(self.kind, storage, self.board)
         if self.flash_model:
             refused = dev.use_flash_model(self.flash_model)
             if refused:
@@ -113,9 +116,11 @@ class VirtualDevice:
             if period_us == 0 or nxt > end_ns:
                 self.dev.advance_ns(end_ns - now)
                 return
-            begin = getattr(self.scenario, "begin", None)
-            if begin is not None and self.dev.streaming:  # a person who follows prompts shown from the stream's start
-                begin(nxt / 1e9)
+            if self.dev.streaming:  # a person who follows prompts shown from the stream's start; a replay's clock
+                for clocked in (self.scenario, self.physics):
+                    begin = getattr(clocked, "begin", None)
+                    if begin is not None:
+                        begin(nxt / 1e9)
             self._sensors_at(nxt / 1e9, period_us / 1e6)
             self.dev.advance_ns(max(nxt - now, 0))
 

@@ -10,11 +10,14 @@ from pathlib import Path
 import numpy as np
 
 from telefmg.errors import ErrorCode, TeleFMGError
-from telefmg.protocol import BAND_CHANNELS, GLOVE_CHANNELS, DeviceKind
+from telefmg.protocol import BAND_CHANNELS, GLOVE_CHANNELS, MAX_CHANNELS, DeviceKind
+
+from .board_shape import BoardShape
 
 __all__ = ["NativeDevice", "library_path", "BAND", "GLOVE"]
 
 BAND, GLOVE = DeviceKind.BAND, DeviceKind.GLOVE  # what tf_sim_create takes
+STORAGE_MAX = 1024  # bytes: over the largest baseline image (firmware/core/baseline.hpp)
 _lib = None
 
 
@@ -40,6 +43,7 @@ def _load() -> ctypes.CDLL:
     dp, fp = ctypes.POINTER(ctypes.c_double), ctypes.POINTER(ctypes.c_float)
     sigs = {
         "tf_sim_create": ([ctypes.c_int], vp),
+        "tf_sim_create_band": ([ctypes.c_uint8] * 4 + [u8p] + [ctypes.c_uint16] * 3, vp),
         "tf_sim_destroy": ([vp], None),
         "tf_sim_begin": ([vp], None),
         "tf_sim_use_flash_model": ([vp, u8p, ctypes.c_size_t], ctypes.c_uint32),
@@ -93,13 +97,27 @@ STAT_NAMES = (
 class NativeDevice:
     """One band or glove: the firmware core with simulated ADC, clock, link queue and EEPROM."""
 
-    def __init__(self, kind: int, storage: bytes | None = None) -> None:
+    def __init__(self, kind: int, storage: bytes | None = None, board: BoardShape | None = None) -> None:
+        """board: a band of another shape (a replayed recording's device); None: the band's or glove's own."""
         self._lib = _load()
         self.kind = kind
-        self.n_channels = BAND_CHANNELS if kind == BAND else GLOVE_CHANNELS
-        self._h = self._lib.tf_sim_create(int(kind))
+        self.n_channels = board.n if board is not None else BAND_CHANNELS if kind == BAND else GLOVE_CHANNELS
+        if board is None:
+            self._h = self._lib.tf_sim_create(int(kind))
+        else:
+            places = np.ascontiguousarray(board.places, dtype=np.uint8)
+            self._h = self._lib.tf_sim_create_band(
+                board.n,
+                board.n_banks,
+                board.rows,
+                board.cols,
+                places.ctypes.data_as(ctypes.POINTER(ctypes.c_uint8)),
+                board.rate_min,
+                board.rate_max,
+                board.rate_default,
+            )
         if not self._h:
-            raise TeleFMGError(ErrorCode.SIM_UNAVAILABLE, "could not create the simulated device")
+            raise TeleFMGError(ErrorCode.SIM_UNAVAILABLE, "could not create the simulated device (or its board)")
         if storage:
             buf = (ctypes.c_uint8 * len(storage)).from_buffer_copy(storage)
             self._lib.tf_sim_load_storage(self._h, buf, len(storage))
@@ -177,11 +195,11 @@ class NativeDevice:
         return dict(zip(STAT_NAMES, self._stats))
 
     def storage(self) -> bytes:
-        buf = (ctypes.c_uint8 * 256)()
-        n = self._lib.tf_sim_storage(self._h, buf, 256)
+        buf = (ctypes.c_uint8 * STORAGE_MAX)()
+        n = self._lib.tf_sim_storage(self._h, buf, STORAGE_MAX)
         return bytes(buf[:n])
 
     def last_raw(self) -> np.ndarray:
-        out = (ctypes.c_uint16 * BAND_CHANNELS)()
+        out = (ctypes.c_uint16 * MAX_CHANNELS)()
         self._lib.tf_sim_last_raw(self._h, out)
         return np.array(out[: self.n_channels], dtype=np.uint16)

@@ -2,10 +2,11 @@
 virtual ADC, so baseline capture, framing, link faults, START/STOP, the band's own model and every host
 command run on the recorded signals.
 
-Each scan reads the frame recorded at that moment of the session, counted from the band's first
+Each scan reads the frame recorded nearest that moment of the session, counted from the band's first
 streamed scan (`speed` scales the clock): the recorded counts as exact divider voltages, settled, so a
 stream at the recording's rate re-records the same counts bit for bit. Before the first scan the
-first frame is held. The glove replays its own recorded counts on the recording's host clock. A
+first frame is held. The glove replays its own recorded counts on its own clock, from its own first streamed
+scan (so band and glove each re-record frame for frame, started together or not). A
 session whose frames have gaps (sequence numbers that jump) says where, and the band's DATA frames
 scanned inside a gap are dropped on the link (GapDropper), so the host sees the recording's gaps
 again, where they were (the counts on either side are held through them). At the end: `loop=1`
@@ -16,6 +17,7 @@ from __future__ import annotations
 
 import sys
 from dataclasses import dataclass
+from functools import cached_property
 from pathlib import Path
 from typing import cast
 
@@ -23,31 +25,45 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from telefmg.errors import ErrorCode, TeleFMGError
-from telefmg.protocol import ADC_MAX, BAND_CHANNELS, GLOVE_CHANNELS, MsgType
+from telefmg.protocol import ADC_MAX, GLOVE_CHANNELS, MAX_CHANNELS, MsgType
 from telefmg.protocol.framing import FrameStatus, classify
 
+from .board_shape import BoardShape
 from .faults import WholeBlocks
 from .forearm import VREF
 from .hand_state import HandState
 
-__all__ = ["Recorded", "ReplayMotion", "ReplayPhysics", "GapDropper", "load_replay"]
+__all__ = ["Recorded", "Replay", "ReplayMotion", "ReplayPhysics", "GapDropper", "load_replay"]
 
 SETTLED_TAU_US = 0.01  # a replayed count is the settled voltage, whatever the scan's settle time
 
 
 @dataclass(frozen=True)
 class Recorded:
-    t_s: np.ndarray  # (N,) s from the session's first band frame
+    t_s: np.ndarray  # (N,) s from the stream's first frame
     raw: np.ndarray  # (N, n) counts
     seq: np.ndarray
+
+    @cached_property
+    def half_period_s(self) -> float:
+        return 0.5 * float(np.median(np.diff(self.t_s))) if len(self.t_s) > 1 else 0.0
 
 
 def _bad(path: str, why: str) -> TeleFMGError:
     return TeleFMGError(ErrorCode.BAD_FILE, f"sim:// replay {path}: {why}")
 
 
-def load_replay(path: str, session: str = "") -> tuple[Recorded, Recorded | None, np.ndarray | None, float]:
-    """(band, glove or None, label angles at band frames or None, rate Hz) of one session."""
+@dataclass(frozen=True)
+class Replay:
+    band: Recorded
+    glove: Recorded | None
+    angles: np.ndarray | None  # the label angles at band frames
+    rate_hz: float
+    board: BoardShape | None  # the device it came from, where that is not the 28-sensor band
+
+
+def load_replay(path: str, session: str = "") -> Replay:
+    """One session of a recording, as the emulator replays it."""
     from telefmg.recording.reader import list_sessions, load_session, load_stream, open_recording
 
     p = Path(path).expanduser()
@@ -61,19 +77,27 @@ def load_replay(path: str, session: str = "") -> tuple[Recorded, Recorded | None
         s = load_session(f, name)
         glove = load_stream(f, name, "glove")
     raw = np.asarray(s["raw"])
-    if raw.ndim != 2 or raw.shape[1] != BAND_CHANNELS or not len(raw):
+    if raw.ndim != 2 or not len(raw):
+        raise _bad(path, f"{name} holds no band frames")
+    try:
+        board = BoardShape.of_recording(s["band_info"], raw.shape[1], float(s["rate_hz"]))
+    except ValueError as e:
+        raise _bad(path, f"{name}: {e}; the emulator replays boards of up to {MAX_CHANNELS} cells") from None
+    counts = raw.astype(np.uint16)
+    if not np.array_equal(counts, raw):
+        lo, hi = float(np.nanmin(raw)), float(np.nanmax(raw))
         raise _bad(
             path,
-            f"{name} holds {raw.shape[1] if raw.ndim == 2 else '?'} band channels; the emulator's firmware core "
-            f"replays the band's {BAND_CHANNELS} (4 x 7)",
+            f"{name}'s band values ({lo:g}..{hi:g}) are not 12-bit ADC counts, which the replay's ADC reads; "
+            f"replay a session the band recorded, or import counts (0..{ADC_MAX})",
         )
-    t0 = float(s["t_host"][0])
     t_dev = np.asarray(s["t_device_us"], np.int64)
-    # the band on its own clock (its scans' exact times); the glove on the host's, from the band's first frame
-    band = Recorded((t_dev - t_dev[0]) / 1e6, raw.astype(np.uint16), np.asarray(s["seq"], np.int64))
+    # each device on its own clock (its scans' exact times), from its first frame
+    band = Recorded((t_dev - t_dev[0]) / 1e6, counts, np.asarray(s["seq"], np.int64))
     glove_rec = None
     if glove is not None and len(glove["raw"]) and glove["raw"].shape[1] == GLOVE_CHANNELS:
-        glove_rec = Recorded(glove["t_host"].astype(float) - t0, glove["raw"].astype(np.uint16), glove["seq"])
+        g_dev = np.asarray(glove["t_device_us"], np.int64)
+        glove_rec = Recorded((g_dev - g_dev[0]) / 1e6, glove["raw"].astype(np.uint16), glove["seq"])
     gaps = np.flatnonzero(np.diff(band.seq) > 1)
     if len(gaps):
         where = ", ".join(f"seq {band.seq[i]}..{band.seq[i + 1]}" for i in gaps[:5])
@@ -82,7 +106,7 @@ def load_replay(path: str, session: str = "") -> tuple[Recorded, Recorded | None
             file=sys.stderr,
         )
     angles = s.get("true_angles", s.get("angles"))
-    return band, glove_rec, None if angles is None else np.asarray(angles, float), float(s["rate_hz"])
+    return Replay(band, glove_rec, None if angles is None else np.asarray(angles, float), float(s["rate_hz"]), board)
 
 
 class ReplayMotion:
@@ -90,7 +114,7 @@ class ReplayMotion:
 
     def __init__(self, band: Recorded, angles: np.ndarray | None, speed: float = 1.0, loop: bool = False) -> None:
         self.band, self.angles, self.speed, self.loop = band, angles, speed, loop
-        self.length_s = float(band.t_s[-1]) + (float(np.median(np.diff(band.t_s))) if len(band.t_s) > 1 else 0.025)
+        self.length_s = length_of(band.t_s)
         self.started_at: float | None = None
         self.segments = [(0.0, self.duration_s, "replay")]
 
@@ -103,9 +127,7 @@ class ReplayMotion:
             self.started_at = t_s
 
     def session_time(self, t: np.ndarray) -> np.ndarray:
-        rel = np.maximum((t - (self.started_at if self.started_at is not None else np.inf)) * self.speed, 0.0)
-        rel = np.where(np.isfinite(rel), rel, 0.0)
-        return np.mod(rel, self.length_s) if self.loop else rel
+        return session_time(t, self.started_at, self.speed, self.length_s, self.loop)
 
     def ended(self, t_s: float) -> bool:
         return not self.loop and self.started_at is not None and (t_s - self.started_at) * self.speed >= self.length_s
@@ -115,25 +137,52 @@ class ReplayMotion:
 
     def sample(self, t: ArrayLike) -> HandState:
         t = np.asarray(t, dtype=float)
-        k = frame_at(self.band.t_s, self.session_time(t))
+        k = frame_at(self.band.t_s, self.session_time(t), self.band.half_period_s)
         a = self.angles[np.minimum(k, len(self.angles) - 1)] if self.angles is not None else np.zeros((len(t), 10))
         z = np.zeros(len(t))
         return HandState(t, a, np.zeros((len(t), 2)), z, z)
 
 
-def frame_at(times: np.ndarray, at: np.ndarray) -> np.ndarray:
-    """Index of the frame recorded at or just before each session time (sample and hold)."""
-    return cast(np.ndarray, np.clip(np.searchsorted(times, at + 1e-9, side="right") - 1, 0, len(times) - 1))
+def length_of(t_s: np.ndarray) -> float:
+    """A recorded stream's length: to its last frame and one period on."""
+    return float(t_s[-1]) + (float(np.median(np.diff(t_s))) if len(t_s) > 1 else 0.025)
+
+
+def session_time(t: np.ndarray, started_at: float | None, speed: float, length_s: float, loop: bool) -> np.ndarray:
+    """Emulator times as times into the recording, counted from `started_at` (before it: 0)."""
+    rel = np.maximum((t - (started_at if started_at is not None else np.inf)) * speed, 0.0)
+    rel = np.where(np.isfinite(rel), rel, 0.0)
+    return np.mod(rel, length_s) if loop else rel
+
+
+def frame_at(times: np.ndarray, at: np.ndarray, half_period: float) -> np.ndarray:
+    """Index of the frame recorded nearest each session time (the earlier on a tie), before the first:
+    the first. Nearest, not the last at or before: a clock written in rounded ms (an import's) puts a
+    frame a little after the scan that should read it, and a scan would hold the one before."""
+    return cast(np.ndarray, np.clip(np.searchsorted(times, at + half_period, side="left") - 1, 0, len(times) - 1))
 
 
 class ReplayPhysics:
-    """A device's recorded counts as the divider voltages its scans read."""
+    """A device's recorded counts as the divider voltages its scans read. The band's follow the session's
+    clock (the motion's); a device on its own clock (the glove) counts from its own first streamed scan,
+    so each device replays frame for frame whenever the host starts it."""
 
-    def __init__(self, rec: Recorded, motion: ReplayMotion) -> None:
-        self.rec, self.motion = rec, motion
+    def __init__(self, rec: Recorded, motion: ReplayMotion, own_clock: bool = False) -> None:
+        self.rec, self.motion, self.own_clock = rec, motion, own_clock
+        self.started_at: float | None = None
+        self.length_s = length_of(rec.t_s)
+
+    def begin(self, t_s: float) -> None:
+        if self.started_at is None:
+            self.started_at = t_s
+
+    def _session_time(self, t: np.ndarray) -> np.ndarray:
+        if not self.own_clock:
+            return self.motion.session_time(t)
+        return session_time(t, self.started_at, self.motion.speed, self.length_s, self.motion.loop)
 
     def sensor_volts(self, h: HandState) -> tuple[np.ndarray, np.ndarray]:
-        k = frame_at(self.rec.t_s, self.motion.session_time(np.asarray(h.t, float)))
+        k = frame_at(self.rec.t_s, self._session_time(np.asarray(h.t, float)), self.rec.half_period_s)
         volts = self.rec.raw[k].astype(np.float64) * (VREF / ADC_MAX)
         return volts, np.full(volts.shape, SETTLED_TAU_US)
 

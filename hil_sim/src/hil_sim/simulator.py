@@ -10,6 +10,9 @@ from typing import Any
 
 import numpy as np
 
+from telefmg.errors import ErrorCode, TeleFMGError
+
+from .board_shape import BoardShape
 from .devices import VirtualDevice
 from .endpoints import Endpoint, MemoryEndpoint, PtyEndpoint, TcpEndpoint
 from .faults import FaultConfig
@@ -73,14 +76,24 @@ class Simulator:
         band_physics: Forearm | ReplayPhysics
         glove_physics: Glove | ReplayPhysics
         gaps: GapDropper | None = None
+        band_board: BoardShape | None = None
         if cfg.replay:
-            rec_band, rec_glove, angles, _ = load_replay(cfg.replay, cfg.replay_session)
-            self.scenario: Motion = ReplayMotion(rec_band, angles, cfg.speed, cfg.loop)
-            band_physics = ReplayPhysics(rec_band, self.scenario)
-            gaps = GapDropper(rec_band, self.scenario) or None
+            rec = load_replay(cfg.replay, cfg.replay_session)
+            self.scenario: Motion = ReplayMotion(rec.band, rec.angles, cfg.speed, cfg.loop)
+            band_physics = ReplayPhysics(rec.band, self.scenario)
+            gaps = GapDropper(rec.band, self.scenario) or None
             glove_physics = (
-                Glove(cfg.seed, realism=self.realism) if rec_glove is None else ReplayPhysics(rec_glove, self.scenario)
+                Glove(cfg.seed, realism=self.realism)
+                if rec.glove is None
+                else ReplayPhysics(rec.glove, self.scenario, own_clock=True)
             )
+            band_board = rec.board
+            if band_board is not None and cfg.hw:
+                raise TeleFMGError(
+                    ErrorCode.BAD_ARGUMENT,
+                    f"sim:// hw= models the 28-sensor band's circuit; this replay is a {band_board.rows}x"
+                    f"{band_board.cols} board: leave hw= out",
+                )
         else:
             self.scenario = make_scenario(cfg.scenario, cfg.minutes, cfg.seed, user=user)
             band_physics = Forearm(user, self.fit, cfg.seed, realism=self.realism)
@@ -97,6 +110,7 @@ class Simulator:
                 flash_model=_read_model(cfg.model),
                 hardware=HardwareFaults.parse(cfg.hw),
                 link_filter=gaps.process if gaps is not None else None,
+                board=band_board,
             )
         if cfg.glove:
             self.devices["glove"] = VirtualDevice(
