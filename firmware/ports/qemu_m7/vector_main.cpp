@@ -55,7 +55,8 @@ void print(const char* s) { uart.write(reinterpret_cast<const uint8_t*>(s), strl
 
 int main() {
   uart.begin();
-  static uint8_t bytes[600], out[tf::kMaxFrame];
+  // twice the longest frame: the oversize vector runs past one
+  static uint8_t bytes[2 * tf::kMaxFrame], out[tf::kMaxFrame];
   int golden = 0, negative = 0, failed_vectors = 0;
   for (const auto& v : kGoldenDevice) {
     const size_t n = from_hex(v.hex, bytes, sizeof(bytes));
