@@ -54,6 +54,8 @@ class VirtualDevice:
         self.hardware = HardwareState(hardware or HardwareFaults(), seed)
         self._rx_frames = FrameSplitter()  # the host's frames while stopped (a DIAG may come in pieces)
         self.dev = self._boot(b"")
+        # what starts its clock at the first streamed scan: a person who follows prompts, a replay
+        self._begins = [b for b in (getattr(scenario, "begin", None), getattr(physics, "begin", None)) if b]
         self._cache_t = np.zeros(0)
         self._cache_v = self._cache_tau = np.zeros((0, self.dev.n_channels))
         self._ci = 0
@@ -116,11 +118,9 @@ class VirtualDevice:
             if period_us == 0 or nxt > end_ns:
                 self.dev.advance_ns(end_ns - now)
                 return
-            if self.dev.streaming:  # a person who follows prompts shown from the stream's start; a replay's clock
-                for clocked in (self.scenario, self.physics):
-                    begin = getattr(clocked, "begin", None)
-                    if begin is not None:
-                        begin(nxt / 1e9)
+            if self._begins and self.dev.streaming:
+                for begin in self._begins:
+                    begin(nxt / 1e9)
             self._sensors_at(nxt / 1e9, period_us / 1e6)
             self.dev.advance_ns(max(nxt - now, 0))
 

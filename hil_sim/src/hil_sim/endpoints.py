@@ -32,6 +32,8 @@ class PtyEndpoint:
         attrs[3] &= ~termios.ECHO
         termios.tcsetattr(self.slave, termios.TCSANOW, attrs)
         os.set_blocking(self.master, False)
+        self._readable = select.poll()  # asked before each read: an empty read's exception costs more
+        self._readable.register(self.master, select.POLLIN)
         self.pts = os.ttyname(self.slave)
         tmp = self.path + ".tmp"
         if os.path.lexists(tmp):
@@ -52,7 +54,7 @@ class PtyEndpoint:
         self.master = self.slave = -1
 
     def read(self) -> bytes:
-        if self.master < 0:
+        if self.master < 0 or not self._readable.poll(0):
             return b""
         try:
             return os.read(self.master, 65536)

@@ -52,7 +52,7 @@ def _load() -> ctypes.CDLL:
         "tf_sim_set_link": ([vp, ctypes.c_int, ctypes.c_uint32], None),
         "tf_sim_set_tx_capacity": ([vp, ctypes.c_size_t], None),
         "tf_sim_set_conversion_ns": ([vp, ctypes.c_uint32], None),
-        "tf_sim_set_sensors": ([vp, dp, dp, ctypes.c_size_t], None),
+        "tf_sim_set_sensors": ([vp, vp, vp, ctypes.c_size_t], None),  # addresses: a cast a scan costs more
         "tf_sim_set_stuck_bank": ([vp, ctypes.c_int], None),
         "tf_sim_set_read_noise": ([vp, dp, ctypes.c_size_t, ctypes.c_uint64], None),
         "tf_sim_rx": ([vp, u8p, ctypes.c_size_t], None),
@@ -147,8 +147,7 @@ class NativeDevice:
     def set_sensors(self, volts: np.ndarray, tau_us: np.ndarray) -> None:
         v = np.ascontiguousarray(volts, dtype=np.float64)
         t = np.ascontiguousarray(tau_us, dtype=np.float64)
-        dp = ctypes.POINTER(ctypes.c_double)
-        self._lib.tf_sim_set_sensors(self._h, v.ctypes.data_as(dp), t.ctypes.data_as(dp), len(v))
+        self._lib.tf_sim_set_sensors(self._h, v.ctypes.data, t.ctypes.data, len(v))  # v, t live through it
 
     def set_circuit_faults(self, stuck_bank: int | None, read_noise_v: np.ndarray, seed: int) -> None:
         """hw= faults of the circuit (hardware.py): a stuck bank MOSFET, per-sample noise by channel."""

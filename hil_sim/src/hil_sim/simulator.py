@@ -29,7 +29,8 @@ from .users import get_user
 __all__ = ["SimConfig", "Simulator"]
 
 REALTIME_SLICE_S = 0.002  # the longest step virtual time takes in real-time mode (a frame at 500 Hz)
-IDLE_MIN_S, IDLE_MAX_S = 0.0005, 0.02  # the real-time loop's sleeps: the fine cadence, and the longest
+IDLE_MIN_S, IDLE_MAX_S = 0.0005, 0.02  # the real-time loop's sleeps: the fine cadence, and the longest idle one
+STREAM_SLEEP_MAX_S = 0.25  # the longest sleep until a streaming device's next scan (how soon stop() is seen)
 NO_FAULTS = FaultConfig()
 
 
@@ -121,6 +122,7 @@ class Simulator:
                 FaultConfig.parse(cfg.glove_faults),
                 cfg.seed,
             )
+        self._faulted = any(d.faults_cfg != NO_FAULTS for d in self.devices.values())
         self._thread: threading.Thread | None = None
         self._stop = threading.Event()
         self.t_s = 0.0
@@ -170,20 +172,29 @@ class Simulator:
             # so its buffer would overflow and drop frames the band never drops).
             t, held = self.t_s, 0
             fine = self._fine()
-            while t < now:  # a plain link takes up to IDLE_MAX_S of frames at once (1.5 KB at 1 kHz)
-                t = min(t + (REALTIME_SLICE_S if fine else IDLE_MAX_S), now)
+            slice_s = REALTIME_SLICE_S if fine else self._plain_slice_s()
+            while t < now:  # a wake-up's few µs past the slice go with it, not in a step of their own
+                t = now if now - t < 1.1 * slice_s else t + slice_s
                 held = self.step(t)
             self._idle(IDLE_MIN_S if fine or held else self._idle_s(now))
 
     def _fine(self) -> bool:
         """The fine cadence: while a link fault is scheduled or a Bluetooth UART paces the bytes out."""
-        return any(d.faults_cfg != NO_FAULTS or d.offline_until is not None for d in self.devices.values())
+        return self._faulted or any(d.offline_until is not None for d in self.devices.values())
+
+    def _plain_slice_s(self) -> float:
+        """A plain link's step: IDLE_MAX_S of frames at once (1.5 KB at 1 kHz), or one frame when the
+        fastest stream is slower (a 40 Hz band then costs one step a frame)."""
+        periods = [d.dev.period_us / 1e6 for d in self.devices.values() if d.dev.period_us]
+        return max(min(periods, default=IDLE_MAX_S), IDLE_MAX_S)
 
     def _idle_s(self, now: float) -> float:
         """How long the real-time loop may sleep: until the next scan of any streaming device (a host's
-        bytes wake it sooner), at most IDLE_MAX_S."""
+        bytes wake it sooner; at most STREAM_SLEEP_MAX_S), IDLE_MAX_S while none streams."""
         ticks = [d.dev.next_tick_ns / 1e9 - now for d in self.devices.values() if d.dev.period_us]
-        return min(max(min(ticks, default=IDLE_MAX_S), IDLE_MIN_S), IDLE_MAX_S)
+        if not ticks:
+            return IDLE_MAX_S
+        return min(max(min(ticks), IDLE_MIN_S), STREAM_SLEEP_MAX_S)
 
     def _idle(self, seconds: float) -> None:
         fds = [f for d in self.devices.values() for f in d.endpoint.fds()]
