@@ -163,7 +163,7 @@ model: setup native  ## regenerate the shipped demo models (ONNX in host/src/tel
 	$(VPY) -m model_export.demo_recipe $(MODEL_DATA)
 	cd $(MODEL_DATA) && $(abspath $(VPY)) -m model_export.demo_model \
 	  --onnx-out $(abspath host/src/telefmg/assets) --model-out $(abspath model_export/src/model_export/assets/tcn_demo.pt)
-	cd $(MODEL_DATA) && $(abspath $(VPY)) -m model_export.demo_model --adapt film --name tcn_film \
+	cd $(MODEL_DATA) && $(abspath $(VPY)) -m model_export.demo_model --adapt film --name tcn_film --label-lead-ms 0 \
 	  --onnx-out $(abspath host/src/telefmg/assets) --model-out $(abspath $(MODEL_DATA))/tcn_film.pt
 
 calibrate-sim: setup native  ## fit the emulator's one severity to the paper's FC-NN error (13.3 deg); writes hil_sim/src/hil_sim/calibration.json

@@ -1,12 +1,13 @@
 """`make model`: the shipped demo model from recordings (the Makefile records them on the emulator:
 the train user's protocol sessions plus gestures and grasps) -> TCN -> ONNX window and step models
 (each under 5 MB) with a JSON report beside them, and the checkpoint that Table III fine-tunes.
-Trained without augmentation and without label lead: with the band's physics as augmentation and
-one frame of lead the protocol error fell (validation 11.2 deg from 12.2) but Table III's new users held
+Trained without augmentation and with the recipe's label lead (50 ms, chosen by the tasks on
+validation seeds: docs/RESULTS.md, "The label lead and the tasks"): with the band's physics as
+augmentation the protocol error fell (validation 11.2 deg from 12.2) but Table III's new users held
 fewer tasks before fine-tuning (docs/RESULTS.md, "Augmentation and the tasks"), so the shipped model
 is the one the tasks prefer; `--augment physics --label-lead-ms 25` makes the other.
-`--adapt film --name tcn_film` makes the shipped donning-adapted TCN: the same data and training,
-conditioned on each donning's first minute (lower errors on new donnings and new users, fewer tasks
+`--adapt film --name tcn_film --label-lead-ms 0` makes the shipped donning-adapted TCN: the same data
+and training without the lead, conditioned on each donning's first minute (lower errors on new donnings and new users, fewer tasks
 held: docs/RESULTS.md, "The shipped models on new donnings, new users and the tasks")."""
 
 from __future__ import annotations
@@ -39,7 +40,12 @@ def main(argv=None) -> int:
     )
     ap.add_argument("--epochs", type=int, default=recipe.EPOCHS)
     ap.add_argument("--augment", default="none", help="augment.py: 'none' (default; see above), 'physics' or key=value")
-    ap.add_argument("--label-lead-ms", type=float, default=0.0, help="label lead (train.lead_labels); default 0")
+    ap.add_argument(
+        "--label-lead-ms",
+        type=float,
+        default=recipe.LABEL_LEAD_MS,
+        help="label lead (train.lead_labels; default: the recipe's)",
+    )
     ap.add_argument("--arch", default=recipe.ARCH, help="the network (default: the recipe's)")
     ap.add_argument(
         "--adapt", default="none", help="how it adapts to a new donning (telefmg train --adapt); default none"

@@ -13,7 +13,7 @@ from telefmg.subcommand import run_command
 
 from .data import Session
 
-__all__ = ["RECORDINGS", "VAL_SESSION", "EPOCHS", "SEED", "ARCH", "recordings", "record", "split"]
+__all__ = ["RECORDINGS", "VAL_SESSION", "EPOCHS", "SEED", "LABEL_LEAD_MS", "ARCH", "recordings", "record", "split"]
 
 # (folder, `telefmg sim-dataset` options): the train user's protocol, then its gestures and grasps
 RECORDINGS = (
@@ -23,6 +23,9 @@ RECORDINGS = (
 VAL_SESSION = 15  # 1-based, over the recordings in order: the protocol's last session
 EPOCHS = 15  # full passes, early stopping on the validation session
 SEED = 0
+# The plain model learns each label 50 ms later (two frames at 40 Hz): chosen among 0, 25, 50 and 75 ms
+# by Table III's successes on validation seeds (docs/RESULTS.md, "The label lead and the tasks")
+LABEL_LEAD_MS = 50.0
 ARCH = "tcn"
 
 
