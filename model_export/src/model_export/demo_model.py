@@ -7,8 +7,9 @@ augmentation the protocol error fell (validation 11.2 deg from 12.2) but Table I
 fewer tasks before fine-tuning (docs/RESULTS.md, "Augmentation and the tasks"), so the shipped model
 is the one the tasks prefer; `--augment physics --label-lead-ms 25` makes the other.
 `--adapt film --name tcn_film --label-lead-ms 0` makes the shipped donning-adapted TCN: the same data
-and training without the lead, conditioned on each donning's first minute (lower errors on new donnings and new users, fewer tasks
-held: docs/RESULTS.md, "The shipped models on new donnings, new users and the tasks")."""
+and training without the lead, conditioned on each donning's first minute (lower errors on new
+donnings and new users, fewer tasks held: docs/RESULTS.md, "The shipped models on new donnings, new
+users and the tasks")."""
 
 from __future__ import annotations
 
