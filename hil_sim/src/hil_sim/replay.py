@@ -33,7 +33,7 @@ from .faults import WholeBlocks
 from .forearm import VREF
 from .hand_state import HandState
 
-__all__ = ["Recorded", "Replay", "ReplayMotion", "ReplayPhysics", "GapDropper", "load_replay"]
+__all__ = ["Recorded", "Replay", "ReplayClock", "ReplayMotion", "ReplayPhysics", "GapDropper", "load_replay"]
 
 SETTLED_TAU_US = 0.01  # a replayed count is the settled voltage, whatever the scan's settle time
 
@@ -47,6 +47,11 @@ class Recorded:
     @cached_property
     def half_period_s(self) -> float:
         return 0.5 * float(np.median(np.diff(self.t_s))) if len(self.t_s) > 1 else 0.0
+
+    @property
+    def length_s(self) -> float:
+        """To its last frame and one period on (one 40 Hz period for a single frame)."""
+        return float(self.t_s[-1]) + (2 * self.half_period_s if len(self.t_s) > 1 else 0.025)
 
 
 def _bad(path: str, why: str) -> TeleFMGError:
@@ -109,28 +114,48 @@ def load_replay(path: str, session: str = "") -> Replay:
     return Replay(band, glove_rec, None if angles is None else np.asarray(angles, float), float(s["rate_hz"]), board)
 
 
-class ReplayMotion:
-    """The session's clock (and its labels as the virtual hand), started at the band's first scan."""
+class ReplayClock:
+    """A device's time into its recording, counted from its first streamed scan (`begin`), `speed`
+    times the emulator's; before it, 0; with `loop`, round again at its end."""
 
-    def __init__(self, band: Recorded, angles: np.ndarray | None, speed: float = 1.0, loop: bool = False) -> None:
-        self.band, self.angles, self.speed, self.loop = band, angles, speed, loop
-        self.length_s = length_of(band.t_s)
+    def __init__(self, length_s: float, speed: float, loop: bool) -> None:
+        self.length_s, self.speed, self.loop = length_s, speed, loop
         self.started_at: float | None = None
-        self.segments = [(0.0, self.duration_s, "replay")]
-
-    @property
-    def duration_s(self) -> float:
-        return 1e9 if self.loop else self.length_s / self.speed + 3600.0  # the port stays open after the end
 
     def begin(self, t_s: float) -> None:
         if self.started_at is None:
             self.started_at = t_s
 
     def session_time(self, t: np.ndarray) -> np.ndarray:
-        return session_time(t, self.started_at, self.speed, self.length_s, self.loop)
+        rel = np.maximum((t - (self.started_at if self.started_at is not None else np.inf)) * self.speed, 0.0)
+        rel = np.where(np.isfinite(rel), rel, 0.0)
+        return np.mod(rel, self.length_s) if self.loop else rel
 
     def ended(self, t_s: float) -> bool:
         return not self.loop and self.started_at is not None and (t_s - self.started_at) * self.speed >= self.length_s
+
+
+class ReplayMotion:
+    """The session's clock (and its labels as the virtual hand), started at the band's first scan."""
+
+    def __init__(self, band: Recorded, angles: np.ndarray | None, speed: float = 1.0, loop: bool = False) -> None:
+        self.band, self.angles = band, angles
+        self.clock = ReplayClock(band.length_s, speed, loop)
+        self.segments = [(0.0, self.duration_s, "replay")]
+
+    @property
+    def duration_s(self) -> float:
+        c = self.clock
+        return 1e9 if c.loop else c.length_s / c.speed + 3600.0  # the port stays open after the end
+
+    def begin(self, t_s: float) -> None:
+        self.clock.begin(t_s)
+
+    def session_time(self, t: np.ndarray) -> np.ndarray:
+        return self.clock.session_time(t)
+
+    def ended(self, t_s: float) -> bool:
+        return self.clock.ended(t_s)
 
     def segment_at(self, t: float) -> str:
         return "replay ended" if self.ended(t) else "replay"
@@ -143,18 +168,6 @@ class ReplayMotion:
         return HandState(t, a, np.zeros((len(t), 2)), z, z)
 
 
-def length_of(t_s: np.ndarray) -> float:
-    """A recorded stream's length: to its last frame and one period on."""
-    return float(t_s[-1]) + (float(np.median(np.diff(t_s))) if len(t_s) > 1 else 0.025)
-
-
-def session_time(t: np.ndarray, started_at: float | None, speed: float, length_s: float, loop: bool) -> np.ndarray:
-    """Emulator times as times into the recording, counted from `started_at` (before it: 0)."""
-    rel = np.maximum((t - (started_at if started_at is not None else np.inf)) * speed, 0.0)
-    rel = np.where(np.isfinite(rel), rel, 0.0)
-    return np.mod(rel, length_s) if loop else rel
-
-
 def frame_at(times: np.ndarray, at: np.ndarray, half_period: float) -> np.ndarray:
     """Index of the frame recorded nearest each session time (the earlier on a tie), before the first:
     the first. Nearest, not the last at or before: a clock written in rounded ms (an import's) puts a
@@ -163,26 +176,18 @@ def frame_at(times: np.ndarray, at: np.ndarray, half_period: float) -> np.ndarra
 
 
 class ReplayPhysics:
-    """A device's recorded counts as the divider voltages its scans read. The band's follow the session's
-    clock (the motion's); a device on its own clock (the glove) counts from its own first streamed scan,
-    so each device replays frame for frame whenever the host starts it."""
+    """A device's recorded counts as the divider voltages its scans read, on `clock`: the band's is the
+    session's (the motion's); the glove's is its own, from its own first streamed scan, so each device
+    replays frame for frame whenever the host starts it."""
 
-    def __init__(self, rec: Recorded, motion: ReplayMotion, own_clock: bool = False) -> None:
-        self.rec, self.motion, self.own_clock = rec, motion, own_clock
-        self.started_at: float | None = None
-        self.length_s = length_of(rec.t_s)
+    def __init__(self, rec: Recorded, clock: ReplayClock) -> None:
+        self.rec, self.clock = rec, clock
 
     def begin(self, t_s: float) -> None:
-        if self.started_at is None:
-            self.started_at = t_s
-
-    def _session_time(self, t: np.ndarray) -> np.ndarray:
-        if not self.own_clock:
-            return self.motion.session_time(t)
-        return session_time(t, self.started_at, self.motion.speed, self.length_s, self.motion.loop)
+        self.clock.begin(t_s)
 
     def sensor_volts(self, h: HandState) -> tuple[np.ndarray, np.ndarray]:
-        k = frame_at(self.rec.t_s, self._session_time(np.asarray(h.t, float)), self.rec.half_period_s)
+        k = frame_at(self.rec.t_s, self.clock.session_time(np.asarray(h.t, float)), self.rec.half_period_s)
         volts = self.rec.raw[k].astype(np.float64) * (VREF / ADC_MAX)
         return volts, np.full(volts.shape, SETTLED_TAU_US)
 
@@ -196,8 +201,7 @@ class GapDropper:
 
     def __init__(self, band: Recorded, motion: ReplayMotion) -> None:
         self.motion = motion
-        dt = np.diff(band.t_s)
-        half = 0.5 * float(np.median(dt)) if len(dt) else 0.0
+        half = band.half_period_s
         at = np.flatnonzero(np.diff(band.seq) > 1)
         self.windows = np.stack([band.t_s[at] + half, band.t_s[at + 1] - half], 1) if len(at) else np.zeros((0, 2))
         self._blocks = WholeBlocks()

@@ -22,7 +22,7 @@ from .hand_state import Motion
 from .hardware import HardwareFaults
 from .native import BAND, GLOVE
 from .realism import Realism
-from .replay import GapDropper, ReplayMotion, ReplayPhysics, load_replay
+from .replay import GapDropper, ReplayClock, ReplayMotion, ReplayPhysics, load_replay
 from .scenarios import make_scenario
 from .users import get_user
 
@@ -80,13 +80,14 @@ class Simulator:
         band_board: BoardShape | None = None
         if cfg.replay:
             rec = load_replay(cfg.replay, cfg.replay_session)
-            self.scenario: Motion = ReplayMotion(rec.band, rec.angles, cfg.speed, cfg.loop)
-            band_physics = ReplayPhysics(rec.band, self.scenario)
-            gaps = GapDropper(rec.band, self.scenario) or None
+            motion = ReplayMotion(rec.band, rec.angles, cfg.speed, cfg.loop)
+            self.scenario: Motion = motion
+            band_physics = ReplayPhysics(rec.band, motion.clock)
+            gaps = GapDropper(rec.band, motion) or None
             glove_physics = (
                 Glove(cfg.seed, realism=self.realism)
                 if rec.glove is None
-                else ReplayPhysics(rec.glove, self.scenario, own_clock=True)
+                else ReplayPhysics(rec.glove, ReplayClock(rec.glove.length_s, cfg.speed, cfg.loop))
             )
             band_board = rec.board
             if band_board is not None and cfg.hw:
